@@ -1,0 +1,73 @@
+# project4: one-command set-up, demo, tests and benchmarks. See README.md.
+# Every target runs `setup` first; setup is idempotent and a no-op in seconds when nothing changed.
+
+SHELL := /bin/bash
+ROOT  := $(abspath $(dir $(lastword $(MAKEFILE_LIST))))
+VENV  := $(ROOT)/.venv
+WS    := $(ROOT)/.catkin_ws
+STAMP := $(ROOT)/.stamps
+# System paths only: the python3 first on a developer's PATH is not the one ROS is built for.
+SYSPATH := /usr/local/sbin:/usr/sbin:/usr/bin:/sbin:/bin
+RUN   := $(ROOT)/tools/in_workspace
+
+MAP    ?= $(ROOT)/maps/mymap.yaml
+START  ?=
+LAPS   ?= 1
+REPORT ?= $(ROOT)/out/report.json
+
+.PHONY: setup demo test unit-test rostest bench evaluate clean
+.DEFAULT_GOAL := demo
+
+setup: $(STAMP)/apt $(STAMP)/venv $(STAMP)/catkin
+
+$(STAMP)/apt: debian-packages.txt
+	@mkdir -p $(STAMP)
+	@pkgs=$$(grep -v '^\s*#' debian-packages.txt | xargs); \
+	missing=$$(dpkg-query -W -f='$${Package} $${Status}\n' $$pkgs 2>/dev/null | grep -c 'install ok installed' || true); \
+	if [ "$$missing" != "$$(echo $$pkgs | wc -w)" ]; then \
+	  echo "setup: installing Debian packages"; \
+	  export DEBIAN_FRONTEND=noninteractive; \
+	  apt-get update -q && apt-get install -y -q --no-install-recommends $$pkgs; \
+	fi
+	@touch $@
+
+$(STAMP)/venv: requirements.txt $(STAMP)/apt
+	@mkdir -p $(STAMP)
+	@[ -x $(VENV)/bin/python ] || PATH=$(SYSPATH) /usr/bin/python3 -m venv --system-site-packages $(VENV)
+	@echo "setup: installing pinned PyPI requirements"
+	@$(VENV)/bin/python -m pip install -q --disable-pip-version-check -r requirements.txt
+	@touch $@
+
+CATKIN_INPUTS := CMakeLists.txt package.xml setup.py env-hooks/50.project4_venv.sh.in \
+  $(wildcard msgs/ackermann_msgs/*.txt msgs/ackermann_msgs/*.xml msgs/ackermann_msgs/msg/*.msg) \
+  $(wildcard scripts/*)
+
+$(STAMP)/catkin: $(CATKIN_INPUTS) $(STAMP)/apt
+	@mkdir -p $(WS)/src $(STAMP)
+	@ln -sfn $(ROOT) $(WS)/src/project4
+	@ln -sfn $(ROOT)/msgs/ackermann_msgs $(WS)/src/ackermann_msgs
+	@echo "setup: building the catkin workspace in $(WS)"
+	@cd $(WS) && env -i HOME=$$HOME PATH=$(SYSPATH) bash -c \
+	  'catkin_make -DPYTHON_EXECUTABLE=/usr/bin/python3 -DCATKIN_ENABLE_TESTING=OFF > build.log 2>&1' \
+	  || { tail -30 $(WS)/build.log; exit 1; }
+	@touch $@
+
+demo: setup
+	@$(RUN) python tools/run_demo
+
+test: setup unit-test rostest
+
+unit-test: setup
+	@$(RUN) python -m pytest -q test
+
+rostest: setup
+	@$(RUN) bash tools/run_rostests
+
+bench: setup
+	@$(RUN) python benchmarks/run_all.py
+
+evaluate: setup
+	@$(RUN) python tools/evaluate --map "$(MAP)" --laps "$(LAPS)" --report "$(REPORT)" $(if $(START),--start $(START))
+
+clean:
+	rm -rf $(WS) $(STAMP)

@@ -1,0 +1,39 @@
+"""Planar rigid-body geometry (SE(2)) on poses (x [m], y [m], theta [rad]), vectorized over leading axes."""
+import numpy as np
+
+
+def wrap_angle(a):
+    """Angle(s) [rad] wrapped to [-pi, pi)."""
+    return (np.asarray(a) + np.pi) % (2.0 * np.pi) - np.pi
+
+
+def compose(a, b):
+    """a (+) b: pose b, given in the frame of pose a, expressed in a's parent frame. Shapes (..., 3)."""
+    a = np.asarray(a, dtype=float)
+    b = np.asarray(b, dtype=float)
+    c, s = np.cos(a[..., 2]), np.sin(a[..., 2])
+    return np.stack([a[..., 0] + c * b[..., 0] - s * b[..., 1],
+                     a[..., 1] + s * b[..., 0] + c * b[..., 1],
+                     wrap_angle(a[..., 2] + b[..., 2])], axis=-1)
+
+
+def inverse(a):
+    """(-)a: the parent frame's pose seen from pose a. Shape (..., 3)."""
+    a = np.asarray(a, dtype=float)
+    c, s = np.cos(a[..., 2]), np.sin(a[..., 2])
+    return np.stack([-c * a[..., 0] - s * a[..., 1],
+                     s * a[..., 0] - c * a[..., 1],
+                     wrap_angle(-a[..., 2])], axis=-1)
+
+
+def relative(a, b):
+    """(-)a (+) b: pose b expressed in the frame of pose a. Shapes (..., 3)."""
+    return compose(inverse(a), b)
+
+
+def transform_points(pose, points):
+    """Points (N, 2) given in the frame of `pose` (3,) -> the parent frame, (N, 2)."""
+    pose = np.asarray(pose, dtype=float)
+    points = np.asarray(points, dtype=float)
+    c, s = np.cos(pose[2]), np.sin(pose[2])
+    return points @ np.array([[c, s], [-s, c]]) + pose[:2]

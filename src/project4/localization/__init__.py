@@ -1,0 +1,1 @@
+"""Monte Carlo localization (AMCL): motion and sensor models, KLD-sampling, resampling, clustering."""

@@ -1,0 +1,1 @@
+"""project4.mapping."""

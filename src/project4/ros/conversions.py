@@ -1,0 +1,113 @@
+"""Conversions between ROS messages and the library's numpy types (poses (x, y, theta), OccupancyMap, scans)."""
+from typing import NamedTuple
+
+import numpy as np
+from geometry_msgs.msg import Pose, Quaternion, TransformStamped
+from nav_msgs.msg import MapMetaData, OccupancyGrid
+
+from project4.maps import OccupancyMap
+
+
+class ScanData(NamedTuple):
+    """A LaserScan as arrays: ranges (N,) [m] (NaN/inf kept), beam angles (N,) [rad] in the scan frame."""
+    ranges: np.ndarray
+    angles: np.ndarray
+    range_min: float
+    range_max: float
+    stamp: float
+    frame_id: str
+
+
+def yaw_to_quaternion(yaw):
+    """Planar rotation yaw [rad] -> geometry_msgs/Quaternion."""
+    return Quaternion(0.0, 0.0, float(np.sin(yaw / 2.0)), float(np.cos(yaw / 2.0)))
+
+
+def quaternion_to_yaw(q):
+    """geometry_msgs/Quaternion -> yaw [rad] (rotation about z)."""
+    return float(np.arctan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z)))
+
+
+def pose_to_array(pose):
+    """geometry_msgs/Pose -> (x, y, theta)."""
+    return np.array([pose.position.x, pose.position.y, quaternion_to_yaw(pose.orientation)])
+
+
+def array_to_pose(xyt):
+    """(x, y, theta) -> geometry_msgs/Pose (z = 0)."""
+    p = Pose()
+    p.position.x, p.position.y = float(xyt[0]), float(xyt[1])
+    p.orientation = yaw_to_quaternion(xyt[2])
+    return p
+
+
+def transform_to_array(transform):
+    """geometry_msgs/Transform (or TransformStamped) -> (x, y, theta)."""
+    t = getattr(transform, 'transform', transform)
+    return np.array([t.translation.x, t.translation.y, quaternion_to_yaw(t.rotation)])
+
+
+def array_to_transform(xyt, parent, child, stamp):
+    """(x, y, theta) of `child` in `parent` -> geometry_msgs/TransformStamped."""
+    msg = TransformStamped()
+    msg.header.stamp = stamp
+    msg.header.frame_id = parent
+    msg.child_frame_id = child
+    msg.transform.translation.x, msg.transform.translation.y = float(xyt[0]), float(xyt[1])
+    msg.transform.rotation = yaw_to_quaternion(xyt[2])
+    return msg
+
+
+def covariance_3x3_to_6x6(cov):
+    """(x, y, theta) covariance (3, 3) -> the 36-element row-major list of a ROS pose covariance."""
+    cov = np.asarray(cov, dtype=float)
+    out = np.zeros((6, 6))
+    idx = np.array([0, 1, 5])
+    out[np.ix_(idx, idx)] = cov
+    return out.ravel().tolist()
+
+
+def covariance_6x6_to_3x3(cov36):
+    """A ROS pose covariance (36 values) -> the (x, y, theta) block (3, 3)."""
+    full = np.asarray(cov36, dtype=float).reshape(6, 6)
+    idx = np.array([0, 1, 5])
+    return full[np.ix_(idx, idx)]
+
+
+def scan_to_data(msg):
+    """sensor_msgs/LaserScan -> ScanData (ranges as float64, angles from angle_min/angle_increment)."""
+    ranges = np.asarray(msg.ranges, dtype=np.float64)
+    angles = msg.angle_min + msg.angle_increment * np.arange(ranges.size)
+    return ScanData(ranges, angles, float(msg.range_min), float(msg.range_max),
+                    msg.header.stamp.to_sec(), msg.header.frame_id)
+
+
+def map_metadata(occupancy_map, stamp=None):
+    """nav_msgs/MapMetaData of an OccupancyMap."""
+    info = MapMetaData()
+    if stamp is not None:
+        info.map_load_time = stamp
+    info.resolution = occupancy_map.resolution
+    info.width, info.height = occupancy_map.width, occupancy_map.height
+    info.origin = array_to_pose(occupancy_map.origin)
+    return info
+
+
+def occupancy_map_to_msg(occupancy_map, frame_id='map', stamp=None):
+    """OccupancyMap -> nav_msgs/OccupancyGrid (same row order: row 0 at the map's bottom)."""
+    msg = OccupancyGrid()
+    msg.header.frame_id = frame_id
+    if stamp is not None:
+        msg.header.stamp = stamp
+    msg.info = map_metadata(occupancy_map, stamp)
+    msg.data = occupancy_map.data.ravel().tolist()
+    return msg
+
+
+def msg_to_occupancy_map(msg):
+    """nav_msgs/OccupancyGrid -> OccupancyMap; raises ValueError if the data size does not match."""
+    w, h = msg.info.width, msg.info.height
+    data = np.asarray(msg.data, dtype=np.int8)
+    if data.size != w * h or data.size == 0:
+        raise ValueError(f'OccupancyGrid has {data.size} cells, expected width*height = {w}*{h}')
+    return OccupancyMap(data.reshape(h, w), msg.info.resolution, tuple(pose_to_array(msg.info.origin)))
