@@ -79,8 +79,11 @@ def read_map_yaml(yaml_path):
     return meta
 
 
-def _read_image(path, yaml_path):
-    """The image as (rows, cols) mean colour and (rows, cols) alpha (255 where the image has none)."""
+def _read_image(path, yaml_path, mode='scale'):
+    """The image as (rows, cols) mean colour and (rows, cols) alpha (255 where the image has none).
+
+    As map_server, trinary mode averages an alpha channel in with the colour channels.
+    """
     if not os.path.isfile(path):
         raise MapError(f'{yaml_path}: field "image": file {path} not found')
     img = cv2.imread(path, cv2.IMREAD_UNCHANGED)
@@ -92,7 +95,8 @@ def _read_image(path, yaml_path):
         return img.astype(np.float64), np.full(img.shape, 255, np.uint8)
     channels = img.shape[2]
     if channels in (2, 4):
-        return img[:, :, :channels - 1].mean(axis=2), img[:, :, channels - 1]
+        colour = img.mean(axis=2) if mode == 'trinary' else img[:, :, :channels - 1].mean(axis=2)
+        return colour, img[:, :, channels - 1]
     return img.mean(axis=2), np.full(img.shape[:2], 255, np.uint8)
 
 
@@ -119,7 +123,7 @@ def image_to_occupancy(colour, alpha, negate, occupied_thresh, free_thresh, mode
 def load_map(yaml_path):
     """Load a map_server map (YAML + image) as an OccupancyMap; raises MapError naming file, field, value."""
     meta = read_map_yaml(yaml_path)
-    colour, alpha = _read_image(meta['image'], meta['yaml'])
+    colour, alpha = _read_image(meta['image'], meta['yaml'], meta['mode'])
     data = image_to_occupancy(colour, alpha, meta['negate'], meta['occupied_thresh'],
                               meta['free_thresh'], meta['mode'])
     return OccupancyMap(data, meta['resolution'], meta['origin'])

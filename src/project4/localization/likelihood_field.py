@@ -1,0 +1,174 @@
+"""Likelihood-field laser models of ROS amcl (Thrun et al., Probabilistic Robotics, Table 6.3).
+
+The distance field is computed once per map (`project4.maps.distance_to_obstacles`: Euclidean distance
+from each cell centre to the nearest occupied cell centre, unknown cells are not obstacles, as amcl),
+capped at laser_likelihood_max_dist. Endpoints outside the map get the capped distance. A beam endpoint
+(x, y) falls in cell (floor((x - ox) / res), floor((y - oy) / res)), whose centre is at
+origin + (i + 0.5, j + 0.5) * res (ROS amcl rounds instead and so is half a cell off; not reproduced).
+
+Per beam, pz = z_hit * exp(-d^2 / (2 sigma_hit^2)) + z_rand / range_max, d the distance at the endpoint.
+Beams at max range (or NaN) are skipped. Combination rules, as in amcl_laser.cpp:
+- `likelihood_field`:      p = 1 + sum_k pz_k^3   (amcl's ad-hoc rule: robust, not a probability)
+- `likelihood_field_prob`: p = prod_k pz_k, optionally with beam skipping (below).
+Both per-cell tables (pz^3, log pz) are precomputed once per (map, range_max); an update is one
+broadcast for the endpoints, one gather on the flattened table and a row sum.
+
+Models return log p (N,) so that products of many beams cannot underflow.
+
+Beam skipping (likelihood_field_prob, do_beamskip, only once the filter has converged): a beam is used
+only if more than beam_skip_threshold of the particles see its endpoint within beam_skip_distance of an
+obstacle; if at least beam_skip_error_threshold of all selected beams (max-range ones included) are
+skipped, the filter has probably converged wrongly and every beam is used.
+"""
+import numpy as np
+
+from project4.geometry import compose, inverse
+from project4.maps import distance_to_obstacles
+
+
+class LikelihoodFieldModel:
+    """amcl's `likelihood_field` model on an OccupancyMap.
+
+    `log_likelihood(particles, beams, laser_pose, converged=False)` -> (N,) float64 log p, with
+    particles (N, 3) in the map (world) frame, `beams` from `project4.localization.beams.select_beams`
+    and laser_pose (3,) the laser frame in the base frame.
+    """
+
+    name = 'likelihood_field'
+
+    def __init__(self, occupancy_map, z_hit, z_rand, sigma_hit, max_dist):
+        self.map = occupancy_map
+        self.z_hit = float(z_hit)
+        self.z_rand = float(z_rand)
+        self.sigma_hit = float(sigma_hit)
+        self.max_dist = float(max_dist)
+        d = distance_to_obstacles(occupancy_map, max_distance=self.max_dist)
+        # one cell of padding all round holds the out-of-map value
+        self.distance = np.pad(d, 1, constant_values=self.max_dist)
+        self._hit = (self.z_hit * np.exp(-self.distance ** 2 / (2.0 * self.sigma_hit ** 2)))
+        self._tables = {}
+        ox, oy, yaw = occupancy_map.origin
+        self._grid_pose = None if yaw == 0.0 else np.array([ox, oy, yaw])
+        self._origin = np.array([ox, oy])
+        self._inv_res = 1.0 / occupancy_map.resolution
+        self._shape = self.distance.shape   # (H + 2, W + 2)
+
+    @classmethod
+    def from_config(cls, occupancy_map, config):
+        return cls(occupancy_map, config.laser_z_hit, config.laser_z_rand, config.laser_sigma_hit,
+                   config.laser_likelihood_max_dist)
+
+    def pz_table(self, range_max):
+        """(H + 2, W + 2) float64 per-cell pz for a scan of this range_max (padded grid)."""
+        return self._hit + self.z_rand / float(range_max)
+
+    def _table(self, range_max):
+        key = float(range_max)
+        t = self._tables.get(key)
+        if t is None:
+            if len(self._tables) > 8:
+                self._tables.clear()
+            t = self._make_table(key)
+            self._tables[key] = t
+        return t
+
+    def _make_table(self, range_max):
+        return (self.pz_table(range_max) ** 3).astype(np.float32).ravel()
+
+    def endpoint_cells(self, particles, ranges, bearings, laser_pose):
+        """Flat indices (N, B) into the padded table of the endpoints of beams (B,) from particles (N, 3)."""
+        p = np.asarray(particles, dtype=np.float64)
+        if self._grid_pose is not None:
+            p = compose(inverse(self._grid_pose), p)
+            origin = np.zeros(2)
+        else:
+            origin = self._origin
+        lp = np.asarray(laser_pose, dtype=np.float64)
+        c, s = np.cos(p[:, 2]), np.sin(p[:, 2])
+        k = self._inv_res
+        # laser origin of every particle in padded cell units (float32 is ample: < 1e-4 cell)
+        u0 = ((p[:, 0] - origin[0] + c * lp[0] - s * lp[1]) * k + 1.0).astype(np.float32)
+        v0 = ((p[:, 1] - origin[1] + s * lp[0] + c * lp[1]) * k + 1.0).astype(np.float32)
+        th = p[:, 2] + lp[2]
+        ct = np.cos(th).astype(np.float32)[:, None]
+        st = np.sin(th).astype(np.float32)[:, None]
+        r = np.asarray(ranges, dtype=np.float64) * k
+        b = np.asarray(bearings, dtype=np.float64)
+        rc = (r * np.cos(b)).astype(np.float32)[None, :]
+        rs = (r * np.sin(b)).astype(np.float32)[None, :]
+        u = ct * rc
+        u -= st * rs
+        u += u0[:, None]
+        v = st * rc
+        v += ct * rs
+        v += v0[:, None]
+        h, w = self._shape
+        # truncation == floor for u >= 0; u < 0 (outside, left/below) clips into the padding
+        i = u.astype(np.int32)
+        j = v.astype(np.int32)
+        np.clip(i, 0, w - 1, out=i)
+        np.clip(j, 0, h - 1, out=j)
+        j *= w
+        j += i
+        return j
+
+    @staticmethod
+    def _used(beams):
+        r = beams.ranges
+        with np.errstate(invalid='ignore'):
+            return np.isfinite(r) & (r < beams.range_max)
+
+    def log_likelihood(self, particles, beams, laser_pose, converged=False):
+        """(N,) log(1 + sum_k pz_k^3) over the beams that are not max-range or NaN."""
+        n = np.asarray(particles).shape[0]
+        used = self._used(beams)
+        if not used.any():
+            return np.zeros(n)
+        flat = self.endpoint_cells(particles, beams.ranges[used], beams.bearings[used], laser_pose)
+        table = self._table(beams.range_max)
+        total = table[flat].sum(axis=1, dtype=np.float64)
+        return np.log1p(total)
+
+
+class LikelihoodFieldProbModel(LikelihoodFieldModel):
+    """amcl's `likelihood_field_prob` model: p = product of pz over beams, with optional beam skipping."""
+
+    name = 'likelihood_field_prob'
+
+    def __init__(self, occupancy_map, z_hit, z_rand, sigma_hit, max_dist, do_beamskip=False,
+                 beam_skip_distance=0.5, beam_skip_threshold=0.3, beam_skip_error_threshold=0.9):
+        super().__init__(occupancy_map, z_hit, z_rand, sigma_hit, max_dist)
+        self.do_beamskip = bool(do_beamskip)
+        self.beam_skip_distance = float(beam_skip_distance)
+        self.beam_skip_threshold = float(beam_skip_threshold)
+        self.beam_skip_error_threshold = float(beam_skip_error_threshold)
+        self._near = (self.distance < self.beam_skip_distance).ravel()
+        self.last_used_beams = None   # (B_valid,) bool mask of the last update (diagnostics)
+
+    @classmethod
+    def from_config(cls, occupancy_map, config):
+        return cls(occupancy_map, config.laser_z_hit, config.laser_z_rand, config.laser_sigma_hit,
+                   config.laser_likelihood_max_dist, config.do_beamskip, config.beam_skip_distance,
+                   config.beam_skip_threshold, config.beam_skip_error_threshold)
+
+    def _make_table(self, range_max):
+        return np.log(self.pz_table(range_max)).astype(np.float32).ravel()
+
+    def log_likelihood(self, particles, beams, laser_pose, converged=False):
+        """(N,) sum_k log pz_k, over the beams kept by beam skipping when it applies."""
+        n = np.asarray(particles).shape[0]
+        used = self._used(beams)
+        if not used.any():
+            self.last_used_beams = used[used]
+            return np.zeros(n)
+        flat = self.endpoint_cells(particles, beams.ranges[used], beams.bearings[used], laser_pose)
+        logpz = self._table(beams.range_max)[flat]
+        keep = np.ones(flat.shape[1], dtype=bool)
+        if self.do_beamskip and converged:
+            agree = self._near[flat].mean(axis=0)
+            keep = agree > self.beam_skip_threshold
+            skipped = np.count_nonzero(~keep) + np.count_nonzero(~used)
+            if skipped >= self.beam_skip_error_threshold * used.size:
+                keep[:] = True
+        self.last_used_beams = keep
+        return logpz[:, keep].sum(axis=1, dtype=np.float64)

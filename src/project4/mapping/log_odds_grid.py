@@ -1,0 +1,162 @@
+"""An occupancy grid in log-odds that grows to fit, updated with whole scans at once (no loop per beam).
+
+Every beam marks the cells it crosses as more likely free (`lo_free` < 0) and, if it ended on an
+obstacle, its end cell as more likely occupied (`lo_occ` > 0); log-odds are clamped to [lo_min, lo_max]
+(Thrun et al., Probabilistic Robotics, Table 9.1, with the inverse sensor model reduced to two values).
+Beams are traced by sampling every beam at half-cell steps at once, dropping a sample that falls in the
+same cell as the previous sample of its beam (a straight segment never re-enters a cell, so that leaves
+each crossed cell once per beam), and adding into the grid with np.bincount.
+
+Besides the log-odds the grid counts hits and visits per cell and sums the hit endpoints, as GMapping
+does: the scan matcher measures distances to a wall cell's mean hit point, not its centre (a wall surface
+lies anywhere within its cell, so centres would bias poses by up to half a cell). The published map
+uses gmapping's rule: unknown when never visited, a wall when hits / visits > occ_thresh, free otherwise.
+
+Layout as project4.maps.OccupancyMap: `logodds[j, i]`, row 0 at the bottom, cell (i, j) spans
+origin + [i, i + 1) x [j, j + 1) cells; the grid is axis-aligned in its frame (the SLAM map frame).
+"""
+import numpy as np
+
+from project4.maps import FREE, OCCUPIED, UNKNOWN, OccupancyMap
+
+
+class LogOddsGrid:
+    """A growing log-odds occupancy grid.
+
+    resolution: cell size [m]; extent (xmin, ymin, xmax, ymax) [m]: the initial area covered.
+    grow_margin: [m] added beyond the needed area whenever the grid grows (so it grows rarely).
+    """
+
+    def __init__(self, resolution, extent=(-10.0, -10.0, 10.0, 10.0), lo_occ=0.85, lo_free=-0.4,
+                 lo_min=-4.0, lo_max=4.0, grow_margin=5.0):
+        if not resolution > 0:
+            raise ValueError(f'resolution must be > 0, got {resolution!r}')
+        xmin, ymin, xmax, ymax = (float(v) for v in extent)
+        if not (xmin < xmax and ymin < ymax):
+            raise ValueError(f'empty extent {extent!r}')
+        self.resolution = float(resolution)
+        self.lo_occ, self.lo_free = float(lo_occ), float(lo_free)
+        self.lo_min, self.lo_max = float(lo_min), float(lo_max)
+        self.grow_margin = float(grow_margin)
+        self.origin = np.array([xmin, ymin])
+        w = int(np.ceil((xmax - xmin) / self.resolution))
+        h = int(np.ceil((ymax - ymin) / self.resolution))
+        self.logodds = np.zeros((h, w), dtype=np.float32)
+        self.hits = np.zeros((h, w), dtype=np.int32)
+        self.visits = np.zeros((h, w), dtype=np.int32)
+        self.hit_x = np.zeros((h, w))                        # sums of the hit endpoints per cell [m]
+        self.hit_y = np.zeros((h, w))
+
+    @property
+    def shape(self):
+        """(height, width) in cells."""
+        return self.logodds.shape
+
+    def world_to_cell(self, xy):
+        """Points (..., 2) [m] -> integer cells (..., 2) as (i, j); may lie outside the grid."""
+        return np.floor((np.asarray(xy, dtype=float) - self.origin) / self.resolution).astype(np.int64)
+
+    def cell_centres(self):
+        """(x (W,), y (H,)) [m]: coordinates of the cell centres along each axis."""
+        h, w = self.shape
+        return (self.origin[0] + (np.arange(w) + 0.5) * self.resolution,
+                self.origin[1] + (np.arange(h) + 0.5) * self.resolution)
+
+    def ensure_contains(self, lo, hi):
+        """Grow the grid so the box lo (2,) .. hi (2,) [m] lies inside. Returns the (di, dj) shift of old cells."""
+        h, w = self.shape
+        cell_lo = np.floor((np.asarray(lo) - self.origin) / self.resolution).astype(int)
+        cell_hi = np.floor((np.asarray(hi) - self.origin) / self.resolution).astype(int)
+        if cell_lo.min() >= 0 and cell_hi[0] < w and cell_hi[1] < h:
+            return (0, 0)
+        margin = int(np.ceil(self.grow_margin / self.resolution))
+        add_lo = np.where(cell_lo < 0, -cell_lo + margin, 0)
+        add_hi = np.where(cell_hi >= np.array([w, h]), cell_hi - np.array([w, h]) + 1 + margin, 0)
+        new_w, new_h = w + add_lo[0] + add_hi[0], h + add_lo[1] + add_hi[1]
+        for name in ('logodds', 'hits', 'visits', 'hit_x', 'hit_y'):
+            old = getattr(self, name)
+            new = np.zeros((new_h, new_w), dtype=old.dtype)
+            new[add_lo[1]:add_lo[1] + h, add_lo[0]:add_lo[0] + w] = old
+            setattr(self, name, new)
+        self.origin = self.origin - add_lo * self.resolution
+        return (int(add_lo[0]), int(add_lo[1]))
+
+    def integrate(self, sensor_xy, endpoints, hit):
+        """Add one scan: beams from sensor_xy (2,) [m] to endpoints (B, 2) [m], hit (B,) bool.
+
+        A beam with hit=True ended on an obstacle in its end cell; hit=False (no return, or beyond
+        maxUrange) clears its cells up to and including the end cell. Returns the touched cell window
+        (i0, j0, i1, j1), exclusive upper bounds, or None for an empty scan. Grows the grid as needed.
+        """
+        sensor_xy = np.asarray(sensor_xy, dtype=float).reshape(2)
+        endpoints = np.asarray(endpoints, dtype=float).reshape(-1, 2)
+        hit = np.asarray(hit, dtype=bool).reshape(-1)
+        if hit.size != endpoints.shape[0]:
+            raise ValueError(f'hit has {hit.size} entries for {endpoints.shape[0]} endpoints')
+        ok = np.isfinite(endpoints).all(axis=1)
+        endpoints, hit = endpoints[ok], hit[ok]
+        if endpoints.shape[0] == 0 or not np.isfinite(sensor_xy).all():
+            return None
+        lo = np.minimum(endpoints.min(axis=0), sensor_xy)
+        hi = np.maximum(endpoints.max(axis=0), sensor_xy)
+        self.ensure_contains(lo, hi)
+        h, w = self.shape
+
+        # all samples of all beams at once: beam b has n_b samples at t = k / n_b, k = 0 .. n_b - 1
+        start = (sensor_xy - self.origin) / self.resolution            # [cells]
+        end = (endpoints - self.origin) / self.resolution               # (B, 2)
+        length = np.hypot(*(end - start).T)
+        n = np.ceil(2.0 * length).astype(np.int64) + 1                   # half-cell steps
+        beam = np.repeat(np.arange(n.size), n)
+        k = np.arange(beam.size) - np.repeat(np.cumsum(n) - n, n)
+        t = k / n[beam]
+        uv = start + (end - start)[beam] * t[:, None]
+        cells = np.floor(uv).astype(np.int64)
+        lin = cells[:, 1] * w + cells[:, 0]
+        end_cells = np.floor(end).astype(np.int64)
+        end_lin = end_cells[:, 1] * w + end_cells[:, 0]
+        keep = np.ones(lin.size, dtype=bool)
+        keep[1:] = (lin[1:] != lin[:-1]) | (beam[1:] != beam[:-1])      # first sample per cell per beam
+        keep &= lin != end_lin[beam]                                    # end cells handled below
+        free_lin = np.concatenate([lin[keep], end_lin[~hit]])
+        hit_lin = end_lin[hit]
+
+        free_count = np.bincount(free_lin, minlength=h * w).reshape(h, w)
+        hit_count = np.bincount(hit_lin, minlength=h * w).reshape(h, w)
+        lo_update = free_count * self.lo_free + hit_count * self.lo_occ
+        np.clip(self.logodds + lo_update, self.lo_min, self.lo_max, out=self.logodds)
+        self.hits += hit_count.astype(np.int32)
+        self.visits += (free_count + hit_count).astype(np.int32)
+        hit_xy = endpoints[hit]
+        self.hit_x += np.bincount(hit_lin, weights=hit_xy[:, 0], minlength=h * w).reshape(h, w)
+        self.hit_y += np.bincount(hit_lin, weights=hit_xy[:, 1], minlength=h * w).reshape(h, w)
+
+        touched = np.concatenate([cells[keep], end_cells])
+        i0, j0 = touched.min(axis=0)
+        i1, j1 = touched.max(axis=0) + 1
+        return int(i0), int(j0), int(i1), int(j1)
+
+    def hit_means(self):
+        """(x (H, W), y (H, W)) [m]: mean hit endpoint of each cell (the cell centre where it has no hit)."""
+        xc, yc = self.cell_centres()
+        n = np.maximum(self.hits, 1)
+        has = self.hits > 0
+        return (np.where(has, self.hit_x / n, xc[None, :]), np.where(has, self.hit_y / n, yc[:, None]))
+
+    def probability(self):
+        """(H, W) float: occupancy probability 1 / (1 + exp(-logodds))."""
+        return 1.0 / (1.0 + np.exp(-self.logodds.astype(float)))
+
+    def walls(self, lo_wall=0.0):
+        """(H, W) bool: cells whose log-odds exceed lo_wall."""
+        return self.logodds > lo_wall
+
+    def to_occupancy_map(self, occ_thresh=0.25):
+        """OccupancyMap (gmapping's rule): unknown if never visited, 100 if hits / visits > occ_thresh, else 0."""
+        data = np.full(self.shape, UNKNOWN, dtype=np.int8)
+        seen = self.visits > 0
+        ratio = np.zeros(self.shape)
+        np.divide(self.hits, self.visits, out=ratio, where=seen)
+        data[seen] = FREE
+        data[seen & (ratio > occ_thresh)] = OCCUPIED
+        return OccupancyMap(data, self.resolution, (float(self.origin[0]), float(self.origin[1]), 0.0))

@@ -1,0 +1,148 @@
+"""Correlation of scan endpoints with the map, and GMapping's local search around a sampled pose.
+
+The map enters through a capped distance field: d(x) = distance [m] from x to the mean hit point of
+the nearest wall cell, capped at `cap` (GMapping searches a kernel of cells around each endpoint for the
+nearest wall and measures to its mean hit point; the cap plays the role of its kernel size). The
+nearest-wall lookup is kept in step with the grid by recomputing only the window a scan touched
+(`DistanceField.refresh`); distances to mean hit points resolve poses finer than a cell.
+
+Score of a pose (for the search): mean over the endpoints of exp(-d^2 / (2 sigma^2)), in [0, 1].
+Log likelihood of a pose (for the particle weight): sum over the endpoints of -d^2 / (2 lsigma^2).
+The search (GMapping's ScanMatcher::optimize, hill climbing): from the sampled pose try a step of lstep
+in +-x and +-y and astep in +-theta; take the best move if it raises the score, else halve the steps;
+stop after `iterations` halvings. All particles search together, one numpy batch per round.
+"""
+import numpy as np
+from scipy import ndimage
+
+
+class DistanceField:
+    """Capped distance [m] from a point to the mean hit point of its nearest wall cell in a LogOddsGrid.
+
+    For every cell, `nearest` (H, W) holds the flat index of the nearest wall cell (log-odds > lo_wall)
+    within reach of the cap, else -1 (from scipy's Euclidean distance transform, recomputed per touched
+    window). The distance of a point is then measured to that wall cell's mean hit point, read live from
+    the grid, so it is continuous and finer than a cell. Beyond `cap` [m] (or with no wall) it is cap.
+    """
+
+    def __init__(self, grid, cap, lo_wall=0.0):
+        if not cap > 0:
+            raise ValueError(f'distance cap must be > 0, got {cap!r}')
+        self.grid = grid
+        self.cap = float(cap)
+        self.lo_wall = float(lo_wall)
+        self.regrow()
+
+    def regrow(self):
+        """Recompute everything (after the grid grew)."""
+        g = self.grid
+        self.shape = g.shape
+        self.origin = g.origin.copy()
+        self.resolution = g.resolution
+        self.nearest = np.full(self.shape, -1, dtype=np.int64)
+        self._recompute((0, 0, self.shape[1], self.shape[0]))
+
+    def refresh(self, window):
+        """Update after the grid changed inside window (i0, j0, i1, j1) [cells, exclusive ends]."""
+        g = self.grid
+        if g.shape != self.shape or not np.array_equal(g.origin, self.origin):
+            self.regrow()
+        else:
+            self._recompute(window)
+
+    def _recompute(self, window):
+        h, w = self.shape
+        pad = int(np.ceil(self.cap / self.resolution)) + 1
+        i0, j0, i1, j1 = window
+        # cells whose nearest wall may change, and the walls that can be nearest to them
+        ri0, rj0, ri1, rj1 = max(i0 - pad, 0), max(j0 - pad, 0), min(i1 + pad, w), min(j1 + pad, h)
+        si0, sj0, si1, sj1 = max(ri0 - pad, 0), max(rj0 - pad, 0), min(ri1 + pad, w), min(rj1 + pad, h)
+        if ri0 >= ri1 or rj0 >= rj1:
+            return
+        sub = self.grid.logodds[sj0:sj1, si0:si1] > self.lo_wall
+        out = self.nearest[rj0:rj1, ri0:ri1]
+        if not sub.any():
+            out[:] = -1
+            return
+        d, (jj, ii) = ndimage.distance_transform_edt(~sub, return_indices=True)
+        lin = (jj + sj0) * w + (ii + si0)
+        lin[d * self.resolution > self.cap + self.resolution] = -1
+        out[:] = lin[rj0 - sj0:rj1 - sj0, ri0 - si0:ri1 - si0]
+
+    def distance(self, xy):
+        """Capped distance [m] (...,) from points xy (..., 2) [m] to their nearest wall's mean hit point."""
+        xy = np.asarray(xy, dtype=float)
+        h, w = self.shape
+        i = np.floor((xy[..., 0] - self.origin[0]) / self.resolution).astype(np.int64)
+        j = np.floor((xy[..., 1] - self.origin[1]) / self.resolution).astype(np.int64)
+        inside = (i >= 0) & (j >= 0) & (i < w) & (j < h)
+        n = np.where(inside, self.nearest[np.where(inside, j, 0), np.where(inside, i, 0)], -1)
+        found = n >= 0
+        k = np.where(found, n, 0)
+        g = self.grid
+        count = np.maximum(g.hits.ravel()[k], 1)
+        dx = xy[..., 0] - g.hit_x.ravel()[k] / count
+        dy = xy[..., 1] - g.hit_y.ravel()[k] / count
+        d = np.sqrt(dx * dx + dy * dy)
+        return np.where(found, np.minimum(d, self.cap), self.cap)
+
+
+def endpoints_in_world(poses, points):
+    """Endpoints (B, 2) in the base frame seen from poses (M, 3) -> (M, B, 2) in the map frame."""
+    poses = np.asarray(poses, dtype=float).reshape(-1, 3)
+    c = np.cos(poses[:, 2])[:, None]
+    s = np.sin(poses[:, 2])[:, None]
+    x = poses[:, 0:1] + c * points[None, :, 0] - s * points[None, :, 1]
+    y = poses[:, 1:2] + s * points[None, :, 0] + c * points[None, :, 1]
+    return np.stack([x, y], axis=-1)
+
+
+def score(field, poses, points, sigma):
+    """Match score (M,) in [0, 1] of poses (M, 3) for endpoints (B, 2) in the base frame."""
+    d = field.distance(endpoints_in_world(poses, points))
+    return np.exp(-0.5 * (d / sigma) ** 2).mean(axis=1)
+
+
+def log_likelihood(field, poses, points, lsigma):
+    """Log likelihood (M,) of endpoints (B, 2) from poses (M, 3): sum of -d^2 / (2 lsigma^2)."""
+    d = field.distance(endpoints_in_world(poses, points))
+    return -0.5 * ((d / lsigma) ** 2).sum(axis=1)
+
+
+_MOVES = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]], dtype=float)
+
+
+def hill_climb(field, poses, points, sigma, lstep, astep, iterations, max_rounds=None):
+    """GMapping's local search from each of poses (N, 3): returns (matched poses (N, 3), scores (N,)).
+
+    Each round tries the 6 moves (+-lstep in x, y; +-astep in theta) for every still-active pose and
+    keeps the best if it beats the current score, otherwise halves that pose's steps; a pose stops after
+    `iterations` halvings (or after max_rounds rounds, default 8 * (iterations + 1)).
+    """
+    cur = np.array(poses, dtype=float).reshape(-1, 3)
+    n = cur.shape[0]
+    best = score(field, cur, points, sigma)
+    if points.shape[0] == 0:
+        return cur, best
+    steps = np.tile(np.array([lstep, lstep, astep], dtype=float), (n, 1))
+    halvings = np.zeros(n, dtype=np.int64)
+    active = np.ones(n, dtype=bool)
+    rounds = max_rounds if max_rounds is not None else 8 * (iterations + 1)
+    for _ in range(rounds):
+        idx = np.flatnonzero(active)
+        if idx.size == 0:
+            break
+        cand = cur[idx, None, :] + _MOVES[None, :, :] * steps[idx, None, :]          # (n, 6, 3)
+        sc = score(field, cand.reshape(-1, 3), points, sigma).reshape(idx.size, 6)
+        k = np.argmax(sc, axis=1)
+        top = sc[np.arange(idx.size), k]
+        better = top > best[idx]
+        moved = idx[better]
+        cur[moved] = cand[better, k[better]]
+        best[moved] = top[better]
+        stuck = idx[~better]
+        steps[stuck] *= 0.5
+        halvings[stuck] += 1
+        active[stuck[halvings[stuck] > iterations]] = False
+    cur[:, 2] = (cur[:, 2] + np.pi) % (2 * np.pi) - np.pi
+    return cur, best

@@ -1,0 +1,228 @@
+"""Particle-filter SLAM in the manner of GMapping: sampled odometry, local scan matching, one shared map.
+
+Each update (after linearUpdate / angularUpdate of odometry travel, or temporalUpdate seconds):
+1. motion: every particle (pose in the map frame) takes the odometry increment with noise drawn
+   from gmapping's model (std srr * |d| + srt * |dtheta| in translation, str * |d| + stt * |dtheta|
+   in rotation; Thrun et al., Probabilistic Robotics, sample_motion_model_odometry, Table 5.6);
+2. scan matching: every particle climbs the correlation of the (subsampled) scan endpoints with the
+   map from its sampled pose (scan_correlation.hill_climb, GMapping's ScanMatcher::optimize);
+3. weights: w_i *= exp(log_likelihood_i / ogain), normalized;
+4. map: the scan is added to the log-odds grid (every beam) from the best particle's pose;
+5. resampling: when N_eff = 1 / sum(w^2) < resampleThreshold * N, systematic resampling
+   (project4.localization.resampling), weights reset to uniform.
+
+Shared map, not one map per particle (a Rao-Blackwellized filter): each particle's scan-matched pose
+already sits on the ridge of the map correlation, so the particles mostly disagree by less than a cell,
+and keeping 30 maps (copying one per resampled particle) would cost 30x the memory and map updates on
+the 40 Hz racecar for little gain. What the shared map gives up is recovering from a wrong turn through
+an alternative map history at loop closure: on the course loop and the office-size logs here, the
+scan-to-map matching keeps drift small enough that the first revisit matches the existing walls.
+The particles still carry the multi-hypothesis pose (ambiguous matches in long corridors) and the
+best particle's ancestry gives the trajectory.
+
+Frames: poses are base_link in the map frame; odometry poses are base_link in the odom frame; the laser
+sits at `laser_pose` in base_link. The map frame coincides with the odom frame at the first scan
+(as slam_gmapping), unless an initial pose is given.
+"""
+import numpy as np
+
+from project4.geometry import compose, inverse, relative, wrap_angle
+from project4.localization.resampling import effective_sample_size, systematic_resample
+from project4.mapping.log_odds_grid import LogOddsGrid
+from project4.mapping.scan_correlation import DistanceField, hill_climb, log_likelihood
+from project4.mapping.slam_config import SlamConfig
+
+
+class SlamInputError(ValueError):
+    """A scan or odometry pose that cannot be used (wrong sizes, NaN pose, time going backwards)."""
+
+
+def sample_odometry_motion(particles, delta, config, rng):
+    """Particles (N, 3) moved by the odometry increment delta (3,) (in the robot frame), with noise."""
+    n = particles.shape[0]
+    trans = float(np.hypot(delta[0], delta[1]))
+    rot = abs(float(delta[2]))
+    sigma_t = config.srr * trans + config.srt * rot
+    sigma_r = config.str_ * trans + config.stt * rot
+    noisy = np.empty((n, 3))
+    noisy[:, 0] = delta[0] + rng.normal(0.0, 1.0, n) * sigma_t
+    noisy[:, 1] = delta[1] + rng.normal(0.0, 1.0, n) * sigma_t
+    noisy[:, 2] = delta[2] + rng.normal(0.0, 1.0, n) * sigma_r
+    return compose(particles, noisy)
+
+
+class ParticleSlam:
+    """GMapping-style SLAM over a shared log-odds map (see the module docstring).
+
+    config: SlamConfig; laser_pose: (x, y, theta) of the laser in base_link; rng: np.random.Generator;
+    initial_pose: pose of base_link in the map frame at the first scan (None: the first odometry pose).
+    """
+
+    def __init__(self, config=None, laser_pose=(0.0, 0.0, 0.0), rng=None, initial_pose=None):
+        self.config = (config or SlamConfig()).validate()
+        self.laser_pose = np.asarray(laser_pose, dtype=float).reshape(3)
+        self.rng = rng if rng is not None else np.random.default_rng()
+        self._initial_pose = None if initial_pose is None else np.asarray(initial_pose, dtype=float)
+        c = self.config
+        self.grid = LogOddsGrid(c.delta, (c.xmin, c.ymin, c.xmax, c.ymax), c.lo_occ, c.lo_free,
+                                c.lo_min, c.lo_max)
+        self.field = None
+        self.particles = None          # (N, 3) poses in the map frame
+        self.log_weights = np.zeros(c.particles)
+        self.last_odom = None          # odometry pose at the last update
+        self.last_stamp = None         # time of the last update [s]
+        self.last_scan_stamp = None
+        self.best = 0
+        self.updates = 0
+        self.resamples = 0
+        self.last_neff = float(c.particles)
+        self._history = []             # per update: (stamp, poses (N, 3), parent index (N,) into the previous)
+        self._ancestor = np.arange(c.particles)
+
+    # ---- queries -------------------------------------------------------------------------------------
+    @property
+    def initialized(self):
+        """Whether a first scan has been taken."""
+        return self.particles is not None
+
+    @property
+    def weights(self):
+        """(N,) normalized particle weights."""
+        w = np.exp(self.log_weights - self.log_weights.max())
+        return w / w.sum()
+
+    def best_pose_at(self, odom_pose):
+        """Best estimate (3,) of base_link in the map frame for the current odometry pose."""
+        if not self.initialized:
+            raise SlamInputError('no scan processed yet')
+        return compose(self.particles[self.best], relative(self.last_odom, odom_pose))
+
+    def map_to_odom(self):
+        """Pose (3,) of the odom frame in the map frame (the tf map -> odom)."""
+        if not self.initialized:
+            return np.zeros(3)
+        return compose(self.particles[self.best], inverse(self.last_odom))
+
+    def occupancy_map(self):
+        """The map as a project4.maps.OccupancyMap (gmapping's trinary rule with occ_thresh)."""
+        return self.grid.to_occupancy_map(self.config.occ_thresh)
+
+    def trajectory(self):
+        """(stamps (K,), poses (K, 3)): the best particle's pose at each update, oldest first."""
+        if not self._history:
+            return np.zeros(0), np.zeros((0, 3))
+        k = len(self._history)
+        stamps = np.empty(k)
+        poses = np.empty((k, 3))
+        i = int(self._ancestor[self.best])
+        for n in range(k - 1, -1, -1):
+            stamp, p, parent = self._history[n]
+            stamps[n] = stamp
+            poses[n] = p[i]
+            i = int(parent[i])
+        return stamps, poses
+
+    # ---- the filter ----------------------------------------------------------------------------------
+    def scan_points(self, ranges, angles, range_min, range_max):
+        """A scan -> (endpoints (B, 2) in base_link, hit (B,) bool) for the map, and match points (M, 2).
+
+        Readings that are NaN or below range_min are dropped; inf, >= range_max (or >= maxRange) are
+        "no return" and clear up to maxUrange; readings beyond maxUrange clear up to maxUrange.
+        """
+        c = self.config
+        ranges = np.asarray(ranges, dtype=float).reshape(-1)
+        angles = np.asarray(angles, dtype=float).reshape(-1)
+        if ranges.size != angles.size:
+            raise SlamInputError(f'scan has {ranges.size} ranges but {angles.size} angles')
+        if not np.isfinite(angles).all():
+            raise SlamInputError('scan angles are not finite')
+        max_range = range_max if c.maxRange <= 0 else min(c.maxRange, range_max)
+        valid = ~np.isnan(ranges) & (ranges >= max(range_min, 1e-3))
+        no_return = valid & ~(ranges < max_range)
+        hit = valid & ~no_return & (ranges <= c.maxUrange)
+        use = np.where(hit, ranges, c.maxUrange)
+        a = angles[valid]
+        d = use[valid]
+        lc, ls = np.cos(self.laser_pose[2]), np.sin(self.laser_pose[2])
+        px = d * np.cos(a)
+        py = d * np.sin(a)
+        pts = np.stack([self.laser_pose[0] + lc * px - ls * py, self.laser_pose[1] + ls * px + lc * py], axis=1)
+        hit_v = hit[valid]
+        match = pts[hit_v][::c.lskip + 1]
+        return pts, hit_v, match
+
+    def _integrate(self, pose, pts, hit):
+        sensor = compose(pose, self.laser_pose)[:2]
+        c, s = np.cos(pose[2]), np.sin(pose[2])
+        world = np.stack([pose[0] + c * pts[:, 0] - s * pts[:, 1], pose[1] + s * pts[:, 0] + c * pts[:, 1]], axis=1)
+        window = self.grid.integrate(sensor, world, hit)
+        if self.field is None:
+            self.field = DistanceField(self.grid, (self.config.kernelSize + 1) * self.config.delta,
+                                       self.config.lo_wall)
+        elif window is not None:
+            self.field.refresh(window)
+
+    def _record(self, stamp):
+        self._history.append((stamp, self.particles.copy(), self._ancestor.copy()))
+        self._ancestor = np.arange(self.particles.shape[0])
+
+    def process_scan(self, odom_pose, ranges, angles, range_min, range_max, stamp):
+        """Feed one scan taken at odometry pose odom_pose (3,) (base_link in odom) at time stamp [s].
+
+        Returns True when the filter updated (moved enough, or the first scan), False when skipped.
+        Raises SlamInputError for a NaN pose, mismatched arrays or time going backwards.
+        """
+        c = self.config
+        odom_pose = np.asarray(odom_pose, dtype=float).reshape(3)
+        if not np.isfinite(odom_pose).all():
+            raise SlamInputError(f'odometry pose is not finite: {odom_pose}')
+        stamp = float(stamp)
+        if self.last_scan_stamp is not None and stamp < self.last_scan_stamp:
+            raise SlamInputError(f'time went backwards: scan at {stamp:.3f} s after one at {self.last_scan_stamp:.3f} s')
+        pts, hit, match = self.scan_points(ranges, angles, range_min, range_max)
+        self.last_scan_stamp = stamp
+
+        if not self.initialized:
+            start = odom_pose if self._initial_pose is None else self._initial_pose
+            self.particles = np.tile(start, (c.particles, 1))
+            self.last_odom = odom_pose
+            self.last_stamp = stamp
+            self._integrate(self.particles[0], pts, hit)
+            self._record(stamp)
+            self.updates = 1
+            return True
+
+        delta = relative(self.last_odom, odom_pose)
+        moved = np.hypot(delta[0], delta[1]) >= c.linearUpdate or abs(delta[2]) >= c.angularUpdate
+        timed = c.temporalUpdate >= 0 and stamp - self.last_stamp >= c.temporalUpdate
+        if not (moved or timed):
+            return False
+
+        sampled = sample_odometry_motion(self.particles, delta, c, self.rng)
+        if match.shape[0] > 0:
+            matched, scores = hill_climb(self.field, sampled, match, c.sigma, c.lstep, c.astep, c.iterations)
+            good = scores >= c.minimumScore
+            self.particles = np.where(good[:, None], matched, sampled)
+            self.particles[:, 2] = wrap_angle(self.particles[:, 2])
+            self.log_weights = self.log_weights + log_likelihood(self.field, self.particles, match, c.lsigma) / c.ogain
+            self.log_weights -= self.log_weights.max()
+        else:
+            self.particles = sampled
+        self.best = int(np.argmax(self.log_weights))
+        self._integrate(self.particles[self.best], pts, hit)
+        self._record(stamp)
+        self.last_odom = odom_pose
+        self.last_stamp = stamp
+        self.updates += 1
+
+        w = self.weights
+        self.last_neff = float(effective_sample_size(w))
+        if self.last_neff < c.resampleThreshold * c.particles:
+            idx = systematic_resample(w, c.particles, self.rng)
+            self.particles = self.particles[idx]
+            self._ancestor = self._ancestor[idx]
+            self.log_weights = np.zeros(c.particles)
+            copies = np.flatnonzero(idx == self.best)
+            self.best = int(copies[0]) if copies.size else int(np.argmax(np.bincount(idx)[idx]))
+            self.resamples += 1
+        return True

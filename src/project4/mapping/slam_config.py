@@ -1,0 +1,100 @@
+"""Every parameter of the particle-filter SLAM, with slam_gmapping's names where they mean the same.
+
+A gmapping launch file carries over: the node reads these names as private parameters (`str` is
+spelled `str_` in Python and read from `~str`, see SLAM_PARAM_ALIASES). Defaults are tuned for the
+1/10-scale racecar (Hokuyo 1081 beams, 40 Hz, 0.1-10 m); gmapping's own default is noted where it differs.
+"""
+from dataclasses import dataclass, fields
+
+SLAM_PARAM_ALIASES = {'str': 'str_'}
+
+
+@dataclass(frozen=True)
+class SlamConfig:
+    """Parameters of project4.mapping.slam.ParticleSlam (units in the comments)."""
+
+    # frames (node only)
+    base_frame: str = 'base_link'
+    map_frame: str = 'map'
+    odom_frame: str = 'odom'
+    throttle_scans: int = 1              # process one scan in this many
+    map_update_interval: float = 1.0     # [s] between /map publications (gmapping 5.0)
+    transform_publish_period: float = 0.05  # [s] between map -> odom broadcasts (0: none)
+    # laser
+    maxRange: float = 0.0                # [m] readings at or beyond this are "no return" (<= 0: the scan's range_max)
+    maxUrange: float = 10.0              # [m] beams are used for the map up to this range (gmapping 80)
+    lskip: int = 7                       # match with one beam in (lskip + 1) (gmapping 0)
+    # scan matching (GMapping's hill climbing: a step in x, y or theta while the score improves, else halve)
+    sigma: float = 0.05                  # [m] std of an endpoint's distance to the nearest wall, for the match score
+    kernelSize: int = 2                  # the distance to a wall is capped at (kernelSize + 1) * delta [cells -> m]
+    lstep: float = 0.05                  # [m] initial translation step
+    astep: float = 0.05                  # [rad] initial rotation step
+    iterations: int = 5                  # step halvings before the search stops
+    lsigma: float = 0.075                # [m] std of the endpoint distance in the particle likelihood
+    ogain: float = 3.0                   # the log likelihood is divided by this (smooths the weights)
+    minimumScore: float = 0.0            # a match scoring below this (mean per beam, 0..1) keeps the odometry pose
+    # motion model noise (std of a sampled increment, as gmapping's srr/srt/str/stt)
+    srr: float = 0.1                     # [m/m] translation error from translation
+    srt: float = 0.2                     # [m/rad] translation error from rotation
+    str_: float = 0.1                    # [rad/m] rotation error from translation
+    stt: float = 0.2                     # [rad/rad] rotation error from rotation
+    # when to update the filter
+    linearUpdate: float = 0.1            # [m] of travel between updates (gmapping 1.0)
+    angularUpdate: float = 0.1           # [rad] of turn between updates (gmapping 0.5)
+    temporalUpdate: float = -1.0         # [s] also update after this long (<0: never)
+    resampleThreshold: float = 0.5       # resample when N_eff < resampleThreshold * particles
+    particles: int = 30
+    # map
+    xmin: float = -10.0                  # [m] initial map extent in the map frame; the map grows (gmapping -100)
+    ymin: float = -10.0
+    xmax: float = 10.0
+    ymax: float = 10.0
+    delta: float = 0.05                  # [m] cell size
+    occ_thresh: float = 0.25             # a cell is a wall when hits / visits exceeds this (as gmapping)
+    lo_occ: float = 0.85                 # log-odds added to the cell at a beam's end
+    lo_free: float = -0.4                # log-odds added to each cell a beam crosses
+    lo_min: float = -4.0                 # log-odds clamp
+    lo_max: float = 4.0
+    lo_wall: float = 0.0                 # cells above this log-odds are walls for the scan matcher
+    # misc
+    random_seed: int = -1                # -1: from entropy
+    save_on_shutdown: str = ''           # node only: map basename saved on shutdown ('' = none)
+
+    def validate(self):
+        """Raise ValueError naming the first parameter out of range."""
+        positive = ('maxUrange', 'sigma', 'lstep', 'astep', 'lsigma', 'ogain', 'delta')
+        for name in positive:
+            if not getattr(self, name) > 0:
+                raise ValueError(f'{name} must be > 0, got {getattr(self, name)!r}')
+        non_negative = ('srr', 'srt', 'str_', 'stt', 'linearUpdate', 'angularUpdate', 'lskip',
+                        'kernelSize', 'iterations', 'map_update_interval', 'transform_publish_period')
+        for name in non_negative:
+            if not getattr(self, name) >= 0:
+                raise ValueError(f'{SlamConfig.param_name(name)} must be >= 0, got {getattr(self, name)!r}')
+        if self.particles < 1:
+            raise ValueError(f'particles must be >= 1, got {self.particles!r}')
+        if self.throttle_scans < 1:
+            raise ValueError(f'throttle_scans must be >= 1, got {self.throttle_scans!r}')
+        if not 0.0 <= self.resampleThreshold <= 1.0:
+            raise ValueError(f'resampleThreshold must be in [0, 1], got {self.resampleThreshold!r}')
+        if not 0.0 < self.occ_thresh < 1.0:
+            raise ValueError(f'occ_thresh must be in (0, 1), got {self.occ_thresh!r}')
+        if not (self.xmin < self.xmax and self.ymin < self.ymax):
+            raise ValueError(f'map extent xmin {self.xmin} .. xmax {self.xmax}, ymin {self.ymin} .. ymax '
+                             f'{self.ymax} is empty')
+        if not (self.lo_occ > 0 > self.lo_free):
+            raise ValueError(f'lo_occ must be > 0 and lo_free < 0, got {self.lo_occ!r}, {self.lo_free!r}')
+        if not (self.lo_min < self.lo_wall < self.lo_max):
+            raise ValueError(f'need lo_min < lo_wall < lo_max, got {self.lo_min}, {self.lo_wall}, {self.lo_max}')
+        return self
+
+    @staticmethod
+    def param_name(field_name):
+        """The ROS parameter name of a field (`str_` -> `str`)."""
+        inverse = {v: k for k, v in SLAM_PARAM_ALIASES.items()}
+        return inverse.get(field_name, field_name)
+
+    @classmethod
+    def field_names(cls):
+        """Names of all fields."""
+        return [f.name for f in fields(cls)]

@@ -1,0 +1,283 @@
+"""set_waypoints for an arbitrary circuit track, from the map alone.
+
+Method (all on the course's rotated matrix, `RotatedMap`, i along x, j along y):
+
+1. Obstacles are the occupied and unknown cells plus everything beyond the map; obstacle specks smaller than
+   `speckle_area` (SLAM noise) are dropped. The clearance D (distance transform [m]) of the free space follows.
+2. The drivable set is {D >= r}, r = min(min_clearance, 0.95 D(start)). The start must lie inside the map on a
+   free cell with D >= min_start_clearance, else `WaypointError`.
+3. A cut: the line through the start across the heading, walked both ways until it meets a *major* obstacle
+   component of the non-drivable set (the one holding the map border, or one of area >= island_area, or the
+   largest inner one); minor components (boxes, specks) are crossed. Both ends on the same component means the
+   start is not on a loop around an obstacle: `WaypointError`.
+4. The cut is removed from the drivable set and Dijkstra (8-connected) runs from just ahead of the start to
+   just behind it. Any such path, closed through the start, is a loop that separates the two components the
+   cut joins, i.e. a circuit around an obstacle, driven in the direction the car faces. The cost per metre is
+   (c_sat / min(D, c_sat))^2 with c_sat = waypoint_margin * res: a ridge-following of the clearance up to
+   c_sat (the course's waypoint_margin, 24 px = 1.2 m), plain shortest path where the space is wider.
+   No path: `WaypointError` (the room map ends here).
+5. The loop is smoothed, resampled, and waypoints are placed where the integral of
+   1 / spacing + |kappa| / turn_step crosses an integer: every `spacing` metres on straights, every
+   `turn_step` radians of heading change in curves. Waypoint 0 and the last are the start pose.
+"""
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+from scipy import ndimage
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import dijkstra
+
+from project4.planning.map_rotation import RotatedMap
+
+
+class WaypointError(RuntimeError):
+    """No usable circuit through the start pose (the message says why)."""
+
+
+@dataclass(frozen=True)
+class WaypointConfig:
+    """Parameters of set_waypoints (lengths [m] unless noted)."""
+
+    waypoint_margin: int = 24          # [px] clearance the loop seeks (course name and default)
+    min_clearance: float = 0.3         # the loop keeps at least this clearance where the track allows
+    min_start_clearance: float = 0.12  # the start must be this far from any obstacle
+    speckle_area: float = 0.02         # [m^2] obstacle components smaller than this are ignored
+    island_area: float = 1.0           # [m^2] a non-drivable component at least this large is an island
+    max_islands: int = 3               # the loop goes around at most this many islands (largest first)
+    start_bar: float = 0.6             # half-length of the bar across the start that the loop may not cross
+    spacing: float = 3.0               # waypoint spacing on straights
+    turn_step: float = 0.7             # [rad] heading change between waypoints in curves
+    smooth_window: float = 0.5         # moving-average window applied to the raw loop
+
+    def validate(self):
+        for name in ('min_clearance', 'min_start_clearance', 'spacing', 'turn_step', 'smooth_window'):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value > 0):
+                raise ValueError(f'{name} must be a positive number, got {value!r}')
+        if self.max_islands < 1 or not self.start_bar >= 0:
+            raise ValueError(f'max_islands must be >= 1 and start_bar >= 0, got {self.max_islands!r}, '
+                             f'{self.start_bar!r}')
+        if self.waypoint_margin < 1:
+            raise ValueError(f'waypoint_margin must be >= 1 px, got {self.waypoint_margin!r}')
+        if self.speckle_area < 0 or self.island_area <= 0:
+            raise ValueError(f'speckle_area must be >= 0 and island_area > 0, got {self.speckle_area!r}, '
+                             f'{self.island_area!r}')
+
+
+@dataclass(frozen=True, eq=False)
+class Waypoints:
+    """points: (N, 3) x, y, theta [m, m, rad], points[0] and points[-1] the start pose.
+    loop: (M, 2) the closed loop [m] (first point = start, not repeated), loop_s: (M,) arc length [m],
+    loop_clearance: (M,) clearance [m] along it, length: loop length [m]."""
+
+    points: np.ndarray
+    loop: np.ndarray
+    loop_s: np.ndarray
+    loop_clearance: np.ndarray
+    length: float
+
+
+def clearance_map(rot: RotatedMap, speckle_area=0.02):
+    """(obstacles (nx, ny) bool, D (nx, ny) [m]): obstacles without specks, and the distance to them."""
+    obstacles = rot.occupied.copy()
+    if speckle_area > 0:
+        labels, n = ndimage.label(obstacles, structure=np.ones((3, 3)))
+        if n:
+            areas = np.bincount(labels.ravel())[1:] * rot.res ** 2
+            small = np.concatenate([[False], areas < speckle_area])
+            obstacles &= ~small[labels]
+    padded = np.pad(~obstacles, 1, constant_values=False)
+    dist = ndimage.distance_transform_edt(padded)[1:-1, 1:-1] * rot.res
+    return obstacles, dist
+
+
+def _bilinear(field, u, v):
+    """Sample (nx, ny) `field` at fractional indices (u, v), clamped to the grid."""
+    nx, ny = field.shape
+    u = np.clip(u, 0, nx - 1.001)
+    v = np.clip(v, 0, ny - 1.001)
+    i0 = np.floor(u).astype(int)
+    j0 = np.floor(v).astype(int)
+    fu, fv = u - i0, v - j0
+    return (field[i0, j0] * (1 - fu) * (1 - fv) + field[i0 + 1, j0] * fu * (1 - fv)
+            + field[i0, j0 + 1] * (1 - fu) * fv + field[i0 + 1, j0 + 1] * fu * fv)
+
+
+def find_loop(rot: RotatedMap, start, config=WaypointConfig(), saturation=None):
+    """The closed loop through `start` (x, y, theta) around an obstacle, in driving order.
+
+    saturation: clearance [m] above which space is not preferred (default waypoint_margin * res; np.inf
+    gives the pure ridge, the track's centre line). Returns (loop (M, 2) [m], clearance (M,) [m]).
+    Raises WaypointError when the start is unusable or no loop exists.
+    """
+    x0, y0, th0 = (float(v) for v in start)
+    if not np.isfinite([x0, y0, th0]).all():
+        raise WaypointError(f'start pose must be finite, got {start!r}')
+    obstacles, dist = clearance_map(rot, config.speckle_area)
+    si, sj = rot.world_to_index(x0, y0)
+    if not rot.contains(si, sj):
+        raise WaypointError(f'start ({x0:.2f}, {y0:.2f}) lies outside the map')
+    if obstacles[si, sj] or dist[si, sj] < config.min_start_clearance:
+        raise WaypointError(f'start ({x0:.2f}, {y0:.2f}) is not on free space (clearance {dist[si, sj]:.2f} m, '
+                            f'need {config.min_start_clearance:.2f} m)')
+    r = min(config.min_clearance, 0.95 * dist[si, sj])
+    drivable = dist >= r
+
+    # components of the non-drivable set; the one holding the map border is the outside
+    padded = np.pad(~drivable, 1, constant_values=True)
+    labels_p, n = ndimage.label(padded, structure=np.ones((3, 3)))
+    border = labels_p[0, 0]
+    labels = labels_p[1:-1, 1:-1]
+    areas = np.bincount(labels.ravel(), minlength=n + 1) * rot.res ** 2
+    inner = np.array([k for k in range(1, n + 1) if k != border], dtype=int)
+    if inner.size == 0:
+        raise WaypointError('no loop: the map has no obstacle inside its free space for a circuit to go around')
+    order = inner[np.argsort(-areas[inner])]
+    islands = [order[0]] + [k for k in order[1:config.max_islands] if areas[k] >= config.island_area]
+
+    # one ray per island, from a point deep inside it, pointing away from the start
+    obstacle_dist = ndimage.distance_transform_edt(~drivable)
+    rays = []
+    for k in islands:
+        member = labels == k
+        flat = np.flatnonzero(member.ravel())
+        pk = np.array(np.unravel_index(flat[np.argmax(obstacle_dist.ravel()[flat])], rot.shape), float)
+        e = pk - np.array([si, sj], float)
+        norm = np.hypot(*e)
+        rays.append((pk, e / norm if norm > 0 else np.array([1.0, 0.0])))
+
+    # a short bar across the start behind which the loop may not leave
+    normal = np.array([-np.sin(th0), np.cos(th0)])
+    bar = np.zeros(rot.shape, np.uint8)
+    half = int(round(config.start_bar / rot.res))
+    ends = []
+    for sign in (1.0, -1.0):
+        t = np.arange(0, half + 1)
+        ii = np.rint(si + sign * t * normal[0]).astype(int)
+        jj = np.rint(sj + sign * t * normal[1]).astype(int)
+        ok = rot.contains(ii, jj)
+        ok &= np.cumprod(ok & drivable[np.clip(ii, 0, rot.shape[0] - 1), np.clip(jj, 0, rot.shape[1] - 1)]).astype(bool)
+        last = np.flatnonzero(ok)[-1] if ok.any() else 0
+        ends.append((int(jj[last]), int(ii[last])))
+    cv2.line(bar, ends[0], ends[1], 1, thickness=3)  # cv2 points are (column, row) = (j, i)
+    allowed = drivable & (bar == 0)
+
+    ahead = np.array([np.cos(th0), np.sin(th0)])
+    src = (int(round(si + 4 * ahead[0])), int(round(sj + 4 * ahead[1])))
+    dst = (int(round(si - 4 * ahead[0])), int(round(sj - 4 * ahead[1])))
+    for name, (ci_, cj_) in (('ahead of', src), ('behind', dst)):
+        if not (rot.contains(ci_, cj_) and allowed[ci_, cj_]):
+            raise WaypointError(f'no room {name} the start ({x0:.2f}, {y0:.2f}) to drive')
+
+    sat = config.waypoint_margin * rot.res if saturation is None else saturation
+    cost = (sat / np.clip(dist, 1e-3, sat)) ** 2 if np.isfinite(sat) else (1.0 / np.clip(dist, 1e-3, None)) ** 2
+    index = -np.ones(rot.shape, np.int64)
+    cells = np.flatnonzero(allowed.ravel())
+    ncell = cells.size
+    index.ravel()[cells] = np.arange(ncell)
+    ci, cj = np.unravel_index(cells, rot.shape)
+    nlayer = 2 ** len(rays)
+    rows, cols, weights = [], [], []
+    for di, dj in ((1, 0), (0, 1), (1, 1), (1, -1)):
+        ni, nj = ci + di, cj + dj
+        ok = (ni >= 0) & (ni < rot.shape[0]) & (nj >= 0) & (nj < rot.shape[1])
+        ok[ok] = allowed[ni[ok], nj[ok]]
+        a_i, a_j, b_i, b_j = ci[ok], cj[ok], ni[ok], nj[ok]
+        a = index[a_i, a_j]
+        b = index[b_i, b_j]
+        w = np.hypot(di, dj) * rot.res * 0.5 * (cost[a_i, a_j] + cost[b_i, b_j])
+        flip = np.zeros(a.size, np.int64)
+        for bit, (pk, e) in enumerate(rays):
+            ha = e[0] * (a_j - pk[1]) - e[1] * (a_i - pk[0])
+            hb = e[0] * (b_j - pk[1]) - e[1] * (b_i - pk[0])
+            cross = (ha >= 0) != (hb >= 0)
+            f = ha / np.where(cross, ha - hb, 1.0)
+            along = e[0] * (a_i + f * di - pk[0]) + e[1] * (a_j + f * dj - pk[1])
+            flip |= (cross & (along > 0)).astype(np.int64) << bit
+        for layer in range(nlayer):
+            rows.append(a + layer * ncell)
+            cols.append(b + (layer ^ flip) * ncell)
+            weights.append(w)
+    rows, cols, weights = np.concatenate(rows), np.concatenate(cols), np.concatenate(weights)
+    graph = coo_matrix((weights, (rows, cols)), shape=(ncell * nlayer, ncell * nlayer)).tocsr()
+    s_node = index[src]
+    d, pred = dijkstra(graph, directed=False, indices=s_node, return_predecessors=True)
+    full = nlayer - 1
+    t_node = index[dst] + full * ncell
+    if not np.isfinite(d[t_node]):
+        candidates = [index[dst] + layer * ncell for layer in range(1, nlayer, 2)]
+        t_node = min(candidates, key=lambda c: d[c])
+    if not np.isfinite(d[t_node]):
+        raise WaypointError(f'no loop: no drivable path (clearance >= {r:.2f} m) leads from the start '
+                            f'({x0:.2f}, {y0:.2f}) around an obstacle and back')
+    chain = [t_node]
+    while chain[-1] != s_node:
+        chain.append(pred[chain[-1]])
+    chain = np.array(chain[::-1])
+    chain %= ncell
+    pi, pj = ci[chain], cj[chain]
+    px, py = rot.index_to_world(pi, pj)
+    loop = np.vstack([[x0, y0], np.column_stack([px, py])])
+    loop = _smooth_closed(loop, max(1, int(round(config.smooth_window / rot.res))))
+    loop = resample_closed(loop, rot.res * 2)
+    loop = np.vstack([[x0, y0], loop[1:]])
+    u, v = loop[:, 0] / rot.res + rot.map_origin_x, loop[:, 1] / rot.res + rot.map_origin_y
+    return loop, _bilinear(dist, u, v)
+
+
+def _smooth_closed(points, window):
+    """Circular moving average over `window` points (odd), keeping point 0 fixed."""
+    if window < 3 or len(points) < 2 * window:
+        return points
+    window |= 1
+    k = np.ones(window) / window
+    half = window // 2
+    ext = np.vstack([points[-half:], points, points[:half]])
+    out = np.column_stack([np.convolve(ext[:, c], k, mode='valid') for c in range(2)])
+    out[0] = points[0]
+    return out
+
+
+def resample_closed(points, ds):
+    """Resample a closed polyline (M, 2) at spacing ~ds [m], starting at points[0]."""
+    closed = np.vstack([points, points[:1]])
+    seg = np.hypot(*np.diff(closed, axis=0).T)
+    s = np.concatenate([[0.0], np.cumsum(seg)])
+    n = max(int(np.ceil(s[-1] / ds)), 8)
+    t = np.linspace(0.0, s[-1], n, endpoint=False)
+    return np.column_stack([np.interp(t, s, closed[:, 0]), np.interp(t, s, closed[:, 1])])
+
+
+def closed_curvature(points):
+    """Signed curvature [1/m] (M,) and heading [rad] (M,) of a closed polyline, central differences."""
+    prev, nxt = np.roll(points, 1, axis=0), np.roll(points, -1, axis=0)
+    d1 = (nxt - prev) / 2.0
+    d2 = nxt - 2 * points + prev
+    ds = np.maximum(np.hypot(d1[:, 0], d1[:, 1]), 1e-9)
+    kappa = (d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]) / ds ** 3
+    return kappa, np.arctan2(d1[:, 1], d1[:, 0])
+
+
+def set_waypoints(rot: RotatedMap, start, config=WaypointConfig()):
+    """Waypoints around the circuit through `start` (x, y, theta); see the module docstring. -> Waypoints."""
+    config.validate()
+    loop, clearance = find_loop(rot, start, config)
+    kappa, heading = closed_curvature(loop)
+    kappa = _smooth_closed(np.column_stack([kappa, kappa]), 7)[:, 0]
+    seg = np.hypot(*np.diff(np.vstack([loop, loop[:1]]), axis=0).T)
+    s = np.concatenate([[0.0], np.cumsum(seg)])
+    length = float(s[-1])
+    density = 1.0 / config.spacing + np.abs(kappa) / config.turn_step
+    count = np.concatenate([[0.0], np.cumsum(density * seg)])
+    n_between = max(int(np.floor(count[-1])), 3)
+    # spread the integer crossings evenly in "count", leaving half a step free at both ends
+    targets = (np.arange(n_between) + 0.5) * count[-1] / n_between
+    idx = np.clip(np.searchsorted(count, targets), 0, len(loop) - 1)
+    idx = np.unique(idx)
+    keep = (s[idx] > config.spacing / 3) & (s[idx] < length - config.spacing / 3)
+    idx = idx[keep]
+    start = np.asarray(start, dtype=float)
+    mid = np.column_stack([loop[idx], heading[idx]])
+    points = np.vstack([start, mid, start])
+    return Waypoints(points, loop, s[:-1], clearance, length)

@@ -1,0 +1,138 @@
+"""Point-to-line ICP (Censi, "An ICP variant using a point-to-line metric", ICRA 2008), vectorized.
+
+`match(reference, points, guess, config)` finds the pose q = (x, y, theta) of the current scan's frame in
+the reference (keyframe) scan's frame minimising sum_i w_i (n_i . (R(theta) p_i + t - q_i))^2, with
+q_i, n_i the nearest reference point and its line normal. Each iteration is one Gauss-Newton step on
+the linearised residuals (exact in x, y; first order in theta) with iteratively re-weighted robust
+weights:
+
+- the residual scale s is the `outliers_adaptive_order` quantile of |r| divided by the same quantile of a
+  unit Gaussian (so s estimates the residual sigma), floored at sigma / 2;
+- w_i = line_quality_i / (1 + (r_i / (outliers_adaptive_mult * s))^2) (Cauchy): large residuals lose
+  weight smoothly but are never cut by rank, so the few correspondences that fix the motion along a
+  corridor (box faces, end walls) keep pulling.
+
+Degeneracy: the information matrix H = J^T W J (theta scaled by `degeneracy_length` so its units match
+x, y) is eigen-decomposed each step; along an eigen-direction whose eigenvalue (in effective
+correspondences) is below `degeneracy_min_eigenvalue` the step is zero, so that component stays at the
+guess (the prediction), as in "solution remapping" (Zhang, Kaess and Singh, ICRA 2016).
+
+Covariance: s_r^2 H^-1 with s_r^2 the weighted residual variance, the degenerate directions given a
+variance of (max_linear_correction)^2 (in scaled units): the match says nothing there.
+"""
+from typing import NamedTuple
+
+import numpy as np
+from scipy.special import erfinv
+
+from project4.scan_matching.correspondences import find_correspondences
+
+
+class MatchResult(NamedTuple):
+    """Outcome of one PL-ICP match.
+
+    pose: (3,) current scan frame in the reference frame (x [m], y [m], theta [rad]).
+    covariance: (3, 3) of pose [m^2, m rad, rad^2].
+    information: (3,) eigenvalues of the scaled information matrix [effective correspondences].
+    degenerate: number of eigen-directions that kept the guess (0..3).
+    correspondences: number of pairs with weight above one half.
+    residual: weighted RMS point-to-line residual [m].
+    iterations: Gauss-Newton steps taken.
+    converged: the last step was below epsilon_xy and epsilon_theta.
+    ok: the match is usable (enough correspondences, residual below max_residual, finite).
+    reason: '' when ok, else why not.
+    """
+    pose: np.ndarray
+    covariance: np.ndarray
+    information: np.ndarray
+    degenerate: int
+    correspondences: int
+    residual: float
+    iterations: int
+    converged: bool
+    ok: bool
+    reason: str
+
+
+def _failed(guess, reason, iterations=0, correspondences=0, residual=np.inf):
+    return MatchResult(np.asarray(guess, dtype=float).copy(), np.diag([1.0, 1.0, 1.0]), np.zeros(3), 3,
+                       correspondences, residual, iterations, False, False, reason)
+
+
+def gaussian_abs_quantile(order):
+    """q such that P(|z| <= q) = order for a unit Gaussian z."""
+    return float(np.sqrt(2.0) * erfinv(order))
+
+
+def match(reference, points, guess, config):
+    """PL-ICP of `points` (N, 2) [m] (current scan frame) against `reference` (a correspondences.Reference).
+
+    guess: (3,) initial pose of the current frame in the reference frame (the prediction).
+    config: LaserScanMatcherConfig (max_iterations, max_correspondence_dist, epsilon_xy, epsilon_theta,
+    sigma, outliers_adaptive_order, outliers_adaptive_mult, use_point_to_line_distance,
+    min_correspondences, max_residual, degeneracy_min_eigenvalue, degeneracy_length,
+    max_linear_correction). Returns a MatchResult (never raises on bad geometry: ok=False instead).
+    """
+    x = np.asarray(guess, dtype=float).copy()
+    points = np.asarray(points, dtype=float)
+    if reference.tree is None or len(points) < config.min_correspondences:
+        return _failed(x, 'too few valid readings')
+    z_order = gaussian_abs_quantile(config.outliers_adaptive_order)
+    scale_len = config.degeneracy_length
+    d = np.array([1.0, 1.0, 1.0 / scale_len])
+    point_to_line = bool(config.use_point_to_line_distance)
+    converged = False
+    stats = None
+    it = 0
+    for it in range(1, config.max_iterations + 1):
+        c, s = np.cos(x[2]), np.sin(x[2])
+        rotated = points @ np.array([[c, s], [-s, c]])      # R(theta) p
+        moved = rotated + x[:2]
+        qi, rj = find_correspondences(reference, moved, config.max_correspondence_dist)
+        if len(qi) < config.min_correspondences:
+            return _failed(x, f'too few correspondences ({len(qi)})', it, len(qi))
+        p = moved[qi]
+        rp = rotated[qi]
+        q = reference.points[rj]
+        quality = reference.weights[rj]
+        if point_to_line:
+            n = reference.normals[rj]
+        else:  # point-to-point: the two axis residuals of each pair
+            k = len(qi)
+            n = np.tile(np.eye(2), (k, 1))
+            p, rp, q = np.repeat(p, 2, axis=0), np.repeat(rp, 2, axis=0), np.repeat(q, 2, axis=0)
+            quality = np.repeat(quality, 2)
+        r = np.einsum('ij,ij->i', n, p - q)
+        a = np.abs(r)
+        scale = max(np.quantile(a, config.outliers_adaptive_order) / z_order, 0.5 * config.sigma)
+        w = quality / (1.0 + (r / (config.outliers_adaptive_mult * scale)) ** 2)
+        # d r / d (tx, ty, theta): (nx, ny, n . perp(R p)), perp(v) = (-vy, vx)
+        jac = np.column_stack([n[:, 0], n[:, 1], n[:, 1] * rp[:, 0] - n[:, 0] * rp[:, 1]]) * d
+        jw = jac * w[:, None]
+        hess = jac.T @ jw
+        grad = jw.T @ r
+        eigval, eigvec = np.linalg.eigh(hess)
+        good = eigval >= max(config.degeneracy_min_eigenvalue, 1e-9)
+        step = -(eigvec[:, good] @ ((eigvec[:, good].T @ grad) / eigval[good])) * d
+        stats = (w, r, eigval, eigvec, good)
+        if not np.all(np.isfinite(step)):
+            return _failed(guess, 'diverged', it, len(qi))
+        x = x + step
+        x[2] = (x[2] + np.pi) % (2.0 * np.pi) - np.pi
+        if np.hypot(step[0], step[1]) < config.epsilon_xy and abs(step[2]) < config.epsilon_theta:
+            converged = True
+            break
+    w, r, eigval, eigvec, good = stats
+    wsum = w.sum()
+    res_var = float(np.sum(w * r * r) / max(wsum - 3.0, 1.0))
+    residual = float(np.sqrt(np.sum(w * r * r) / max(wsum, 1e-12)))
+    ncorr = int(np.count_nonzero(w > 0.5))
+    var = np.where(good, res_var / np.maximum(eigval, 1e-12), config.max_linear_correction ** 2)
+    cov = (eigvec * var) @ eigvec.T
+    cov = cov * np.outer(d, d)
+    ok, reason = True, ''
+    if ncorr < config.min_correspondences:
+        ok, reason = False, f'too few correspondences ({ncorr})'
+    elif residual > config.max_residual:
+        ok, reason = False, f'residual {residual:.3f} m above max_residual {config.max_residual} m'
+    return MatchResult(x, cov, eigval, int(np.count_nonzero(~good)), ncorr, residual, it, converged, ok, reason)
