@@ -24,7 +24,7 @@ def test_slice_counts_units_and_time():
     valid = log.ranges[np.isfinite(log.ranges)]
     assert valid.min() >= 0.001 and valid.max() <= mines.RANGE_MAX
     assert log.ranges[0, 0] != log.ranges[0, 0]                           # 0 mm -> NaN
-    assert log.ranges[0, 177] == pytest.approx(2.229)                     # [m], token 24 + 177
+    assert log.ranges[0, 174] == pytest.approx(2.229)                     # [m], token 24 + 174
 
 
 @needs_data

@@ -6,8 +6,8 @@ encoder counts, tokens 24 ... 24 + 681 the 682 ranges [mm] (0 = no return); the 
 The rover (BreezySLAM's `Rover`): wheel radius 77 mm, half axle 165 mm, 2000 ticks per wheel revolution
 (BreezySLAM converts ticks * 180 / 2000 to degrees but also doubles its ds and dtheta, which cancels).
 The laser (BreezySLAM's `MinesLaser`, a Hokuyo URG-04LX): 682 beams over 240 deg, counter-clockwise from
-the right (beam 0 at -120 deg), ranges 0.02-5.6 m (CoreSLAM uses 4 m for "no detection"), mounted 145 mm ahead of the axle centre; CoreSLAM
-skips the first and last 70 beams (detection margin).
+the right (beam 0 at -120 deg), ranges 0.02-5.6 m (CoreSLAM uses 4 m for "no detection"), mounted
+145 mm ahead of the axle centre; CoreSLAM skips the first and last 70 beams (detection margin).
 """
 from typing import NamedTuple
 

@@ -1,1 +1,13 @@
-"""Monte Carlo localization (AMCL): motion and sensor models, KLD-sampling, resampling, clustering."""
+"""Monte Carlo localization (AMCL): motion and sensor models, KLD-sampling, resampling, clustering.
+
+Entry point: `AmclFilter` (particle_filter.py, whose docstring gives the API) with `AmclConfig`
+(config.py: every ROS amcl parameter with its default).
+"""
+from project4.localization.config import AmclConfig
+from project4.localization.particle_filter import (LASER_MODELS, AmclFilter, Estimate, UpdateResult,
+                                                   make_laser_model)
+from project4.localization.motion_models import ODOM_MODELS, make_odometry_model
+from project4.localization.beams import Beams, select_beams
+
+__all__ = ['AmclConfig', 'AmclFilter', 'Beams', 'Estimate', 'LASER_MODELS', 'ODOM_MODELS', 'UpdateResult',
+           'make_laser_model', 'make_odometry_model', 'select_beams']

@@ -23,7 +23,7 @@ _BITS = 21
 def kld_sample_bound(k, err, z):
     """Fox's bound n(k) (float, not rounded) for k >= 2 occupied bins; 0 for k <= 1. k may be an array."""
     k = np.asarray(k, dtype=np.float64)
-    km1 = np.maximum(k - 1.0, 1e-300)
+    km1 = np.maximum(k - 1.0, 1.0)
     b = 2.0 / (9.0 * km1)
     n = km1 / (2.0 * err) * (1.0 - b + np.sqrt(b) * z) ** 3
     return np.where(k > 1, n, 0.0)

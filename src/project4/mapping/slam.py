@@ -5,8 +5,9 @@ Each update (after linearUpdate / angularUpdate of odometry travel, or temporalU
    from gmapping's model (std srr * |d| + srt * |dtheta| in translation, str * |d| + stt * |dtheta|
    in rotation; Thrun et al., Probabilistic Robotics, sample_motion_model_odometry, Table 5.6);
 2. scan matching: every particle climbs the correlation of the (subsampled) scan endpoints with the
-   map from its sampled pose (scan_correlation.hill_climb, GMapping's ScanMatcher::optimize);
-3. weights: w_i *= exp(log_likelihood_i / ogain), normalized;
+   map, times the motion prior around its odometry prediction, from its sampled pose
+   (scan_correlation.hill_climb, GMapping's ScanMatcher::optimize and its improved proposal);
+3. weights: w_i *= exp((log likelihood_i + log prior_i) / ogain), normalized;
 4. map: the scan is added to the log-odds grid (every beam) from the best particle's pose;
 5. resampling: when N_eff = 1 / sum(w^2) < resampleThreshold * N, systematic resampling
    (project4.localization.resampling), weights reset to uniform.
@@ -29,7 +30,7 @@ import numpy as np
 from project4.geometry import compose, inverse, relative, wrap_angle
 from project4.localization.resampling import effective_sample_size, systematic_resample
 from project4.mapping.log_odds_grid import LogOddsGrid
-from project4.mapping.scan_correlation import DistanceField, hill_climb, log_likelihood
+from project4.mapping.scan_correlation import DistanceField, hill_climb, log_likelihood, log_motion_prior, score
 from project4.mapping.slam_config import SlamConfig
 
 
@@ -37,13 +38,22 @@ class SlamInputError(ValueError):
     """A scan or odometry pose that cannot be used (wrong sizes, NaN pose, time going backwards)."""
 
 
-def sample_odometry_motion(particles, delta, config, rng):
-    """Particles (N, 3) moved by the odometry increment delta (3,) (in the robot frame), with noise."""
-    n = particles.shape[0]
+MIN_STD = np.array([0.002, 0.002, 0.002])  # [m, m, rad] floor of the motion noise (no zero-width prior)
+
+
+def motion_std(delta, config):
+    """(3,) std of (forward, lateral, theta) error of an odometry increment delta (3,) [m, m, rad]."""
     trans = float(np.hypot(delta[0], delta[1]))
     rot = abs(float(delta[2]))
     sigma_t = config.srr * trans + config.srt * rot
     sigma_r = config.str_ * trans + config.stt * rot
+    return np.maximum(np.array([sigma_t, sigma_t, sigma_r]), MIN_STD)
+
+
+def sample_odometry_motion(particles, delta, config, rng):
+    """Particles (N, 3) moved by the odometry increment delta (3,) (in the robot frame), with noise."""
+    n = particles.shape[0]
+    sigma_t, _, sigma_r = motion_std(delta, config)
     noisy = np.empty((n, 3))
     noisy[:, 0] = delta[0] + rng.normal(0.0, 1.0, n) * sigma_t
     noisy[:, 1] = delta[1] + rng.normal(0.0, 1.0, n) * sigma_t
@@ -148,7 +158,8 @@ class ParticleSlam:
         py = d * np.sin(a)
         pts = np.stack([self.laser_pose[0] + lc * px - ls * py, self.laser_pose[1] + ls * px + lc * py], axis=1)
         hit_v = hit[valid]
-        match = pts[hit_v][::c.lskip + 1]
+        near = hit_v & (use[valid] < c.maxUrange - 1.0)
+        match = pts[near][::c.lskip + 1]
         return pts, hit_v, match
 
     def _integrate(self, pose, pts, hit):
@@ -198,13 +209,18 @@ class ParticleSlam:
         if not (moved or timed):
             return False
 
+        predicted = compose(self.particles, delta)
         sampled = sample_odometry_motion(self.particles, delta, c, self.rng)
         if match.shape[0] > 0:
-            matched, scores = hill_climb(self.field, sampled, match, c.sigma, c.lstep, c.astep, c.iterations)
-            good = scores >= c.minimumScore
+            std = np.tile(motion_std(delta, c), (c.particles, 1))
+            matched, objective = hill_climb(self.field, sampled, match, c.sigma, c.lstep, c.astep, c.iterations,
+                                            predicted, std)
+            good = score(self.field, matched, match, c.sigma) >= c.minimumScore
             self.particles = np.where(good[:, None], matched, sampled)
             self.particles[:, 2] = wrap_angle(self.particles[:, 2])
-            self.log_weights = self.log_weights + log_likelihood(self.field, self.particles, match, c.lsigma) / c.ogain
+            gain = (log_likelihood(self.field, self.particles, match, c.lsigma)
+                    + log_motion_prior(self.particles, predicted, std))
+            self.log_weights = self.log_weights + gain / c.ogain
             self.log_weights -= self.log_weights.max()
         else:
             self.particles = sampled

@@ -16,7 +16,8 @@ Method (all on the course's rotated matrix, `RotatedMap`, i along x, j along y):
    (c_sat / min(D, c_sat))^2 with c_sat = waypoint_margin * res: a ridge-following of the clearance up to
    c_sat (the course's waypoint_margin, 24 px = 1.2 m), plain shortest path where the space is wider.
    No path: `WaypointError` (the room map ends here).
-5. The loop is smoothed, resampled, and waypoints are placed where the integral of
+5. The loop is smoothed (smoothing.smooth_closed_path: an elastic band keeping `path_clearance` and
+   `kappa_max`, so that a car-like planner can follow it), and waypoints are placed where the integral of
    1 / spacing + |kappa| / turn_step crosses an integer: every `spacing` metres on straights, every
    `turn_step` radians of heading change in curves. Waypoint 0 and the last are the start pose.
 """
@@ -29,6 +30,8 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
 from project4.planning.map_rotation import RotatedMap
+from project4.planning.polyline import closed_curvature, resample_closed
+from project4.planning.smoothing import ClearanceField, SmoothingConfig, smooth_closed_path
 
 
 class WaypointError(RuntimeError):
@@ -42,16 +45,20 @@ class WaypointConfig:
     waypoint_margin: int = 24          # [px] clearance the loop seeks (course name and default)
     min_clearance: float = 0.3         # the loop keeps at least this clearance where the track allows
     min_start_clearance: float = 0.12  # the start must be this far from any obstacle
-    speckle_area: float = 0.02         # [m^2] obstacle components smaller than this are ignored
+    speckle_area: float = 0.0          # [m^2] obstacle components smaller than this are ignored (0: none)
     island_area: float = 1.0           # [m^2] a non-drivable component at least this large is an island
     max_islands: int = 3               # the loop goes around at most this many islands (largest first)
     start_bar: float = 0.6             # half-length of the bar across the start that the loop may not cross
     spacing: float = 3.0               # waypoint spacing on straights
-    turn_step: float = 0.7             # [rad] heading change between waypoints in curves
+    min_spacing: float = 1.5           # no two waypoints closer than this along the loop
+    turn_step: float = 1.0             # [rad] heading change between waypoints in curves
     smooth_window: float = 0.5         # moving-average window applied to the raw loop
+    smooth: bool = True                # smooth the loop (clearance and curvature limits) before placing waypoints
+    path_clearance: float = 0.35       # clearance kept by the smoothed loop (at most what the raw loop has)
+    kappa_max: float = 0.55            # [1/m] curvature limit of the smoothed loop (car: tan(0.2) / 0.325 = 0.62)
 
     def validate(self):
-        for name in ('min_clearance', 'min_start_clearance', 'spacing', 'turn_step', 'smooth_window'):
+        for name in ('min_clearance', 'min_start_clearance', 'spacing', 'min_spacing', 'path_clearance', 'kappa_max', 'turn_step', 'smooth_window'):
             value = getattr(self, name)
             if not (np.isfinite(value) and value > 0):
                 raise ValueError(f'{name} must be a positive number, got {value!r}')
@@ -239,30 +246,16 @@ def _smooth_closed(points, window):
     return out
 
 
-def resample_closed(points, ds):
-    """Resample a closed polyline (M, 2) at spacing ~ds [m], starting at points[0]."""
-    closed = np.vstack([points, points[:1]])
-    seg = np.hypot(*np.diff(closed, axis=0).T)
-    s = np.concatenate([[0.0], np.cumsum(seg)])
-    n = max(int(np.ceil(s[-1] / ds)), 8)
-    t = np.linspace(0.0, s[-1], n, endpoint=False)
-    return np.column_stack([np.interp(t, s, closed[:, 0]), np.interp(t, s, closed[:, 1])])
-
-
-def closed_curvature(points):
-    """Signed curvature [1/m] (M,) and heading [rad] (M,) of a closed polyline, central differences."""
-    prev, nxt = np.roll(points, 1, axis=0), np.roll(points, -1, axis=0)
-    d1 = (nxt - prev) / 2.0
-    d2 = nxt - 2 * points + prev
-    ds = np.maximum(np.hypot(d1[:, 0], d1[:, 1]), 1e-9)
-    kappa = (d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]) / ds ** 3
-    return kappa, np.arctan2(d1[:, 1], d1[:, 0])
-
-
 def set_waypoints(rot: RotatedMap, start, config=WaypointConfig()):
     """Waypoints around the circuit through `start` (x, y, theta); see the module docstring. -> Waypoints."""
     config.validate()
     loop, clearance = find_loop(rot, start, config)
+    if config.smooth:
+        _, dist = clearance_map(rot, 0.0)
+        field = ClearanceField(dist, rot.res, rot.map_origin_x, rot.map_origin_y)
+        limit = min(config.path_clearance, 0.95 * float(clearance.min()))
+        loop = smooth_closed_path(loop, field, SmoothingConfig(clearance=limit, kappa_max=config.kappa_max))
+        clearance, _ = field(loop)
     kappa, heading = closed_curvature(loop)
     kappa = _smooth_closed(np.column_stack([kappa, kappa]), 7)[:, 0]
     seg = np.hypot(*np.diff(np.vstack([loop, loop[:1]]), axis=0).T)
@@ -277,6 +270,11 @@ def set_waypoints(rot: RotatedMap, start, config=WaypointConfig()):
     idx = np.unique(idx)
     keep = (s[idx] > config.spacing / 3) & (s[idx] < length - config.spacing / 3)
     idx = idx[keep]
+    kept = []
+    for k in idx:  # at most a few dozen waypoints
+        if (not kept or s[k] - s[kept[-1]] >= config.min_spacing) and length - s[k] >= config.min_spacing:
+            kept.append(k)
+    idx = np.array(kept, dtype=int)
     start = np.asarray(start, dtype=float)
     mid = np.column_stack([loop[idx], heading[idx]])
     points = np.vstack([start, mid, start])

@@ -4,8 +4,8 @@ Parameter names and defaults follow laser_scan_matcher (and the CSM options it f
 YAML file written for it loads here. The parameters fall in three groups:
 
 - used with the same meaning: frames, prediction switches, keyframes, outputs, `max_iterations`,
-  `max_correspondence_dist`, `epsilon_xy`, `epsilon_theta`, `sigma`, `orientation_neighbourhood`,
-  `clustering_threshold`, `use_point_to_line_distance`, `do_compute_covariance` (accepted; a covariance is
+  `max_correspondence_dist`, `epsilon_xy`, `epsilon_theta`, `sigma`,
+  `clustering_threshold` (a gap that ends a fitted line), `use_point_to_line_distance`, `do_compute_covariance` (accepted; a covariance is
   always computed, it is cheap), `position_covariance` / `orientation_covariance` (the floor added to
   the match covariance).
 - used with a documented change of meaning:
@@ -14,14 +14,17 @@ YAML file written for it loads here. The parameters fall in three groups:
   matching collapse in long corridors).
   `max_linear_correction` [m], `max_angular_correction_deg` [deg] -- the largest accepted difference
   between the match and the prediction; beyond it the match is refused and the prediction used.
+  `use_corr_tricks` -- 1: search the keyframe beams around each point's projected bearing (Censi's
+  use of the angular order; `corr_search_window` beams each side); 0: exact k-d tree nearest point.
   `outliers_adaptive_order`, `outliers_adaptive_mult` -- the robust residual scale is the
   `outliers_adaptive_order` quantile of |residual| (normalised to a Gaussian sigma), and each
   correspondence gets the Cauchy weight 1 / (1 + (r / (outliers_adaptive_mult * scale))^2) instead of a
   hard percentile cut.
 - accepted with no effect (listed in `ACCEPTED_WITHOUT_EFFECT`): `use_cloud_input` and the cloud_*
   options, `outliers_maxPerc` (a fixed-percentile trim drops the few correspondences that carry the
-  motion along a corridor), `use_corr_tricks` (correspondences come from a k-d tree), `restart*`,
-  `do_alpha_test*`, `do_visibility_test`, `outliers_remove_doubles`, `debug_verify_tricks`,
+  motion along a corridor), `restart*`,
+  `do_alpha_test*`, `do_visibility_test`, `orientation_neighbourhood` (lines are fitted over
+  `normal_fit_length` metres instead), `outliers_remove_doubles`, `debug_verify_tricks`,
   `use_ml_weights`, `use_sigma_weights`, `stamped_vel`, `publish_pose_stamped`,
   `publish_pose_with_covariance`, `publish_pose_with_covariance_stamped` (these three ARE published by
   the node; they are listed here only because the library does not use them).
@@ -35,9 +38,10 @@ import numpy as np
 
 ACCEPTED_WITHOUT_EFFECT = (
     'use_cloud_input', 'cloud_range_min', 'cloud_range_max', 'cloud_res', 'outliers_maxPerc',
-    'use_corr_tricks', 'restart', 'restart_threshold_mean_error', 'restart_dt', 'restart_dtheta',
+    'restart', 'restart_threshold_mean_error', 'restart_dt', 'restart_dtheta',
     'do_alpha_test', 'do_alpha_test_thresholdDeg', 'do_visibility_test', 'outliers_remove_doubles',
     'debug_verify_tricks', 'use_ml_weights', 'use_sigma_weights', 'stamped_vel', 'do_compute_covariance',
+    'orientation_neighbourhood',
 )
 
 
@@ -86,8 +90,8 @@ class LaserScanMatcherConfig:
     restart_threshold_mean_error: float = 0.01
     restart_dt: float = 1.0
     restart_dtheta: float = 0.1
-    clustering_threshold: float = 0.25  # [m] neighbours farther than this do not shape a normal
-    orientation_neighbourhood: int = 20  # beams (both sides together) used to fit a normal
+    clustering_threshold: float = 0.25  # [m] a gap this large between consecutive points ends a line
+    orientation_neighbourhood: int = 20  # accepted; line fits use normal_fit_length instead
     use_point_to_line_distance: int = 1  # 0 = point-to-point ICP
     do_alpha_test: int = 0
     do_alpha_test_thresholdDeg: float = 20.0
@@ -104,16 +108,18 @@ class LaserScanMatcherConfig:
     # project4 extensions
     min_correspondences: int = 40       # fewer weighted correspondences than this: match failed
     max_residual: float = 0.05          # [m] weighted RMS point-to-line residual above this: failed
-    degeneracy_min_eigenvalue: float = 15.0  # information [effective points] below which a direction
+    degeneracy_min_eigenvalue: float = 5.0   # information [effective points] below which a direction
     #                                          keeps the prediction (e.g. along a featureless corridor)
     degeneracy_length: float = 1.0      # [m] scales yaw against translation in the degeneracy test
+    normal_fit_length: float = 0.4      # [m] longest window along the scan a reference line is fitted to
+    corr_search_window: int = 6         # beams searched each side of the projected bearing (use_corr_tricks)
     odom_topic: str = 'odom_in'         # wheel-odometry input (the node publishes its own on `odom`)
 
     def validate(self):
         """Raise ValueError naming the first parameter whose value is out of range."""
         positive = ('max_correspondence_dist', 'max_angular_correction_deg', 'max_linear_correction',
                     'epsilon_xy', 'epsilon_theta', 'sigma', 'clustering_threshold', 'max_residual',
-                    'outliers_adaptive_mult', 'degeneracy_length')
+                    'outliers_adaptive_mult', 'degeneracy_length', 'normal_fit_length')
         for name in positive:
             value = getattr(self, name)
             if not (np.isfinite(value) and value > 0):

@@ -1,14 +1,15 @@
 """Scan points, the reference (keyframe) scan with its fitted lines, and nearest-line correspondences.
 
 The reference scan is prepared once per keyframe: each valid point gets the line fitted (principal
-axis) through its neighbours along the scan (`orientation_neighbourhood` beams, only neighbours closer
-than `clustering_threshold`), is replaced by its projection onto that line (which averages the range
-noise away) and carries the line's unit normal. A k-d tree over the reference points answers the
+axis) through a window of its neighbours along the scan (fit_lines: the longest clean one of nine
+windows, so corners stay sharp), is replaced by its projection onto that line (which averages the range
+noise away) and carries the line's unit normal. Well-fitted normals matter: a wall's normal tilted by
+noise gives spurious information along the wall, which in a corridor is the only weak direction. A k-d tree over the reference points answers the
 nearest-point queries of every ICP iteration. The point-to-line residual of a reading p paired with
 reference point q of normal n is n . (p - q) (Censi, ICRA 2008, with the line from a local fit instead
 of the two nearest points, which at 1 cm range noise and 4 mm beam spacing would be mostly noise).
 """
-from typing import NamedTuple
+from typing import NamedTuple, Optional
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -39,69 +40,151 @@ def scan_points(scan):
     return np.column_stack([r * np.cos(a), r * np.sin(a)]), idx
 
 
+FAR = 1e9  # [m] coordinate of the padding "points" of the beam-indexed table (never within reach)
+
+
 class Reference(NamedTuple):
-    """A keyframe prepared for matching: points on their fitted lines (M, 2), unit normals (M, 2),
-    per-point weights (M,) in [0, 1] (line quality), and a k-d tree over the points."""
+    """A keyframe prepared for matching.
+
+    points (M, 2) [m] on their fitted lines, normals (M, 2) unit, weights (M,) in [0, 1] (line quality),
+    tree: a k-d tree over the points (None when M = 0).
+    For the projection search (scans with evenly spaced beams): by_beam (2, B + 2 * pad) x, y of the point of
+    each beam (FAR where the beam has none), beam_to_point (B + 2 * pad,) its row in `points` (-1: none),
+    angle0 [rad] the angle of table row `pad`, increment [rad] (None: not evenly spaced), pad rows.
+    """
     points: np.ndarray
     normals: np.ndarray
     weights: np.ndarray
-    tree: cKDTree
+    tree: Optional[cKDTree]
+    by_beam: Optional[np.ndarray] = None
+    beam_to_point: Optional[np.ndarray] = None
+    angle0: float = 0.0
+    increment: Optional[float] = None
+    pad: int = 0
 
 
-def fit_lines(points, neighbourhood=20, max_distance=0.25, sigma=0.01, min_neighbours=3):
+def _window_stats(prefix, lo, hi):
+    """Count, mean (K, 2) and covariance terms of points lo..hi-1 (hi exclusive) from prefix sums."""
+    cnt = (hi - lo).astype(float)
+    sx, sy, sxx, sxy, syy = (prefix[k][hi] - prefix[k][lo] for k in range(5))
+    inv = 1.0 / np.maximum(cnt, 1.0)
+    mx, my = sx * inv, sy * inv
+    cxx = np.maximum(sxx * inv - mx * mx, 0.0)
+    cyy = np.maximum(syy * inv - my * my, 0.0)
+    cxy = sxy * inv - mx * my
+    return cnt, mx, my, cxx, cxy, cyy
+
+
+def fit_lines(points, increment, fit_length=0.4, max_gap=0.25, sigma=0.01, min_points=5):
     """Local line through each point of an ordered scan: (projected points (M, 2), normals (M, 2), weights (M,)).
 
-    neighbourhood: number of neighbours (both sides together) along the scan order; those farther than
-    max_distance [m] from the point are ignored. A point with fewer than `min_neighbours` usable
-    neighbours gets weight 0 (it is not used as a reference); one whose neighbours spread across the line
-    more than the range noise `sigma` [m] explains (a corner, clutter) gets a weight below 1.
+    points (M, 2): valid readings in beam order; increment [rad]: beam spacing (sets how many beams span
+    a length at a given range). For each point, nine windows along the scan are tried: lengths
+    fit_length, fit_length / 2, fit_length / 4 [m], centred on the point or ending at it on either side,
+    none crossing a gap larger than max_gap [m] between consecutive points. The longest window whose
+    spread across its principal axis is within 2 sigma^2 (a clean line at range noise sigma [m]) is kept,
+    so a point next to a corner takes the window on its own side. With no clean window the tightest is
+    kept and the weight drops as 1 / (1 + excess spread / sigma^2); fewer than min_points in every
+    window: weight 0. Prefix sums make every window O(1): the whole fit is O(M).
     """
     points = np.asarray(points, dtype=float)
     m = len(points)
-    half = max(1, int(neighbourhood) // 2)
     if m == 0:
         return points.copy(), np.zeros((0, 2)), np.zeros(0)
-    offsets = np.arange(-half, half + 1)
-    idx = np.arange(m)[:, None] + offsets[None, :]
-    inside = (idx >= 0) & (idx < m)
-    nb = points[np.clip(idx, 0, m - 1)]                       # (M, K, 2)
-    d2 = np.sum((nb - points[:, None, :]) ** 2, axis=2)
-    w = (inside & (d2 <= max_distance ** 2)).astype(float)   # includes the point itself
-    count = w.sum(axis=1)
-    mean = np.einsum('mk,mkd->md', w, nb) / count[:, None]
-    dev = (nb - mean[:, None, :]) * w[:, :, None]
-    cxx = np.einsum('mk,mk->m', dev[..., 0], dev[..., 0]) / count
-    cyy = np.einsum('mk,mk->m', dev[..., 1], dev[..., 1]) / count
-    cxy = np.einsum('mk,mk->m', dev[..., 0], dev[..., 1]) / count
+    x, y = points[:, 0], points[:, 1]
+    prefix = [np.concatenate([[0.0], np.cumsum(v)]) for v in (x, y, x * x, x * y, y * y)]
+    gap = np.hypot(np.diff(x), np.diff(y)) > max_gap
+    seg = np.concatenate([[0], np.cumsum(gap)])
+    seg_start = np.flatnonzero(np.concatenate([[True], gap]))
+    seg_end = np.concatenate([seg_start[1:], [m]])
+    lo_bound, hi_bound = seg_start[seg], seg_end[seg]           # this point's segment [lo, hi)
+    idx = np.arange(m)
+    spacing = np.maximum(np.hypot(x, y) * abs(increment), 1e-4)  # [m] between beams at this range
+    best_cnt = np.zeros(m)
+    best_score = np.full(m, np.inf)
+    best = None
+    clean_limit = 2.0 * sigma ** 2
+    for length in (fit_length, 0.5 * fit_length, 0.25 * fit_length):
+        n = np.maximum(np.ceil(length / spacing).astype(np.intp), 2)
+        half = n // 2
+        for lo, hi in ((idx - half, idx + half + 1), (idx - n, idx + 1), (idx, idx + n + 1)):
+            lo = np.maximum(lo, lo_bound)
+            hi = np.minimum(hi, hi_bound)
+            cnt, mx, my, cxx, cxy, cyy = _window_stats(prefix, lo, hi)
+            half_sum = 0.5 * (cxx + cyy)
+            lam_small = np.maximum(half_sum - np.sqrt((0.5 * (cxx - cyy)) ** 2 + cxy ** 2), 0.0)
+            enough = cnt >= min_points
+            clean = enough & (lam_small <= clean_limit)
+            # clean windows rank by count (more points, better normal); others by spread, after all clean
+            score = np.where(clean, -cnt, np.where(enough, lam_small, np.inf))
+            take = score < best_score
+            if best is None:
+                best = [mx.copy(), my.copy(), cxx.copy(), cxy.copy(), cyy.copy(), lam_small.copy()]
+            for arr, new in zip(best, (mx, my, cxx, cxy, cyy, lam_small)):
+                arr[take] = new[take]
+            best_score = np.where(take, score, best_score)
+            best_cnt = np.where(take, cnt, best_cnt)
+    mx, my, cxx, cxy, cyy, lam_small = best
     tangent_angle = 0.5 * np.arctan2(2.0 * cxy, cxx - cyy)
     normals = np.column_stack([-np.sin(tangent_angle), np.cos(tangent_angle)])
-    half_sum = 0.5 * (cxx + cyy)
-    root = np.sqrt((0.5 * (cxx - cyy)) ** 2 + cxy ** 2)
-    lam_small = np.maximum(half_sum - root, 0.0)
-    # line quality: 1 when the spread across the line is range noise, -> 0 as it exceeds it
     excess = np.maximum(lam_small - sigma ** 2, 0.0)
-    weights = 1.0 / (1.0 + excess / sigma ** 2)
-    weights[count < min_neighbours + 1] = 0.0
-    projected = points - normals * np.sum((points - mean) * normals, axis=1)[:, None]
+    weights = np.where(best_score < np.inf, 1.0 / (1.0 + excess / sigma ** 2), 0.0)
+    offset = (x - mx) * normals[:, 0] + (y - my) * normals[:, 1]
+    projected = points - normals * offset[:, None]
     return projected, normals, weights
 
 
-def build_reference(points, neighbourhood=20, max_distance=0.25, sigma=0.01):
-    """Reference for matching from the ordered valid points (M, 2) of a keyframe scan (its own frame)."""
-    projected, normals, weights = fit_lines(points, neighbourhood, max_distance, sigma)
+def build_reference(points, beams, angles, fit_length=0.4, max_gap=0.25, sigma=0.01, window=6):
+    """Reference for matching from the ordered valid points (M, 2) of a keyframe scan (its own frame).
+
+    beams (M,) int: the points' beam indices; angles (B,) [rad]: all beam angles of the scan. Evenly
+    spaced angles enable the projection search (window: beams searched on each side; 0 = k-d tree only).
+    fit_length, max_gap, sigma: see fit_lines.
+    """
+    angles = np.asarray(angles, dtype=float)
+    increment = float(np.mean(np.diff(angles))) if len(angles) > 1 else 0.0
+    projected, normals, weights = fit_lines(points, increment, fit_length, max_gap, sigma)
     keep = weights > 0.05
     projected, normals, weights = projected[keep], normals[keep], weights[keep]
-    return Reference(projected, normals, weights, cKDTree(projected) if len(projected) else None)
+    tree = cKDTree(projected) if len(projected) else None
+    if len(angles) < 2 or window < 1:
+        return Reference(projected, normals, weights, tree)
+    steps = np.diff(angles)
+    inc = float(steps.mean())
+    if not (abs(inc) > 1e-9 and np.allclose(steps, inc, rtol=0.0, atol=1e-6 + 1e-3 * abs(inc))):
+        return Reference(projected, normals, weights, tree)
+    pad = int(window)
+    table = np.full((2, len(angles) + 2 * pad), FAR)
+    row = np.full(len(angles) + 2 * pad, -1, dtype=np.intp)
+    kept_beams = np.asarray(beams)[keep] + pad
+    table[:, kept_beams] = projected.T
+    row[kept_beams] = np.arange(len(projected))
+    return Reference(projected, normals, weights, tree, table, row, float(angles[0]), inc, pad)
 
 
-def find_correspondences(reference, points, max_dist):
-    """Nearest reference point of each query point (N, 2) within max_dist [m].
+def find_correspondences(reference, points, max_dist, projection=True):
+    """Nearest reference point of each query point (N, 2) [m, reference frame] within max_dist [m].
 
-    Returns (query indices (K,), reference indices (K,)) of the pairs found.
+    projection (and a reference with a beam table): search only the `pad` beams on each side of the
+    beam whose bearing the point projects to (the keyframe is ordered by angle; Censi's trick), else an
+    exact k-d tree query. Returns (query indices (K,), reference indices (K,)) of the pairs found.
     """
     if reference.tree is None or len(points) == 0:
         empty = np.zeros(0, dtype=np.intp)
         return empty, empty
+    if projection and reference.increment is not None:
+        pad = reference.pad
+        bearing = np.arctan2(points[:, 1], points[:, 0])
+        centre = np.rint((bearing - reference.angle0) / reference.increment).astype(np.intp) + pad
+        np.clip(centre, pad, reference.by_beam.shape[1] - pad - 1, out=centre)
+        cols = centre[:, None] + np.arange(-pad, pad + 1)[None, :]       # (N, 2 pad + 1)
+        dx = reference.by_beam[0][cols] - points[:, 0:1]
+        dy = reference.by_beam[1][cols] - points[:, 1:2]
+        d2 = dx * dx + dy * dy
+        best = np.argmin(d2, axis=1)
+        rows = np.arange(len(points))
+        found = np.flatnonzero(d2[rows, best] <= max_dist * max_dist)
+        return found, reference.beam_to_point[cols[found, best[found]]]
     dist, j = reference.tree.query(points, k=1, distance_upper_bound=max_dist, workers=1)
     found = np.flatnonzero(np.isfinite(dist))
     return found, j[found]

@@ -166,7 +166,7 @@ class KeyframeOdometry:
         kf = self._keyframe
         predicted_laser = compose(predicted_base, self.base_to_laser)
         guess = relative(kf.laser_pose, predicted_laser)
-        points, _ = scan_points(scan)
+        points, beams_idx = scan_points(scan)
         result = match(kf.reference, points, guess, cfg)
         reason = result.reason
         if result.ok:
@@ -181,7 +181,7 @@ class KeyframeOdometry:
             self.stats.fallbacks += 1
             self.stats.last_fallback_reason = reason
             self._accept(predicted_base, dt, matched=False)
-            self._start_keyframe(scan, stamp, points)
+            self._start_keyframe(scan, stamp, points, beams_idx)
             return self._update(stamp, FALLBACK, reason, True, 0, result)
 
         self.stats.matched += 1
@@ -193,7 +193,7 @@ class KeyframeOdometry:
         new_kf = (np.hypot(result.pose[0], result.pose[1]) > cfg.kf_dist_linear
                   or abs(result.pose[2]) > cfg.kf_dist_angular)
         if new_kf:
-            self._start_keyframe(scan, stamp, points)
+            self._start_keyframe(scan, stamp, points, beams_idx)
         else:
             self._last_stamp = stamp
         return self._update(stamp, MATCHED, '', new_kf, result.degenerate, result)
@@ -221,11 +221,12 @@ class KeyframeOdometry:
             self.twist_covariance = np.eye(3) * 1.0
         self.pose = base
 
-    def _start_keyframe(self, scan, stamp, points=None):
+    def _start_keyframe(self, scan, stamp, points=None, beams=None):
         if points is None:
-            points, _ = scan_points(scan)
+            points, beams = scan_points(scan)
         cfg = self.config
-        ref = build_reference(points, cfg.orientation_neighbourhood, cfg.clustering_threshold, cfg.sigma)
+        ref = build_reference(points, beams, scan.angles, cfg.normal_fit_length, cfg.clustering_threshold,
+                              cfg.sigma, cfg.corr_search_window if cfg.use_corr_tricks else 0)
         self._keyframe = _Keyframe(self.laser_pose, ref, len(scan.ranges), self.pose_covariance.copy())
         self.stats.keyframes += 1
         self._last_stamp = stamp

@@ -88,7 +88,7 @@ def match(reference, points, guess, config):
         c, s = np.cos(x[2]), np.sin(x[2])
         rotated = points @ np.array([[c, s], [-s, c]])      # R(theta) p
         moved = rotated + x[:2]
-        qi, rj = find_correspondences(reference, moved, config.max_correspondence_dist)
+        qi, rj = find_correspondences(reference, moved, config.max_correspondence_dist, bool(config.use_corr_tricks))
         if len(qi) < config.min_correspondences:
             return _failed(x, f'too few correspondences ({len(qi)})', it, len(qi))
         p = moved[qi]
@@ -104,7 +104,8 @@ def match(reference, points, guess, config):
             quality = np.repeat(quality, 2)
         r = np.einsum('ij,ij->i', n, p - q)
         a = np.abs(r)
-        scale = max(np.quantile(a, config.outliers_adaptive_order) / z_order, 0.5 * config.sigma)
+        kth = min(int(config.outliers_adaptive_order * len(a)), len(a) - 1)
+        scale = max(np.partition(a, kth)[kth] / z_order, 0.5 * config.sigma)
         w = quality / (1.0 + (r / (config.outliers_adaptive_mult * scale)) ** 2)
         # d r / d (tx, ty, theta): (nx, ny, n . perp(R p)), perp(v) = (-vy, vx)
         jac = np.column_stack([n[:, 0], n[:, 1], n[:, 1] * rp[:, 0] - n[:, 0] * rp[:, 1]]) * d

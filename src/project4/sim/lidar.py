@@ -79,7 +79,7 @@ class RayCaster:
 
     def _candidates(self, ox, oy, max_range):
         """Indices of segments facing (ox, oy) and within max_range of it."""
-        facing = self.nx * ox + self.ny * oy > self.offset
+        facing = self.nx * ox + self.ny * oy > self.offset + 1e-9  # strictly in front (not on its line)
         ddx = np.maximum(np.maximum(self.xmin - ox, ox - self.xmax), 0.0)
         ddy = np.maximum(np.maximum(self.ymin - oy, oy - self.ymax), 0.0)
         near = ddx * ddx + ddy * ddy <= max_range * max_range
@@ -132,6 +132,7 @@ class RayCaster:
         ccw = rax * rby - ray * rbx > 0  # b lies counter-clockwise of a, seen from the origin
         lo = np.where(ccw, ua, ub)
         span = np.where(ccw, ub - ua, ua - ub) % TWO_PI
+        span[span >= np.pi] = -1.0  # only rounding makes a facing segment span pi or more: skip it
         hi = lo + span
         # Each segment covers beams [k0, k1] and, when its span wraps past a0 + 2 pi, also [k2, k3].
         k0 = np.maximum(np.ceil((lo - _ANGLE_EPS) / inc), 0).astype(np.int64)

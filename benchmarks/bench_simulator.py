@@ -1,0 +1,110 @@
+#!/usr/bin/env python3
+"""Simulator core speed (no ROS): one scripted lap of the course track with every sensor on.
+
+Prints simulated seconds per wall second (target >= 20) and the time per 1081-beam scan.
+Usage: bench_simulator.py [--map maps/mymap.yaml] [--speed 2.0] [--physics-rate 200]
+"""
+import argparse
+import math
+import os
+import time
+
+import numpy as np
+
+from project4.maps import load_map
+from project4.sim.config import SimulatorConfig
+from project4.sim.lidar import scan_angles
+from project4.sim.simulator import Scan, Simulator
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+# Clockwise loop through the corridor centres of the course track (clear of its boxes), back to the start.
+COURSE_LOOP = np.array([(-3.5, 12.0), (3.5, 12.0), (3.5, -11.3), (-3.5, -11.3), (-3.5, 12.0)])
+
+
+def pure_pursuit(pose, path, lookahead, wheelbase):
+    """Steering angle [rad] towards the first path point beyond `lookahead` [m] ahead along the loop."""
+    x, y, yaw = pose
+    d = np.hypot(path[:, 0] - x, path[:, 1] - y)
+    i = int(np.argmin(d))
+    ahead = np.flatnonzero(d[i:] > lookahead)
+    j = i + (int(ahead[0]) if len(ahead) else len(path) - 1 - i)
+    tx, ty = path[j]
+    alpha = math.atan2(ty - y, tx - x) - yaw
+    return math.atan2(2.0 * wheelbase * math.sin(alpha), lookahead)
+
+
+def densify(points, step=0.1):
+    out = [points[0]]
+    for a, b in zip(points[:-1], points[1:]):
+        n = max(int(np.hypot(*(b - a)) / step), 1)
+        out += [a + (b - a) * k / n for k in range(1, n + 1)]
+    return np.array(out)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    default_map = os.path.join(ROOT, 'maps', 'mymap.yaml')
+    if not os.path.exists(default_map):
+        default_map = os.path.join(ROOT, '..', 'shared', 'data', 'course', 'mymap.yaml')
+    parser.add_argument('--map', default=default_map)
+    parser.add_argument('--speed', type=float, default=2.0, help='[m/s]')
+    parser.add_argument('--physics-rate', type=float, default=200.0, help='[Hz]')
+    parser.add_argument('--control-rate', type=float, default=20.0, help='[Hz] scripted driver')
+    args = parser.parse_args()
+
+    occupancy_map = load_map(args.map)
+    config = SimulatorConfig(physics_rate=args.physics_rate)
+    t0 = time.perf_counter()
+    sim = Simulator(config, occupancy_map, np.random.default_rng(0))
+    build = time.perf_counter() - t0
+    path = densify(COURSE_LOOP)
+    lap_length = float(np.sum(np.hypot(*np.diff(COURSE_LOOP, axis=0).T)))
+
+    scan_time = [0.0]
+    scan_fn = sim.lidar.scan
+
+    def timed_scan(pose, rng):
+        t = time.perf_counter()
+        out = scan_fn(pose, rng)
+        scan_time[0] += time.perf_counter() - t
+        return out
+
+    sim.lidar.scan = timed_scan
+    period = 1.0 / args.control_rate
+    scans = 0
+    travelled = 0.0
+    last = sim.pose
+    t0 = time.perf_counter()
+    while travelled < lap_length - 0.5 and sim.time < 4.0 * lap_length / args.speed:
+        pose = sim.pose
+        remaining = np.hypot(*(path[-1] - pose[:2])) if travelled > lap_length - 3.0 else math.inf
+        sim.command(args.speed if remaining > 0.5 else 0.5, pure_pursuit(pose, path if travelled > 5 else path[:len(path) // 2],
+                                                                         1.2, config.wheelbase))
+        scans += sum(isinstance(e, Scan) for e in sim.advance(period))
+        travelled += float(np.hypot(*(sim.pose[:2] - last[:2])))
+        last = sim.pose
+    wall = time.perf_counter() - t0
+
+    # the ray caster alone, at the poses of a lap (no noise)
+    angles = scan_angles(config.num_beams, config.angle_min, config.angle_max)
+    poses = [(x, y, yaw) for x, y, yaw in zip(path[::5, 0], path[::5, 1], np.zeros(len(path[::5])))]
+    t = time.perf_counter()
+    for x, y, yaw in poses:
+        sim.caster.cast_rays((x, y), yaw + angles, config.range_max)
+    cast = (time.perf_counter() - t) / len(poses)
+
+    print(f'map {os.path.relpath(args.map)}: {len(sim.walls.rects)} wall rectangles, '
+          f'{sim.caster.num_segments} boundary segments (built in {build * 1e3:.1f} ms)')
+    print(f'lap: {travelled:.1f} m of {lap_length:.1f} m at {args.speed} m/s, {sim.collisions} collisions, '
+          f'{sim.time:.2f} s simulated, physics {args.physics_rate:g} Hz, lidar {config.num_beams} beams '
+          f'at {config.scan_rate:g} Hz ({scans} scans), encoders {config.encoder_rate:g} Hz, '
+          f'imu {config.imu_rate:g} Hz')
+    print(f'speed: {sim.time / wall:.1f} simulated s per wall s ({wall / sim.time * 1e3:.1f} ms wall per '
+          f'simulated s, target <= 50)')
+    print(f'per scan (ray cast + noise, inside the run): {scan_time[0] / max(scans, 1) * 1e3:.3f} ms; '
+          f'ray cast alone: {cast * 1e3:.3f} ms')
+    print(f'per physics step (the rest): {(wall - scan_time[0]) / sim.step_count * 1e6:.1f} us')
+
+
+if __name__ == '__main__':
+    main()

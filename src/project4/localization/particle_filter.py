@@ -1,0 +1,255 @@
+"""The AMCL filter core: adaptive (KLD-sampling) Monte Carlo localization with recovery, as ROS amcl.
+
+Usable offline with plain numpy inputs (no ROS). The models come in through a small interface and are
+chosen from dicts keyed by the parameter value:
+- motion model (`ODOM_MODELS[odom_model_type]`, motion_models.py):
+  `sample(particles (N, 3), odom_old (3,), odom_new (3,), rng) -> (N, 3)`
+- laser model (`LASER_MODELS[laser_model_type]`, likelihood_field.py / beam_model.py):
+  `log_likelihood(particles (N, 3), beams: Beams, laser_pose (3,), converged: bool) -> (N,) log p`
+
+Python API (what a replay or the ROS node uses)::
+
+    from project4.localization import AmclConfig, AmclFilter
+    f = AmclFilter(occupancy_map, AmclConfig(...), rng=np.random.default_rng(0))
+    # starts from config.initial_pose_* / initial_cov_*; or f.initialize(mean (3,), cov (3, 3));
+    # f.global_localization() spreads max_particles uniformly over free space.
+    r = f.update(odom_pose, ranges, angle_min, angle_increment, range_min, range_max, laser_pose)
+    #   odom_pose (3,): base_link in the odom frame at the scan's time [m, m, rad]
+    #   ranges (n,) [m] (NaN/inf allowed), angles [rad] in the laser frame, laser_pose (3,) in base_link
+    #   r.updated: the filter ran (motion since the last update exceeded update_min_d / update_min_a,
+    #   or a no-motion update was requested); r.resampled; r.estimate (Estimate or None): the new pose
+    #   estimate when amcl would publish one (after resampling, or the first update)
+    f.estimate            # Estimate(pose (3,), cov (3, 3), weight, n_clusters): heaviest cluster
+    f.map_to_odom(odom_pose)  # (3,) the map->odom transform that puts odom_pose at the estimate
+    f.particles, f.weights    # (N, 3), (N,) normalized
+    f.request_nomotion_update(); f.reset_odometry()   # next update takes its odom pose as the reference
+
+One update (amcl's laserReceived): motion model from the previous update's odom pose to this one; laser
+model weights; w_slow / w_fast; every resample_interval updates, KLD resampling with random free-space
+poses injected with probability max(0, 1 - w_fast / w_slow); cluster statistics for the estimate.
+
+Deviations from amcl, all deliberate: the half-cell map offset is not reproduced; weights accumulate
+between resamplings (amcl's motion model resets them to 1/N); w_avg is not divided by the particle count
+(recovery.py); an update with no usable beam moves the particles but does not weight or resample
+them (amcl would weight every particle by 1, which drives w_fast down and injects random poses);
+KLD with one occupied bin keeps min_particles (amcl: max_particles).
+"""
+from typing import NamedTuple, Optional
+
+import numpy as np
+
+from project4.geometry import compose, inverse, wrap_angle
+from project4.localization.beam_model import BeamModel
+from project4.localization.beams import Beams, select_beams
+from project4.localization.clustering import clusters
+from project4.localization.config import AmclConfig
+from project4.localization.kld import adaptive_count
+from project4.localization.likelihood_field import LikelihoodFieldModel, LikelihoodFieldProbModel
+from project4.localization.motion_models import make_odometry_model
+from project4.localization.recovery import FreeSpaceSampler, RecoveryAverages
+from project4.localization.resampling import effective_sample_size, systematic_resample
+
+LASER_MODELS = {
+    'likelihood_field': LikelihoodFieldModel,
+    'likelihood_field_prob': LikelihoodFieldProbModel,
+    'beam': BeamModel,
+}
+
+CONVERGED_DISTANCE = 0.5  # [m] amcl's pf dist_threshold: converged when every particle is this close to the mean
+
+
+def make_laser_model(occupancy_map, config):
+    """The model named by config.laser_model_type for this map; ValueError for an unknown name."""
+    try:
+        cls = LASER_MODELS[config.laser_model_type]
+    except KeyError:
+        raise ValueError(f'unknown laser_model_type {config.laser_model_type!r}, expected one of '
+                         f'{", ".join(LASER_MODELS)}') from None
+    return cls.from_config(occupancy_map, config)
+
+
+class Estimate(NamedTuple):
+    """The filter's pose estimate: mean of the heaviest cluster.
+
+    pose (3,) (x [m], y [m], yaw [rad]) in the map frame; cov (3, 3) (x, y, yaw); weight: the cluster's
+    share of the total weight; n_clusters: how many clusters the particles form.
+    """
+    pose: np.ndarray
+    cov: np.ndarray
+    weight: float
+    n_clusters: int
+
+
+class UpdateResult(NamedTuple):
+    """What one call of AmclFilter.update did (see the module doc)."""
+    updated: bool
+    resampled: bool
+    estimate: Optional[Estimate]
+    n_particles: int
+    n_beams: int
+
+
+class AmclFilter:
+    """Adaptive Monte Carlo localization on one map (see the module docstring for the API)."""
+
+    def __init__(self, occupancy_map, config=None, rng=None, odom_model=None, laser_model=None):
+        self.config = (config or AmclConfig()).validate()
+        seed = self.config.random_seed
+        self.rng = rng if rng is not None else np.random.default_rng(None if seed < 0 else seed)
+        self.odom_model = odom_model or make_odometry_model(self.config)
+        self.laser_model = None
+        self._laser_model_override = laser_model
+        self._force_update = False
+        self.set_map(occupancy_map)
+
+    # -- set-up -----------------------------------------------------------------------------------
+    def set_map(self, occupancy_map, mean=None, cov=None):
+        """Use a new map (distance field, free space) and re-initialize around mean/cov (default: config)."""
+        self.map = occupancy_map
+        self.laser_model = self._laser_model_override or make_laser_model(occupancy_map, self.config)
+        self.free_space = FreeSpaceSampler(occupancy_map)
+        self.recovery = RecoveryAverages(self.config.recovery_alpha_slow, self.config.recovery_alpha_fast)
+        self.initialize(self.config.initial_pose if mean is None else mean,
+                        self.config.initial_cov if cov is None else cov)
+
+    def initialize(self, mean, cov):
+        """max_particles drawn from N(mean (3,), cov (3, 3)); the next update takes its odom as reference."""
+        mean = np.asarray(mean, dtype=float)
+        cov = np.asarray(cov, dtype=float)
+        if mean.shape != (3,) or not np.all(np.isfinite(mean)):
+            raise ValueError(f'initial pose must be 3 finite numbers, got {mean!r}')
+        if cov.shape != (3, 3) or not np.all(np.isfinite(cov)):
+            raise ValueError(f'initial covariance must be a finite 3x3 matrix, got {cov!r}')
+        cov = 0.5 * (cov + cov.T)
+        vals, vecs = np.linalg.eigh(cov)
+        if vals.min() < -1e-9 * max(1.0, vals.max()):
+            raise ValueError(f'initial covariance is not positive semi-definite (eigenvalues {vals})')
+        n = self.config.max_particles
+        z = self.rng.standard_normal((n, 3)) * np.sqrt(np.clip(vals, 0.0, None))
+        p = mean + z @ vecs.T
+        p[:, 2] = wrap_angle(p[:, 2])
+        self._set_particles(p)
+
+    def global_localization(self):
+        """max_particles uniform over the map's free space (amcl's global_localization service)."""
+        self._set_particles(self.free_space.sample(self.config.max_particles, self.rng))
+
+    def _set_particles(self, particles):
+        self.particles = np.ascontiguousarray(particles, dtype=np.float64)
+        self.weights = np.full(len(particles), 1.0 / len(particles))
+        self._odom = None
+        self._resample_count = 0
+        self.recovery.reset()
+        self.converged = self._is_converged()
+        self._estimate = self._compute_estimate()
+
+    def request_nomotion_update(self):
+        """The next update runs even without motion (amcl's request_nomotion_update)."""
+        self._force_update = True
+
+    def reset_odometry(self):
+        """Forget the reference odom pose: the next update takes its odom pose as the reference, no motion."""
+        self._odom = None
+
+    # -- state ------------------------------------------------------------------------------------
+    @property
+    def n_particles(self):
+        return int(self.particles.shape[0])
+
+    @property
+    def estimate(self):
+        """The latest Estimate (heaviest cluster)."""
+        return self._estimate
+
+    def map_to_odom(self, odom_pose, pose=None):
+        """(3,) pose of the odom frame in the map frame such that it (+) odom_pose = pose (default: estimate)."""
+        pose = self._estimate.pose if pose is None else np.asarray(pose, dtype=float)
+        return compose(pose, inverse(np.asarray(odom_pose, dtype=float)))
+
+    # -- one filter step --------------------------------------------------------------------------
+    def update(self, odom_pose, ranges, angle_min, angle_increment, range_min=0.0, range_max=np.inf,
+               laser_pose=(0.0, 0.0, 0.0)):
+        """One scan (see the module doc). Raises ValueError for a non-finite odom pose or an empty scan."""
+        c = self.config
+        beams = select_beams(ranges, angle_min, angle_increment, range_min, range_max, c.laser_max_beams,
+                             c.laser_min_range, c.laser_max_range)
+        return self.update_beams(odom_pose, beams, laser_pose)
+
+    def update_beams(self, odom_pose, beams: Beams, laser_pose=(0.0, 0.0, 0.0)):
+        """update() with beams already selected (project4.localization.beams.select_beams)."""
+        odom = np.asarray(odom_pose, dtype=float)
+        laser_pose = np.asarray(laser_pose, dtype=float)
+        if odom.shape != (3,) or not np.all(np.isfinite(odom)):
+            raise ValueError(f'odom pose must be 3 finite numbers, got {odom_pose!r}')
+        if laser_pose.shape != (3,) or not np.all(np.isfinite(laser_pose)):
+            raise ValueError(f'laser pose must be 3 finite numbers, got {laser_pose!r}')
+        first = self._odom is None
+        if not first:
+            delta = odom - self._odom
+            delta[2] = wrap_angle(delta[2])
+            moved = (abs(delta[0]) > self.config.update_min_d or abs(delta[1]) > self.config.update_min_d
+                     or abs(delta[2]) > self.config.update_min_a)
+            if not (moved or self._force_update):
+                return UpdateResult(False, False, None, self.n_particles, 0)
+            self.particles = self.odom_model.sample(self.particles, self._odom, odom, self.rng)
+        self._force_update = False
+        self._odom = odom
+        n_beams = beams.n_valid
+        if n_beams == 0:
+            return UpdateResult(True, False, self._refresh_estimate() if first else None, self.n_particles, 0)
+        log_p = self.laser_model.log_likelihood(self.particles, beams, laser_pose, self.converged)
+        self._weigh(log_p)
+        resampled = False
+        self._resample_count += 1
+        if self._resample_count % self.config.resample_interval == 0:
+            resampled = self._resample()
+        estimate = self._refresh_estimate() if (resampled or first) else None
+        return UpdateResult(True, resampled, estimate, self.n_particles, n_beams)
+
+    def _weigh(self, log_p):
+        log_p = np.where(np.isfinite(log_p), log_p, -np.inf)
+        m = log_p.max()
+        if not np.isfinite(m):
+            self.weights = np.full(self.n_particles, 1.0 / self.n_particles)
+            return
+        w = self.weights * np.exp(log_p - m)
+        total = w.sum()
+        if not (total > 0.0 and np.isfinite(total)):
+            self.weights = np.full(self.n_particles, 1.0 / self.n_particles)
+            return
+        self.recovery.update(m + np.log(total))   # log sum_i w_i p_i, prior weights normalized
+        self.weights = w / total
+
+    def _resample(self):
+        c = self.config
+        n = self.n_particles
+        if c.selective_resampling and effective_sample_size(self.weights) > 0.5 * n:
+            return False
+        m = c.max_particles
+        idx = systematic_resample(self.weights, m, self.rng)
+        cand = self.particles[self.rng.permutation(idx)]
+        w_diff = self.recovery.random_fraction
+        if w_diff > 0.0:
+            rand = self.rng.random(m) < w_diff
+            k = int(np.count_nonzero(rand))
+            if k:
+                cand[rand] = self.free_space.sample(k, self.rng)
+            self.recovery.reset()
+        keep = adaptive_count(cand, c.kld_err, c.kld_z, c.min_particles, c.max_particles)
+        self.particles = np.ascontiguousarray(cand[:keep])
+        self.weights = np.full(keep, 1.0 / keep)
+        self.converged = self._is_converged()
+        return True
+
+    def _is_converged(self):
+        mean = self.particles[:, :2].mean(axis=0)
+        return bool(np.all(np.abs(self.particles[:, :2] - mean) <= CONVERGED_DISTANCE))
+
+    def _compute_estimate(self):
+        cl = clusters(self.particles, self.weights)
+        best = cl[0]
+        return Estimate(best.mean, best.cov, best.weight, len(cl))
+
+    def _refresh_estimate(self):
+        self._estimate = self._compute_estimate()
+        return self._estimate

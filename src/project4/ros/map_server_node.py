@@ -1,0 +1,74 @@
+"""map_server: serve a map_server map (YAML + PGM/PNG) as a latched /map, /map_metadata and static_map.
+
+Command line as ROS map_server: `map_server MAP.yaml` (or the `~yaml_filename` parameter when no file is
+given). Parameters: `~frame_id` (default "map"). A bad map stops the node with one line naming the file,
+the field and the value, and exit status 1.
+"""
+import sys
+from dataclasses import dataclass
+
+import rospy
+from nav_msgs.msg import MapMetaData, OccupancyGrid
+from nav_msgs.srv import GetMap, GetMapResponse
+
+from project4.maps import MapError, load_map
+from project4.ros.conversions import occupancy_map_to_msg
+from project4.ros.params import load_config_or_exit
+
+
+@dataclass(frozen=True)
+class MapServerConfig:
+    """map_server's parameters. frame_id: frame of the published map; yaml_filename: the map when not on argv."""
+    frame_id: str = 'map'
+    yaml_filename: str = ''
+
+    def validate(self):
+        if not self.frame_id or self.frame_id.strip() != self.frame_id:
+            raise ValueError(f'parameter frame_id must be a non-empty frame name, got {self.frame_id!r}')
+
+
+class MapServerNode:
+    """Publishes one OccupancyMap, latched, and answers static_map with it."""
+
+    def __init__(self, occupancy_map, config):
+        self.config = config
+        self.msg = occupancy_map_to_msg(occupancy_map, frame_id=config.frame_id, stamp=rospy.Time.now())
+        self.map_pub = rospy.Publisher('map', OccupancyGrid, queue_size=1, latch=True)
+        self.meta_pub = rospy.Publisher('map_metadata', MapMetaData, queue_size=1, latch=True)
+        self.service = rospy.Service('static_map', GetMap, self.handle_get_map)
+        self.meta_pub.publish(self.msg.info)
+        self.map_pub.publish(self.msg)
+
+    def handle_get_map(self, _request):
+        return GetMapResponse(map=self.msg)
+
+
+def _fail(message):
+    sys.stderr.write(f'map_server: {message}\n')
+    sys.exit(1)
+
+
+def main(argv=None):
+    args = rospy.myargv(sys.argv if argv is None else argv)[1:]
+    if len(args) > 1:
+        _fail(f'expected one map YAML on the command line, got {len(args)} arguments: {" ".join(args)}')
+    occupancy_map = None
+    if args:  # load before contacting the master, so a bad file fails at once
+        try:
+            occupancy_map = load_map(args[0])
+        except MapError as e:
+            _fail(str(e))
+    rospy.init_node('map_server')
+    config = load_config_or_exit(MapServerConfig)
+    if occupancy_map is None:
+        if not config.yaml_filename:
+            _fail('no map given: usage `map_server MAP.yaml` or set ~yaml_filename')
+        try:
+            occupancy_map = load_map(config.yaml_filename)
+        except MapError as e:
+            rospy.logfatal(str(e))
+            _fail(str(e))
+    MapServerNode(occupancy_map, config)
+    rospy.loginfo('map_server: %d x %d map at %.3f m/cell, frame %s', occupancy_map.width, occupancy_map.height,
+                  occupancy_map.resolution, config.frame_id)
+    rospy.spin()
