@@ -21,16 +21,27 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 COURSE_LOOP = np.array([(-3.5, 12.0), (3.5, 12.0), (3.5, -11.3), (-3.5, -11.3), (-3.5, 12.0)])
 
 
-def pure_pursuit(pose, path, lookahead, wheelbase):
-    """Steering angle [rad] towards the first path point beyond `lookahead` [m] ahead along the loop."""
-    x, y, yaw = pose
-    d = np.hypot(path[:, 0] - x, path[:, 1] - y)
-    i = int(np.argmin(d))
-    ahead = np.flatnonzero(d[i:] > lookahead)
-    j = i + (int(ahead[0]) if len(ahead) else len(path) - 1 - i)
-    tx, ty = path[j]
-    alpha = math.atan2(ty - y, tx - x) - yaw
-    return math.atan2(2.0 * wheelbase * math.sin(alpha), lookahead)
+class LapDriver:
+    """Pure pursuit along a closed path (M, 2), with a progress index so the start/finish is unambiguous."""
+
+    def __init__(self, path, lookahead, wheelbase):
+        self.path, self.lookahead, self.wheelbase = path, lookahead, wheelbase
+        self.index = 0
+
+    def steering(self, pose):
+        """Steering angle [rad] towards the path point `lookahead` [m] ahead of the nearest one."""
+        x, y, yaw = pose
+        window = self.path[self.index:self.index + 50]
+        self.index += int(np.argmin(np.hypot(window[:, 0] - x, window[:, 1] - y)))
+        d = np.hypot(self.path[self.index:, 0] - x, self.path[self.index:, 1] - y)
+        ahead = np.flatnonzero(d > self.lookahead)
+        tx, ty = self.path[self.index + int(ahead[0])] if len(ahead) else self.path[-1]
+        alpha = math.atan2(ty - y, tx - x) - yaw
+        return math.atan2(2.0 * self.wheelbase * math.sin(alpha), self.lookahead)
+
+    @property
+    def finished(self):
+        return self.index >= len(self.path) - 3
 
 
 def densify(points, step=0.1):
@@ -71,15 +82,13 @@ def main():
 
     sim.lidar.scan = timed_scan
     period = 1.0 / args.control_rate
+    driver = LapDriver(path, 1.2, config.wheelbase)
     scans = 0
     travelled = 0.0
     last = sim.pose
     t0 = time.perf_counter()
-    while travelled < lap_length - 0.5 and sim.time < 4.0 * lap_length / args.speed:
-        pose = sim.pose
-        remaining = np.hypot(*(path[-1] - pose[:2])) if travelled > lap_length - 3.0 else math.inf
-        sim.command(args.speed if remaining > 0.5 else 0.5, pure_pursuit(pose, path if travelled > 5 else path[:len(path) // 2],
-                                                                         1.2, config.wheelbase))
+    while not driver.finished and sim.time < 4.0 * lap_length / args.speed:
+        sim.command(args.speed, driver.steering(sim.pose))
         scans += sum(isinstance(e, Scan) for e in sim.advance(period))
         travelled += float(np.hypot(*(sim.pose[:2] - last[:2])))
         last = sim.pose

@@ -177,6 +177,9 @@ def test_driving_into_a_wall_is_one_collision_and_reset_teleport():
     assert len(collisions) == 1 and sim.collisions == 1
     assert collisions[0].position[0] == pytest.approx(14.9 - 0.4125, abs=0.05)
     assert sim.pose[0] < 14.9 - 0.4
+    # the lidar sees the wall the body touches: front bumper 0.4125 m, laser 0.265 m ahead of base_link
+    ahead = sim.lidar.ideal_scan(sim.laser_pose())[540]
+    assert ahead == pytest.approx(0.4125 - 0.265, abs=0.01)
     sim.reset()
     assert np.allclose(sim.pose, [12.0, 0.0, 0.0]) and sim.car.base_velocity() == (0.0, 0.0, 0.0)
     assert not sim.teleport((14.95, 0.0, 0.0))  # into the wall: refused
@@ -201,7 +204,9 @@ def test_seed_makes_runs_identical():
 
 def test_validate_rejects_bad_parameters():
     with pytest.raises(ValueError, match='physics_rate'):
-        SimulatorConfig(physics_rate=50.0).validate()
+        SimulatorConfig(physics_rate=100.0).validate()
+    with pytest.raises(ValueError, match='imu_rate'):
+        SimulatorConfig(imu_rate=500.0).validate()
     with pytest.raises(ValueError, match='max_steering_angle'):
         SimulatorConfig(max_steering_angle=2.0).validate()
     with pytest.raises(ValueError, match='wheelbase'):

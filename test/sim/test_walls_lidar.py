@@ -174,3 +174,13 @@ def test_lidar_noise_and_dropout_statistics():
     a = lidar.scan(pose, np.random.default_rng(1))
     b = lidar.scan(pose, np.random.default_rng(1))
     assert np.array_equal(a, b)
+
+
+def test_cast_scans_matches_single_casts():
+    caster = RayCaster.from_map(room_map())
+    poses = np.array([[3.0, 4.0, 0.2], [8.0, 6.0, -2.0]])
+    angles = scan_angles(181, -1.5, 1.5)
+    many = caster.cast_scans(poses, angles, 20.0)
+    assert many.shape == (2, 181)
+    for k, (x, y, th) in enumerate(poses):
+        np.testing.assert_array_equal(many[k], caster.cast_rays((x, y), th + angles, 20.0))

@@ -85,6 +85,11 @@ class LaserLog:
         with np.errstate(invalid='ignore'):
             return np.isfinite(self.ranges) & (self.ranges >= self.range_min) & (self.ranges < self.range_max)
 
+    def take(self, index):
+        """The scans picked by `index` (a slice, boolean mask or index array), as a LaserLog."""
+        return LaserLog(self.times[index], self.odom_poses[index], self.ranges[index], self.angle_min,
+                        self.angle_increment, self.range_min, self.range_max, self.laser_pose, self.name)
+
     def between(self, t_start=None, t_end=None):
         """The scans with t_start <= time - times[0] <= t_end (seconds from the log's first scan)."""
         rel = self.times - (self.times[0] if len(self) else 0.0)
@@ -93,5 +98,4 @@ class LaserLog:
             keep &= rel >= t_start
         if t_end is not None:
             keep &= rel <= t_end
-        return LaserLog(self.times[keep], self.odom_poses[keep], self.ranges[keep], self.angle_min,
-                        self.angle_increment, self.range_min, self.range_max, self.laser_pose, self.name)
+        return self.take(keep)

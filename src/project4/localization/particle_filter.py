@@ -10,7 +10,8 @@ chosen from dicts keyed by the parameter value:
 Python API (what a replay or the ROS node uses)::
 
     from project4.localization import AmclConfig, AmclFilter
-    f = AmclFilter(occupancy_map, AmclConfig(...), rng=np.random.default_rng(0))
+    f = AmclFilter(occupancy_map, AmclConfig(...), rng=np.random.default_rng(0), free_space_only=True)
+    # (rng default: from config.random_seed; odom_model / laser_model override the dict choice)
     # starts from config.initial_pose_* / initial_cov_*; or f.initialize(mean (3,), cov (3, 3));
     # f.global_localization() spreads max_particles uniformly over free space.
     r = f.update(odom_pose, ranges, angle_min, angle_increment, range_min, range_max, laser_pose)
@@ -30,9 +31,12 @@ poses injected with probability max(0, 1 - w_fast / w_slow); cluster statistics 
 
 Deviations from amcl, all deliberate: the half-cell map offset is not reproduced; weights accumulate
 between resamplings (amcl's motion model resets them to 1/N); w_avg is not divided by the particle count
-(recovery.py); an update with no usable beam moves the particles but does not weight or resample
+(recovery.py), nor are the averages restarted after an injection (recovery.py); an update with no usable beam moves the particles but does not weight or resample
 them (amcl would weight every particle by 1, which drives w_fast down and injects random poses);
-KLD with one occupied bin keeps min_particles (amcl: max_particles).
+KLD with one occupied bin keeps min_particles (amcl: max_particles); with `free_space_only` (default)
+a particle whose position is not in a free map cell gets likelihood 0: without it a particle inside a
+solid block (the course's central island is drawn filled) sees "walls everywhere", scores like the
+true pose, and global localization or a kidnapped filter settles there.
 """
 from typing import NamedTuple, Optional
 
@@ -55,6 +59,7 @@ LASER_MODELS = {
     'beam': BeamModel,
 }
 
+LOG_W_FLOOR = -700.0      # log w_avg fed to the recovery averages when every particle has likelihood 0
 CONVERGED_DISTANCE = 0.5  # [m] amcl's pf dist_threshold: converged when every particle is this close to the mean
 
 
@@ -92,8 +97,10 @@ class UpdateResult(NamedTuple):
 class AmclFilter:
     """Adaptive Monte Carlo localization on one map (see the module docstring for the API)."""
 
-    def __init__(self, occupancy_map, config=None, rng=None, odom_model=None, laser_model=None):
+    def __init__(self, occupancy_map, config=None, rng=None, odom_model=None, laser_model=None,
+                 free_space_only=True):
         self.config = (config or AmclConfig()).validate()
+        self.free_space_only = bool(free_space_only)
         seed = self.config.random_seed
         self.rng = rng if rng is not None else np.random.default_rng(None if seed < 0 else seed)
         self.odom_model = odom_model or make_odometry_model(self.config)
@@ -198,6 +205,8 @@ class AmclFilter:
         if n_beams == 0:
             return UpdateResult(True, False, self._refresh_estimate() if first else None, self.n_particles, 0)
         log_p = self.laser_model.log_likelihood(self.particles, beams, laser_pose, self.converged)
+        if self.free_space_only:
+            log_p = np.where(self._in_free_space(self.particles), log_p, -np.inf)
         self._weigh(log_p)
         resampled = False
         self._resample_count += 1
@@ -206,10 +215,19 @@ class AmclFilter:
         estimate = self._refresh_estimate() if (resampled or first) else None
         return UpdateResult(True, resampled, estimate, self.n_particles, n_beams)
 
+    def _in_free_space(self, particles):
+        i, j = self.map.world_to_cell(particles[:, 0], particles[:, 1])
+        inside = self.map.contains(i, j)
+        free = np.zeros(len(particles), dtype=bool)
+        free[inside] = self.map.free[j[inside], i[inside]]
+        return free
+
     def _weigh(self, log_p):
-        log_p = np.where(np.isfinite(log_p), log_p, -np.inf)
+        log_p = np.where(np.isnan(log_p), -np.inf, log_p)
         m = log_p.max()
         if not np.isfinite(m):
+            # no particle is plausible (all off free space): a vanishing w_avg, uniform weights
+            self.recovery.update(LOG_W_FLOOR)
             self.weights = np.full(self.n_particles, 1.0 / self.n_particles)
             return
         w = self.weights * np.exp(log_p - m)
@@ -234,7 +252,8 @@ class AmclFilter:
             k = int(np.count_nonzero(rand))
             if k:
                 cand[rand] = self.free_space.sample(k, self.rng)
-            self.recovery.reset()
+            if self.recovery.reset_after_injection:
+                self.recovery.reset()
         keep = adaptive_count(cand, c.kld_err, c.kld_z, c.min_particles, c.max_particles)
         self.particles = np.ascontiguousarray(cand[:keep])
         self.weights = np.full(keep, 1.0 / keep)

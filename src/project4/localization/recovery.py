@@ -3,9 +3,12 @@
 The filter tracks a slow and a fast exponential average of the mean measurement likelihood w_avg:
     w_slow += alpha_slow (w_avg - w_slow),  w_fast += alpha_fast (w_avg - w_fast)
 (the first update sets both to w_avg, as amcl). At resampling every new sample is a uniform random
-free-space pose with probability max(0, 1 - w_fast / w_slow); after such a resampling both averages
-restart (amcl's rule against spiralling into complete randomness). The averages are kept as logarithms
-so that the product-of-beams model cannot underflow them.
+free-space pose with probability max(0, 1 - w_fast / w_slow). amcl restarts both averages after every
+resampling that injected poses ("to avoid spiralling off into complete randomness"), which makes its
+recovery a single small injection per drop of the likelihood: a kidnapped filter whose wrong cloud
+settles never recovers. We follow the book (no restart) by default; `reset_after_injection = True`
+gives amcl's rule. The averages are kept as logarithms so that the product-of-beams model cannot
+underflow them.
 
 w_avg here is the weighted mean likelihood sum_i w_i p_i (normalized prior weights w_i), the book's
 (1/M) sum p_i after resampling; amcl divides once more by the particle count, which makes its w_avg
@@ -16,6 +19,8 @@ import numpy as np
 
 class RecoveryAverages:
     """w_slow / w_fast of Augmented MCL, in log space."""
+
+    reset_after_injection = False   # True: amcl's restart of both averages after an injection
 
     def __init__(self, alpha_slow, alpha_fast):
         self.alpha_slow = float(alpha_slow)

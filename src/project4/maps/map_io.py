@@ -146,6 +146,7 @@ def _atomic_write(path, write):
             write(f)
             f.flush()
             os.fsync(f.fileno())
+            os.fchmod(f.fileno(), 0o644)  # mkstemp makes 0600; a saved map is readable like map_saver's
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):

@@ -65,7 +65,8 @@ class TrackConfig:
         if self.max_width < self.min_width:
             raise ValueError(f'parameter max_width ({self.max_width}) must be >= min_width ({self.min_width})')
         if self.min_width < 4 * self.resolution:
-            raise ValueError(f'parameter min_width ({self.min_width}) must span at least 4 cells of {self.resolution} m')
+            raise ValueError(f'parameter min_width ({self.min_width}) must span at least 4 cells '
+                             f'of {self.resolution} m')
         if not self.min_turn_radius < self.sharp_turn_radius < self.gentle_turn_radius:
             raise ValueError('parameters must satisfy min_turn_radius < sharp_turn_radius < gentle_turn_radius, got '
                              f'{self.min_turn_radius}, {self.sharp_turn_radius}, {self.gentle_turn_radius}')
@@ -76,7 +77,8 @@ class TrackConfig:
         for name in ('aspect_range', 'bump_depth', 'bump_length', 'box_size'):
             lo, hi = getattr(self, name)
             if not 0 < lo <= hi:
-                raise ValueError(f'parameter {name} must be a range (lo, hi) with 0 < lo <= hi, got {getattr(self, name)!r}')
+                raise ValueError(f'parameter {name} must be a range (lo, hi) with 0 < lo <= hi, '
+                                 f'got {getattr(self, name)!r}')
         for name in ('n_bumps', 'n_boxes', 'max_attempts'):
             if getattr(self, name) < 0:
                 raise ValueError(f'parameter {name} must be >= 0, got {getattr(self, name)!r}')
@@ -84,7 +86,8 @@ class TrackConfig:
             if not getattr(self, name) >= 0:
                 raise ValueError(f'parameter {name} must be >= 0, got {getattr(self, name)!r}')
         if self.direction is not None and self.direction not in DIRECTIONS:
-            raise ValueError(f'parameter direction must be one of {", ".join(DIRECTIONS)} or None, got {self.direction!r}')
+            raise ValueError(f'parameter direction must be one of {", ".join(DIRECTIONS)} or None, '
+                             f'got {self.direction!r}')
 
 
 @dataclass(frozen=True, eq=False)

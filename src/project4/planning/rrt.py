@@ -39,6 +39,7 @@ class RRTConfig:
     goal_heading_tolerance: float = 0.4  # [rad] ... and heads within this of the goal's heading (if given)
     guide_bias: float = 0.5     # probability of sampling near the guide route (when one is given)
     guide_sigma: float = 0.3    # [m] spread of guided samples
+    exit_check: float = 1.0     # [m] a goal node needs a free arc this long ahead (no dead-end hand-over)
     n_alpha: int = 9            # steering angles tried per extension
     min_step: float = 0.2       # [m] shortest arc worth adding
     sample_pad: float = 2.0     # [m] the sampling box around start and goal grows by this
@@ -121,7 +122,7 @@ class RRTTree:
         K = cfg.K if K is None else int(K)
         start = np.asarray(start, dtype=float)[:3]
         goal = np.asarray(goal, dtype=float)
-        goal_th = goal[2] if goal.size > 2 else None
+        goal_th = goal[2] if goal.size > 2 and np.isfinite(goal[2]) else None
         goal = goal[:2]
         if not (np.isfinite(start).all() and np.isfinite(goal).all()):
             raise PlanningError(f'start {start} and goal {goal} must be finite')
@@ -138,9 +139,20 @@ class RRTTree:
         self.goal_index = -1
 
         def reached(pts):
+            pts = np.asarray(pts)
             ok = np.hypot(pts[..., 0] - goal[0], pts[..., 1] - goal[1]) <= cfg.goal_tolerance
             if goal_th is not None:
                 ok &= np.abs(wrap_angle(pts[..., 2] - goal_th)) <= cfg.goal_heading_tolerance
+            if cfg.exit_check > 0 and ok.any():
+                flat = pts.reshape(-1, 3)
+                idx = np.flatnonzero(ok.ravel())
+                probe = np.linspace(-cfg.max_alpha, cfg.max_alpha, 5)
+                arcs = arc_points(np.repeat(flat[idx], probe.size, 0), cfg.exit_check, np.tile(probe, idx.size),
+                                  cfg.wheelbase, self.res)
+                viable = (~self.blocked(arcs).any(axis=1)).reshape(idx.size, probe.size).any(axis=1)
+                out = ok.ravel().copy()
+                out[idx] = viable
+                ok = out.reshape(ok.shape)
             return ok
 
         if reached(start):
@@ -240,21 +252,27 @@ def plan_through(collision, res, map_origin_x, map_origin_y, waypoints, config=R
     """Plan from each waypoint to the next and join the segments.
 
     waypoints: (N, 2) positions or (N, 3) poses (a goal's heading must then be met within
-    goal_heading_tolerance; each segment starts from the state the previous one reached). A failed segment is retried with 2x, 4x, ... K
-    iterations, `retries` times, then PlanningError. Returns (trajectory (n, 5), per-segment planning times
+    goal_heading_tolerance; NaN: any heading; each segment starts from the state the previous one reached).
+    The last waypoint's heading is never required: a circuit's start pose need not lie on its racing line. A failed segment is retried with 2x, 4x, ... K
+    iterations, `retries` times; then the previous segment is planned again (at most `retries` times in all),
+    then PlanningError. Returns (trajectory (n, 5), per-segment planning times
     [s], last segment's tree). guide: optional closed route (M, 2) [m] through the waypoints (e.g. the loop
     set_waypoints found); each segment samples near the part of it between its two waypoints.
     """
     import time
     rng = np.random.default_rng() if rng is None else rng
-    waypoints = np.asarray(waypoints, dtype=float)
+    waypoints = np.asarray(waypoints, dtype=float).copy()
+    if waypoints.shape[1] > 2:
+        waypoints[-1, 2] = np.nan
     tree = RRTTree(collision, res, map_origin_x, map_origin_y, config)
     state = waypoints[0, :3].copy()
     if tree.blocked(state[None])[0]:
         raise PlanningError(f'waypoint 0 ({state[0]:.2f}, {state[1]:.2f}) lies inside the margin-dilated map')
     parts = [np.concatenate([state, [0.0, 0.0]])[None]]
     times = []
-    for k in range(1, len(waypoints)):
+    k = 1
+    redo = 0
+    while k < len(waypoints):
         goal = waypoints[k]
         t0 = time.perf_counter()
         part = None
@@ -267,11 +285,21 @@ def plan_through(collision, res, map_origin_x, map_origin_y, waypoints, config=R
             if tree.generate(state, goal, rng, K=config.K * 2 ** attempt, bounds=bounds, guide=part):
                 break
         else:
+            if k > 1 and redo < config.retries:
+                # the previous segment may have handed over a poor state: plan it again
+                redo += 1
+                parts.pop()
+                times.pop()
+                k -= 1
+                state = parts[-1][-1, :3].copy()
+                continue
             raise PlanningError(f'RRT failed from waypoint {k - 1} ({state[0]:.2f}, {state[1]:.2f}) to waypoint '
                                 f'{k} ({goal[0]:.2f}, {goal[1]:.2f}) after {config.retries + 1} attempts '
-                                f'(up to {config.K * 2 ** config.retries} iterations)')
+                                f'(up to {config.K * 2 ** config.retries} iterations) and {redo} re-plans of '
+                                f'earlier segments')
         times.append(time.perf_counter() - t0)
         traj = tree.trajectory()
         parts.append(traj[1:])
         state = traj[-1, :3].copy()
+        k += 1
     return np.vstack(parts), np.array(times), tree

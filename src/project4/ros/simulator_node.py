@@ -30,7 +30,7 @@ from std_msgs.msg import UInt32
 from std_srvs.srv import Empty, EmptyResponse
 
 from project4.maps import MapError, load_map
-from project4.ros.conversions import array_to_pose, array_to_transform, yaw_to_quaternion
+from project4.ros.conversions import array_to_pose, array_to_transform
 from project4.ros.params import load_config_or_exit
 from project4.sim.config import SimulatorConfig
 from project4.sim.sensors import WHEEL_NAMES
@@ -39,8 +39,8 @@ from project4.sim.simulator import Collision, EncoderReading, GroundTruth, ImuRe
 MAP_FRAME, ODOM_FRAME, BASE_FRAME, LASER_FRAME = 'map', 'odom', 'base_link', 'laser'
 CMD_TOPIC = '/vesc/high_level/ackermann_cmd_mux/input/nav_0'
 WARN_PERIOD = 5.0  # [s] between repeats of one warning
-PATH_MIN_STEP = 0.05  # [m] between poses kept in /ground_truth/path
-PATH_MAX_POSES = 20000
+PATH_MIN_STEP = 0.1  # [m] between poses kept in /ground_truth/path
+PATH_MAX_POSES = 5000  # the oldest are dropped (keeps serialisation cheap)
 
 
 class SimulatorNode:
@@ -184,7 +184,8 @@ class SimulatorNode:
             with self.lock:
                 events = self.sim.step()
                 t = self.sim.time
-            stamp = rospy.Time.from_sec(t)
+                k = self.sim.step_count
+            stamp = rospy.Time(0, int(round(k * 1e9 / self.config.physics_rate)))  # exact for 200 Hz
             try:
                 self.clock_pub.publish(Clock(stamp))
                 for e in events:

@@ -30,7 +30,8 @@ YAML file written for it loads here. The parameters fall in three groups:
   the node; they are listed here only because the library does not use them).
 
 project4 extensions (not in laser_scan_matcher): `min_correspondences`, `max_residual`,
-`degeneracy_min_eigenvalue`, `degeneracy_length`, `odom_topic`... see the field comments.
+`degeneracy_min_eigenvalue`, `degeneracy_length`, `velocity_smoothing`, `normal_fit_length`, `corr_search_window`,
+`odom_topic`, `publish_odom`: see the field comments.
 """
 from dataclasses import dataclass, fields
 
@@ -111,9 +112,11 @@ class LaserScanMatcherConfig:
     degeneracy_min_eigenvalue: float = 5.0   # information [effective points] below which a direction
     #                                          keeps the prediction (e.g. along a featureless corridor)
     degeneracy_length: float = 1.0      # [m] scales yaw against translation in the degeneracy test
+    velocity_smoothing: float = 0.3     # [s] time constant of the low-pass on the matched velocity (use_vel)
     normal_fit_length: float = 0.4      # [m] longest window along the scan a reference line is fitted to
     corr_search_window: int = 6         # beams searched each side of the projected bearing (use_corr_tricks)
-    odom_topic: str = 'odom_in'         # wheel-odometry input (the node publishes its own on `odom`)
+    odom_topic: str = 'wheel_odom'      # wheel-odometry input topic (the node publishes its own on `odom`)
+    publish_odom: bool = True           # nav_msgs/Odometry on `odom`
 
     def validate(self):
         """Raise ValueError naming the first parameter whose value is out of range."""
@@ -124,7 +127,7 @@ class LaserScanMatcherConfig:
             value = getattr(self, name)
             if not (np.isfinite(value) and value > 0):
                 raise ValueError(f'laser_scan_matcher parameter {name} must be > 0, got {value!r}')
-        for name in ('kf_dist_linear', 'kf_dist_angular', 'degeneracy_min_eigenvalue'):
+        for name in ('kf_dist_linear', 'kf_dist_angular', 'degeneracy_min_eigenvalue', 'velocity_smoothing'):
             value = getattr(self, name)
             if not (np.isfinite(value) and value >= 0):
                 raise ValueError(f'laser_scan_matcher parameter {name} must be >= 0, got {value!r}')

@@ -82,8 +82,9 @@ def fit_lines(points, increment, fit_length=0.4, max_gap=0.25, sigma=0.01, min_p
     a length at a given range). For each point, nine windows along the scan are tried: lengths
     fit_length, fit_length / 2, fit_length / 4 [m], centred on the point or ending at it on either side,
     none crossing a gap larger than max_gap [m] between consecutive points. The longest window whose
-    spread across its principal axis is within 2 sigma^2 (a clean line at range noise sigma [m]) is kept,
-    so a point next to a corner takes the window on its own side. With no clean window the tightest is
+    spread across its principal axis is within 2 sigma^2 and that passes within 3 sigma of the point
+    itself (a clean line at range noise sigma [m], through this point) is kept, so a point next to a
+    corner takes the window on its own side. With no clean window the tightest is
     kept and the weight drops as 1 / (1 + excess spread / sigma^2); fewer than min_points in every
     window: weight 0. Prefix sums make every window O(1): the whole fit is O(M).
     """
@@ -113,8 +114,11 @@ def fit_lines(points, increment, fit_length=0.4, max_gap=0.25, sigma=0.01, min_p
             cnt, mx, my, cxx, cxy, cyy = _window_stats(prefix, lo, hi)
             half_sum = 0.5 * (cxx + cyy)
             lam_small = np.maximum(half_sum - np.sqrt((0.5 * (cxx - cyy)) ** 2 + cxy ** 2), 0.0)
+            # the point itself must lie on the line (else the window is mostly another surface)
+            ta = 0.5 * np.arctan2(2.0 * cxy, cxx - cyy)
+            own = np.abs(-(x - mx) * np.sin(ta) + (y - my) * np.cos(ta))
             enough = cnt >= min_points
-            clean = enough & (lam_small <= clean_limit)
+            clean = enough & (lam_small <= clean_limit) & (own <= 3.0 * sigma)
             # clean windows rank by count (more points, better normal); others by spread, after all clean
             score = np.where(clean, -cnt, np.where(enough, lam_small, np.inf))
             take = score < best_score

@@ -19,6 +19,27 @@ from project4.scan_matching.keyframe_odometry import FALLBACK, KeyframeOdometry
 BASE_TO_LASER = np.array([0.265, 0.0, 0.0])   # racecar Hokuyo mount (x, y, yaw) in base_link
 
 
+def project_root():
+    """The repository root (three levels above this package's directory)."""
+    import os
+    return os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', '..', '..'))
+
+
+def load_yaml_config(path=None, **overrides):
+    """LaserScanMatcherConfig from a YAML file (default config/laser_scan_matcher.yaml, what the launch
+    file runs) plus keyword overrides; keys that are not parameters are ignored."""
+    import os
+    import dataclasses
+    import yaml
+    path = path or os.path.join(project_root(), 'config', 'laser_scan_matcher.yaml')
+    with open(path) as f:
+        values = yaml.safe_load(f) or {}
+    names = set(LaserScanMatcherConfig.parameter_names())
+    values = {k: (tuple(v) if isinstance(v, list) else v) for k, v in values.items() if k in names}
+    values.update(overrides)
+    return dataclasses.replace(LaserScanMatcherConfig(), **values).validate()
+
+
 class Trajectory(NamedTuple):
     """Ground truth: times (T,) [s] and base poses (T, 3) in the world frame."""
     times: np.ndarray
@@ -57,8 +78,7 @@ def course_walls(map_yaml=None):
     import os
     from project4.sim.lidar import RayCaster
     if map_yaml is None:
-        here = os.path.dirname(os.path.abspath(__file__))
-        candidate = os.path.normpath(os.path.join(here, '..', '..', '..', 'maps', 'mymap.yaml'))
+        candidate = os.path.join(project_root(), 'maps', 'mymap.yaml')
         map_yaml = candidate if os.path.exists(candidate) else None
     if map_yaml is not None:
         from project4.maps import load_map
@@ -120,7 +140,7 @@ class LapResult(NamedTuple):
 
 def run_odometry(trajectory, sensors, config=None, use_imu=False, use_odom=False):
     """Run KeyframeOdometry over simulated sensors; compare with the ground truth. Returns a LapResult."""
-    config = config or LaserScanMatcherConfig(fixed_frame='odom')
+    config = config or load_yaml_config()
     odo = KeyframeOdometry(config, BASE_TO_LASER)
     start = trajectory.poses[0]
     est = np.zeros_like(trajectory.poses)

@@ -7,12 +7,14 @@ L = B (+) base_to_laser and converts back with the static offset.
 Per scan (`KeyframeOdometry.process`):
 1. Predict the base motion since the previous scan. Rotation: the IMU's yaw increment if given, else the
    wheel odometry's, else constant velocity (`use_vel`: the last matched body twist times dt), else 0.
-   Translation: the wheel odometry's if given, else constant velocity, else 0.
+   Translation: the wheel odometry's if given, else constant velocity, else 0. The velocity is the
+   matched motion per scan, low-pass filtered (time constant velocity_smoothing [s]), in the body frame.
 2. Match the scan against the keyframe by PL-ICP (plicp.match) from the predicted pose.
 3. Refuse an implausible match and use the prediction instead (counted in `stats.fallbacks`): too few
    correspondences, residual above max_residual, or a correction from the prediction larger than
    max_linear_correction [m] / max_angular_correction_deg [deg]. After a fallback the scan becomes the
-   keyframe, so the next match is against the newest data.
+   keyframe (unless it has fewer than min_correspondences valid readings), so the next match is
+   against the newest data.
 4. Make the scan the new keyframe when it is more than kf_dist_linear [m] or kf_dist_angular [rad] from
    the current keyframe.
 Special cases, each flagged in the returned update: the first scan (or a scan after a reset) only becomes
@@ -181,8 +183,11 @@ class KeyframeOdometry:
             self.stats.fallbacks += 1
             self.stats.last_fallback_reason = reason
             self._accept(predicted_base, dt, matched=False)
-            self._start_keyframe(scan, stamp, points, beams_idx)
-            return self._update(stamp, FALLBACK, reason, True, 0, result)
+            if len(points) >= cfg.min_correspondences:
+                self._start_keyframe(scan, stamp, points, beams_idx)
+            else:  # a blind scan would make a useless keyframe: keep the old one
+                self._last_stamp = stamp
+            return self._update(stamp, FALLBACK, reason, len(points) >= cfg.min_correspondences, 0, result)
 
         self.stats.matched += 1
         if result.degenerate:
@@ -209,7 +214,12 @@ class KeyframeOdometry:
         """Move to base pose `base`, update the velocity and the covariance."""
         step = relative(self.pose, base)
         if dt > 0:
-            self.velocity = step / dt
+            measured = step / dt
+            if self._have_velocity:   # first-order low-pass with time constant velocity_smoothing [s]
+                alpha = dt / (self.config.velocity_smoothing + dt)
+                self.velocity = self.velocity + alpha * (measured - self.velocity)
+            else:
+                self.velocity = measured
             self._have_velocity = True
         if matched and match_cov is not None:
             # keyframe uncertainty plus the match's (cross terms through the keyframe yaw ignored)

@@ -12,13 +12,15 @@ weights:
   weight smoothly but are never cut by rank, so the few correspondences that fix the motion along a
   corridor (box faces, end walls) keep pulling.
 
-Degeneracy: the information matrix H = J^T W J (theta scaled by `degeneracy_length` so its units match
-x, y) is eigen-decomposed each step; along an eigen-direction whose eigenvalue (in effective
-correspondences) is below `degeneracy_min_eigenvalue` the step is zero, so that component stays at the
-guess (the prediction), as in "solution remapping" (Zhang, Kaess and Singh, ICRA 2016).
+Degeneracy: the geometric information matrix J^T Q J (Q: line qualities, not the residual weights, so
+that a wrong guess cannot hide the few correspondences able to correct it; theta scaled by
+`degeneracy_length` so its units match x, y) is eigen-decomposed each step; along an eigen-direction
+whose eigenvalue (in effective correspondences) is below `degeneracy_min_eigenvalue` the step is zero,
+so that component stays at the guess (the prediction), as in "solution remapping" (Zhang, Kaess and
+Singh, ICRA 2016). The step is the Gauss-Newton step of J^T W J restricted to the other directions.
 
-Covariance: s_r^2 H^-1 with s_r^2 the weighted residual variance, the degenerate directions given a
-variance of (max_linear_correction)^2 (in scaled units): the match says nothing there.
+Covariance: s_r^2 (J^T W J)^-1 on the constrained directions, s_r^2 the weighted residual variance; the
+degenerate directions get a variance of max_linear_correction^2 (scaled units): the match says nothing there.
 """
 from typing import NamedTuple
 
@@ -33,7 +35,7 @@ class MatchResult(NamedTuple):
 
     pose: (3,) current scan frame in the reference frame (x [m], y [m], theta [rad]).
     covariance: (3, 3) of pose [m^2, m rad, rad^2].
-    information: (3,) eigenvalues of the scaled information matrix [effective correspondences].
+    information: (3,) eigenvalues of the scaled geometric information matrix [effective correspondences].
     degenerate: number of eigen-directions that kept the guess (0..3).
     correspondences: number of pairs with weight above one half.
     residual: weighted RMS point-to-line residual [m].
@@ -112,10 +114,16 @@ def match(reference, points, guess, config):
         jw = jac * w[:, None]
         hess = jac.T @ jw
         grad = jw.T @ r
-        eigval, eigvec = np.linalg.eigh(hess)
+        # degeneracy from the geometry alone (line quality, not residual weights: a wrong guess must not
+        # hide the few correspondences that can correct it)
+        eigval, eigvec = np.linalg.eigh(jac.T @ (jac * quality[:, None]))
         good = eigval >= max(config.degeneracy_min_eigenvalue, 1e-9)
-        step = -(eigvec[:, good] @ ((eigvec[:, good].T @ grad) / eigval[good])) * d
-        stats = (w, r, eigval, eigvec, good)
+        basis = eigvec[:, good]                              # the step lives in the constrained subspace
+        reduced = basis.T @ hess @ basis
+        if basis.shape[1] == 0 or np.linalg.cond(reduced) > 1e12:
+            return _failed(guess, 'no constrained direction', it, len(qi))
+        step = -(basis @ np.linalg.solve(reduced, basis.T @ grad)) * d
+        stats = (w, r, eigval, eigvec, good, basis, reduced)
         if not np.all(np.isfinite(step)):
             return _failed(guess, 'diverged', it, len(qi))
         x = x + step
@@ -123,13 +131,14 @@ def match(reference, points, guess, config):
         if np.hypot(step[0], step[1]) < config.epsilon_xy and abs(step[2]) < config.epsilon_theta:
             converged = True
             break
-    w, r, eigval, eigvec, good = stats
+    w, r, eigval, eigvec, good, basis, reduced = stats
     wsum = w.sum()
     res_var = float(np.sum(w * r * r) / max(wsum - 3.0, 1.0))
     residual = float(np.sqrt(np.sum(w * r * r) / max(wsum, 1e-12)))
     ncorr = int(np.count_nonzero(w > 0.5))
-    var = np.where(good, res_var / np.maximum(eigval, 1e-12), config.max_linear_correction ** 2)
-    cov = (eigvec * var) @ eigvec.T
+    cov = res_var * (basis @ np.linalg.inv(reduced) @ basis.T)
+    loose = eigvec[:, ~good]
+    cov = cov + config.max_linear_correction ** 2 * (loose @ loose.T)
     cov = cov * np.outer(d, d)
     ok, reason = True, ''
     if ncorr < config.min_correspondences:

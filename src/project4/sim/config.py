@@ -16,7 +16,7 @@ class SimulatorConfig:
     initial_pose_x: float = -3.5         # [m] start pose in the map frame (course start)
     initial_pose_y: float = 12.0         # [m]
     initial_pose_a: float = 0.0          # [rad]
-    physics_rate: float = 200.0          # [Hz] Box2D steps per simulated second
+    physics_rate: float = 200.0          # [Hz] Box2D steps per simulated second (>= 200)
     real_time_factor: float = 1.0        # simulated / wall time; 0 = as fast as possible
     random_seed: int = -1                # -1 = seed from entropy
     publish_odom_tf: bool = False        # publish ideal odom -> base_link (odom frame == map frame)
@@ -85,8 +85,12 @@ class SimulatorConfig:
         for name in non_negative:
             if not getattr(self, name) >= 0:
                 raise ValueError(f'simulator parameter {name} must be >= 0, got {getattr(self, name)!r}')
-        if self.physics_rate < 100:
-            raise ValueError(f'simulator parameter physics_rate must be >= 100 Hz, got {self.physics_rate!r}')
+        if self.physics_rate < 200:
+            raise ValueError(f'simulator parameter physics_rate must be >= 200 Hz, got {self.physics_rate!r}')
+        for name in ('scan_rate', 'encoder_rate', 'imu_rate', 'ground_truth_rate'):
+            if getattr(self, name) > self.physics_rate:
+                raise ValueError(f'simulator parameter {name} ({getattr(self, name)!r} Hz) must not exceed '
+                                 f'physics_rate ({self.physics_rate!r} Hz)')
         if not 0 < self.front_weight_fraction < 1:
             raise ValueError(f'simulator parameter front_weight_fraction must lie in (0, 1), '
                              f'got {self.front_weight_fraction!r}')

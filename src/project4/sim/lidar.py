@@ -7,6 +7,7 @@ Offline use (scan matcher, AMCL evaluations)::
     caster = RayCaster.from_map(load_map('maps/mymap.yaml'))     # build once per map (~10 ms)
     angles = scan_angles(1081, -2.356194, 2.356194)               # beam directions in the laser frame
     ranges = caster.cast_rays((x, y), theta + angles, 10.0)       # world-frame directions [rad]
+    many = caster.cast_scans(poses, angles, 10.0)                 # (P, 3) sensor poses -> (P, N)
     # or, without keeping a caster: ranges = cast_rays(occupancy_map, (x, y), theta + angles, 10.0)
 
 `ranges` (N,) float64 [m] is the exact distance from the origin to the first wall boundary along each ray;
@@ -22,6 +23,7 @@ span (computed from its endpoints), so the work is (beams x segments crossed per
 each beam keeps its nearest hit (`np.minimum.at`). Arbitrary angle sets fall back to a (rays x segments)
 broadcast in chunks. No Python loop per beam.
 """
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -102,25 +104,54 @@ class RayCaster:
         n = len(angles)
         if n == 0:
             return np.zeros(0)
-        if self.is_wall is not None and bool(self.is_wall(ox, oy)):
+        fan = False
+        if n >= 3:
+            inc = (angles[-1] - angles[0]) / (n - 1)
+            fan = (1e-12 < abs(inc) and abs(inc) * n < TWO_PI + 1e-9
+                   and float(np.abs(np.diff(angles) - inc).max()) <= 1e-9)
+        if fan:
+            return self.cast_fan((ox, oy), angles[0], inc, n, max_range)
+        if self._origin_in_wall(ox, oy):
             return np.zeros(n)
         idx = self._candidates(ox, oy, max_range)
-        out = np.full(n, np.inf)
-        if len(idx) == 0:
-            return out
-        if n >= 3:
-            steps = np.diff(angles)
-            inc = steps.mean()
-            fan = abs(inc) > 1e-12 and abs(inc) * n < TWO_PI + 1e-9 and np.allclose(steps, inc, rtol=0, atol=1e-9)
-        else:
-            fan = False
-        if fan and inc < 0:
-            out[::-1] = self._cast_fan(ox, oy, angles[0] + inc * (n - 1), -inc, n, idx)
-        elif fan:
-            out[:] = self._cast_fan(ox, oy, angles[0], inc, n, idx)
-        else:
-            out[:] = self._cast_general(ox, oy, angles, idx)
+        out = self._cast_general(ox, oy, angles, idx) if len(idx) else np.full(n, np.inf)
         out[out > max_range] = np.inf
+        return out
+
+    def cast_fan(self, origin_xy, first_angle, increment, num_beams, max_range):
+        """`cast_rays` for the evenly spaced world-frame angles first_angle + k increment, k < num_beams
+        (the fast path, without checking the arguments beyond their finiteness)."""
+        ox, oy = float(origin_xy[0]), float(origin_xy[1])
+        a0, inc, n = float(first_angle), float(increment), int(num_beams)
+        if not (math.isfinite(ox) and math.isfinite(oy) and math.isfinite(a0) and math.isfinite(inc)):
+            raise ValueError(f'ray origin and angles must be finite, got ({ox}, {oy}), {a0}, {inc}')
+        if not max_range > 0:
+            raise ValueError(f'max_range must be positive, got {max_range}')
+        if self._origin_in_wall(ox, oy):
+            return np.zeros(n)
+        idx = self._candidates(ox, oy, max_range)
+        if len(idx) == 0:
+            return np.full(n, np.inf)
+        if inc < 0:
+            out = self._cast_fan(ox, oy, a0 + inc * (n - 1), -inc, n, idx)[::-1].copy()
+        else:
+            out = self._cast_fan(ox, oy, a0, inc, n, idx)
+        out[out > max_range] = np.inf
+        return out
+
+    def _origin_in_wall(self, ox, oy):
+        return self.is_wall is not None and bool(self.is_wall(ox, oy))
+
+    def cast_scans(self, poses, angles, max_range):
+        """(P, N) ranges for P sensor poses (P, 3) (x, y, theta) and beam angles (N,) in the sensor frame.
+
+        One `cast_rays` per pose (the beams of each pose are vectorized).
+        """
+        poses = np.asarray(poses, dtype=np.float64).reshape(-1, 3)
+        angles = np.asarray(angles, dtype=np.float64).reshape(-1)
+        out = np.empty((len(poses), len(angles)))
+        for k, (x, y, theta) in enumerate(poses):
+            out[k] = self.cast_rays((x, y), theta + angles, max_range)
         return out
 
     def _cast_fan(self, ox, oy, a0, inc, n, idx):
@@ -234,7 +265,10 @@ class Lidar:
     def ideal_scan(self, laser_pose):
         """(num_beams,) float64 exact ranges [m] for a laser at world pose (x, y, theta)."""
         x, y, theta = (float(v) for v in laser_pose)
-        return self.caster.cast_rays((x, y), theta + self._angles, self.model.range_max)
+        m = self.model
+        if m.num_beams < 3:
+            return self.caster.cast_rays((x, y), theta + self._angles, m.range_max)
+        return self.caster.cast_fan((x, y), theta + m.angle_min, m.angle_increment, m.num_beams, m.range_max)
 
     def scan(self, laser_pose, rng: np.random.Generator):
         """(num_beams,) float32 noisy ranges [m] for a laser at world pose (x, y, theta)."""

@@ -28,16 +28,26 @@ class WheelEncoders:
         self.rng = rng
         self.angle = np.zeros(2)  # true cumulative wheel angles [rad]
         self.rate = np.zeros(2)   # true current wheel rates [rad/s]
+        self._slip = np.zeros((0, 2))  # pre-drawn slip factors (drawn in blocks: one draw per step is slow)
+        self._slip_next = 0
 
     def update(self, forward_speed, yaw_rate, dt):
         """Advance the wheels by dt [s] at rear axle forward speed [m/s] and yaw rate [rad/s]."""
         d = yaw_rate * self.half_track
-        self.rate[0] = (forward_speed - d) / self.radius
-        self.rate[1] = (forward_speed + d) / self.radius
-        step = self.rate * dt
+        left = (forward_speed - d) / self.radius
+        right = (forward_speed + d) / self.radius
+        self.rate[0], self.rate[1] = left, right
         if self.slip_std > 0:
-            step = step * (1.0 + self.slip_std * self.rng.standard_normal(2))
-        self.angle += step
+            if self._slip_next >= len(self._slip):
+                self._slip = 1.0 + self.slip_std * self.rng.standard_normal((1024, 2))
+                self._slip_next = 0
+            f = self._slip[self._slip_next]
+            self._slip_next += 1
+            self.angle[0] += left * dt * f[0]
+            self.angle[1] += right * dt * f[1]
+        else:
+            self.angle[0] += left * dt
+            self.angle[1] += right * dt
 
     def read(self):
         """(position (2,) [rad] quantized, velocity (2,) [rad/s] noisy), order `WHEEL_NAMES`."""

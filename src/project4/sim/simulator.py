@@ -86,8 +86,9 @@ class _ContactCounter(Box2D.b2ContactListener):
             self.touching = max(self.touching - 1, 0)
 
 
-def _rate_ticks(step, rate, physics_rate):
-    return math.floor(step * rate / physics_rate + 1e-9)
+def _first_step(n, rate, physics_rate):
+    """The physics step of a rate-`rate` sensor's n-th reading: the first k with floor(k rate / pr) >= n."""
+    return math.ceil(n * physics_rate / rate - 1e-9)
 
 
 class Simulator:
@@ -110,18 +111,22 @@ class Simulator:
         self.car = Car(self.world, c, self.start_pose)
         self.contacts = _ContactCounter(self.car.body)
         self.world.contactListener = self.contacts
+        # one generator per noise source, all derived from `rng`, so each sensor's noise is reproducible
+        self.lidar_rng, encoder_rng, imu_rng = (np.random.default_rng(s) for s in rng.integers(0, 2 ** 63, 3))
         self.encoders = WheelEncoders(c.track, c.wheel_radius, c.encoder_ticks_per_rev, c.encoder_slip_std,
-                                      c.encoder_velocity_noise_std, rng)
+                                      c.encoder_velocity_noise_std, encoder_rng)
         self.imu = Imu(c.imu_gyro_noise_std, c.imu_gyro_bias, c.imu_accel_noise_std,
-                       (c.imu_accel_bias_x, c.imu_accel_bias_y), c.gravity, rng)
+                       (c.imu_accel_bias_x, c.imu_accel_bias_y), c.gravity, imu_rng)
         self.dt = 1.0 / c.physics_rate
         self.step_count = 0
         self.collisions = 0
         self._cmd = (0.0, 0.0, 0.0, 0.0)  # speed, steering, accel, steering rate
         self._cmd_time = -math.inf
         self._laser_offset = np.array([c.laser_x, c.laser_y, 0.0])
-        self._rates = [(kind, rate) for kind, rate in (('scan', c.scan_rate), ('encoders', c.encoder_rate),
-                                                       ('imu', c.imu_rate), ('ground_truth', c.ground_truth_rate))]
+        # [kind, rate, readings so far, step of the next reading]
+        self._schedule = [[kind, rate, 1, _first_step(1, rate, c.physics_rate)] for kind, rate in (
+            ('scan', c.scan_rate), ('encoders', c.encoder_rate), ('imu', c.imu_rate),
+            ('ground_truth', c.ground_truth_rate))]
 
     @property
     def time(self):
@@ -214,13 +219,15 @@ class Simulator:
             self.collisions += self.contacts.started
             self.contacts.started = 0
             events.append(Collision(t, self.collisions, self.car.pose[:2]))
-        pr = c.physics_rate
-        for kind, rate in self._rates:
-            if _rate_ticks(k, rate, pr) == _rate_ticks(k - 1, rate, pr):
+        for entry in self._schedule:
+            if k < entry[3]:
                 continue
+            kind = entry[0]
+            entry[2] += 1
+            entry[3] = _first_step(entry[2], entry[1], c.physics_rate)
             if kind == 'scan':
                 laser = self.laser_pose()
-                events.append(Scan(t, self.lidar.scan(laser, self.rng), laser))
+                events.append(Scan(t, self.lidar.scan(laser, self.lidar_rng), laser))
             elif kind == 'encoders':
                 events.append(EncoderReading(t, *self.encoders.read()))
             elif kind == 'imu':

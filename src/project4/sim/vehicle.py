@@ -39,12 +39,18 @@ class Car:
         c = config
         x, y, yaw = (float(v) for v in pose)
         self.body = world.CreateDynamicBody(position=(x, y), angle=yaw, bullet=True, allowSleep=False)
-        area = c.body_length * c.body_width
         self.cx = c.body_length / 2.0 - c.body_rear_overhang  # centre of mass ahead of the rear axle [m]
-        self.body.CreatePolygonFixture(box=(c.body_length / 2.0, c.body_width / 2.0, (self.cx, 0.0), 0.0),
-                                       density=c.mass / area, friction=0.3, restitution=0.1)
+        # Box2D keeps polygons apart by their skins (b2_polygonRadius each): shrink the car's core by both
+        # skins so it touches a wall where its real outline does.
+        skin = 2.0 * Box2D.b2_polygonRadius
+        hx, hy = c.body_length / 2.0 - skin, c.body_width / 2.0 - skin
+        self.body.CreatePolygonFixture(box=(hx, hy, (self.cx, 0.0), 0.0), density=c.mass / (4.0 * hx * hy),
+                                       friction=0.3, restitution=0.1)
         self.mass = self.body.mass
-        self.inertia = self.body.inertia - self.mass * self.cx ** 2  # about the centre of mass
+        # inertia of the full-size box about its centre [kg m^2]
+        self.inertia = self.mass * (c.body_length ** 2 + c.body_width ** 2) / 12.0
+        self.body.massData = Box2D.b2MassData(mass=self.mass, center=(self.cx, 0.0),
+                                              I=self.inertia + self.mass * self.cx ** 2)  # about the origin
         g = c.gravity
         self.front_grip = c.tire_friction * c.front_weight_fraction * self.mass * g  # [N]
         self.rear_grip = c.tire_friction * (1.0 - c.front_weight_fraction) * self.mass * g

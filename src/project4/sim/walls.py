@@ -11,6 +11,7 @@ ray never escapes it. Two merged representations of that same wall set are built
 
 Cell units: cell (i, j) spans [i, i+1) x [j, j+1) in map coordinates (`OccupancyMap.world_to_map`).
 """
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -132,6 +133,17 @@ class WallGeometry:
 
     def is_wall(self, x, y):
         """Whether world point(s) (x, y) [m] lie in a wall cell (or outside the grid, if that is wall)."""
+        if isinstance(x, float) and isinstance(y, float):  # one point: the lidar's hot path
+            m = self.occupancy_map
+            ox, oy, yaw = m.origin
+            dx, dy = x - ox, y - oy
+            c, s = math.cos(yaw), math.sin(yaw)
+            i = math.floor((c * dx + s * dy) / m.resolution)
+            j = math.floor((-s * dx + c * dy) / m.resolution)
+            h, w = self.mask.shape
+            if 0 <= i < w and 0 <= j < h:
+                return bool(self.mask[j, i])
+            return self.outside_is_wall
         i, j = self.occupancy_map.world_to_cell(x, y)
         inside = self.occupancy_map.contains(i, j)
         h, w = self.mask.shape

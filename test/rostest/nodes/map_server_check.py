@@ -17,14 +17,22 @@ class MapServerCheck(unittest.TestCase):
     def setUpClass(cls):
         rospy.init_node('map_server_check')
         cls.expected = load_map(rospy.get_param('~map'))
+        cls.alt_expected = load_map(rospy.get_param('~alt_map'))
 
-    def assert_same_map(self, msg):
-        self.assertEqual(msg.header.frame_id, 'map')
-        self.assertEqual((msg.info.width, msg.info.height), (self.expected.width, self.expected.height))
-        self.assertAlmostEqual(msg.info.resolution, self.expected.resolution, places=6)
+    def assert_same_map(self, msg, expected=None, frame_id='map'):
+        expected = self.expected if expected is None else expected
+        self.assertEqual(msg.header.frame_id, frame_id)
+        self.assertEqual((msg.info.width, msg.info.height), (expected.width, expected.height))
+        self.assertAlmostEqual(msg.info.resolution, expected.resolution, places=6)
         got = msg_to_occupancy_map(msg)
-        np.testing.assert_allclose(got.origin, self.expected.origin, atol=1e-6)
-        np.testing.assert_array_equal(got.data, self.expected.data)
+        np.testing.assert_allclose(got.origin, expected.origin, atol=1e-6)
+        np.testing.assert_array_equal(got.data, expected.data)
+
+    def test_map_from_yaml_filename_param_and_frame_id(self):
+        msg = rospy.wait_for_message('/alt/map', OccupancyGrid, timeout=30.0)
+        self.assert_same_map(msg, self.alt_expected, frame_id='world')
+        rospy.wait_for_service('/alt/static_map', timeout=30.0)
+        self.assert_same_map(rospy.ServiceProxy('/alt/static_map', GetMap)().map, self.alt_expected, 'world')
 
     def test_latched_map(self):
         msg = rospy.wait_for_message('/map', OccupancyGrid, timeout=30.0)

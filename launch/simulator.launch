@@ -1,0 +1,36 @@
+<launch>
+  <!-- simulator: Box2D racecar world (the /clock source) + map_server + static tf base_link -> laser.
+       Topics: /scan, /wheel_encoders, /imu, /ground_truth/odom (evaluation only), /ground_truth/path,
+       /simulator/collisions, /simulator/footprint; drive on /vesc/high_level/ackermann_cmd_mux/input/nav_0;
+       /simulator/reset (std_srvs/Empty), /simulator/teleport (geometry_msgs/Pose2D). -->
+  <arg name="map" default="$(find project4)/maps/mymap.yaml" doc="map_server YAML: walls and /map"/>
+  <arg name="x" default="-3.5" doc="start x [m], map frame"/>
+  <arg name="y" default="12.0" doc="start y [m]"/>
+  <arg name="yaw" default="0.0" doc="start heading [rad]"/>
+  <arg name="real_time_factor" default="1.0" doc="simulated / wall time; 0 = as fast as possible"/>
+  <arg name="gui" default="false" doc="start rviz"/>
+  <arg name="publish_odom_tf" default="false" doc="ideal tf odom -> base_link (when no odometry node runs)"/>
+  <arg name="random_seed" default="-1" doc="-1 = from entropy"/>
+
+  <param name="/use_sim_time" value="true"/>
+
+  <include file="$(find project4)/launch/map_server.launch">
+    <arg name="map" value="$(arg map)"/>
+  </include>
+
+  <node pkg="project4" type="simulator" name="simulator" output="screen" required="true">
+    <rosparam command="load" file="$(find project4)/config/simulator.yaml"/>
+    <param name="map_file" value="$(arg map)"/>
+    <param name="initial_pose_x" value="$(arg x)"/>
+    <param name="initial_pose_y" value="$(arg y)"/>
+    <param name="initial_pose_a" value="$(arg yaw)"/>
+    <param name="real_time_factor" value="$(arg real_time_factor)"/>
+    <param name="publish_odom_tf" value="$(arg publish_odom_tf)"/>
+    <param name="random_seed" value="$(arg random_seed)"/>
+  </node>
+
+  <node pkg="project4" type="static_transform_publisher" name="base_link_to_laser"
+        args="0.265 0 0.075 0 0 0 base_link laser"/>
+
+  <node if="$(arg gui)" pkg="rviz" type="rviz" name="rviz" args="-d $(find project4)/rviz/project4.rviz"/>
+</launch>

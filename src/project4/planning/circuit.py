@@ -1,0 +1,64 @@
+"""The whole planning pipeline of the main node, as one library call: map -> waypoints -> RRT -> smoothed loop.
+
+plan_circuit(rot, start) runs set_waypoints, plans the car-like RRT from each waypoint to the next (guided by
+the waypoint loop), joins the segments, and smooths the joined path into a closed racing line that keeps the
+clearance and the curvature limit (smoothing.smooth_closed_path). The smoothed loop is checked against the
+margin-dilated map (with the clearance raised twice by 5 cm if needed); should it still fail (a corridor too
+narrow for the clearance), the joined RRT arcs are used,
+which respect alpha and the margin by construction.
+"""
+import time
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from project4.planning.map_rotation import RotatedMap
+from project4.planning.polyline import closed_curvature
+from project4.planning.rrt import RRTConfig, RRTTree, densify, plan_through
+from project4.planning.smoothing import ClearanceField, SmoothingConfig, smooth_closed_path
+from project4.planning.waypoints import WaypointConfig, Waypoints, clearance_map, set_waypoints
+
+
+@dataclass(frozen=True, eq=False)
+class Circuit:
+    """waypoints: Waypoints; trajectory: (n, 5) joined RRT rows x, y, th, d, alpha; path: (M, 2) [m] the closed
+    loop to follow (from near the start, not repeated); kappa: (M,) signed curvature [1/m]; clearance: (M,)
+    [m]; segment_times: (N - 1,) RRT planning time per segment [s]; smoothed: whether path is the smoothed
+    loop (else the RRT arcs); planning_time: total [s]; tree: the last RRT tree (for display)."""
+
+    waypoints: Waypoints
+    trajectory: np.ndarray
+    path: np.ndarray
+    kappa: np.ndarray
+    clearance: np.ndarray
+    segment_times: np.ndarray
+    smoothed: bool
+    planning_time: float
+    tree: RRTTree = field(repr=False, default=None)
+
+
+def plan_circuit(rot: RotatedMap, start, waypoint_config=WaypointConfig(), rrt_config=RRTConfig(),
+                 smoothing_config=SmoothingConfig(), rng=None, smooth=True):
+    """Plan the closed path around the circuit through `start` (x, y, theta). Raises WaypointError or
+    PlanningError (from set_waypoints / plan_through) with a clear message when that is impossible."""
+    t0 = time.perf_counter()
+    rng = np.random.default_rng() if rng is None else rng
+    wps = set_waypoints(rot, start, waypoint_config)
+    collision = rot.dilated(rrt_config.margin)
+    traj, times, tree = plan_through(collision, rot.res, rot.map_origin_x, rot.map_origin_y, wps.points,
+                                     rrt_config, rng, guide=wps.loop)
+    dense = densify(traj, rrt_config.wheelbase, ds=0.1)[:-1, :2]
+    _, dist = clearance_map(rot, 0.0)
+    fieldc = ClearanceField(dist, rot.res, rot.map_origin_x, rot.map_origin_y)
+    path, smoothed = dense, False
+    if smooth:
+        # the square dilation reaches margin * sqrt(2) at wall corners: raise the clearance until it fits
+        for extra in (0.0, 0.05, 0.1):
+            cfg = replace(smoothing_config, clearance=smoothing_config.clearance + extra)
+            candidate = smooth_closed_path(dense, fieldc, cfg)
+            if not tree.blocked(candidate).any():
+                path, smoothed = candidate, True
+                break
+    kappa, _ = closed_curvature(path)
+    clearance, _ = fieldc(path)
+    return Circuit(wps, traj, path, kappa, clearance, times, smoothed, time.perf_counter() - t0, tree)

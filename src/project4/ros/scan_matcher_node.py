@@ -1,0 +1,198 @@
+"""laser_scan_matcher: PL-ICP laser odometry (project4.scan_matching), with laser_scan_matcher's interface.
+
+Subscribes
+  scan (sensor_msgs/LaserScan);
+  imu/data (sensor_msgs/Imu, angular_velocity.z) when ~use_imu (the simulator publishes /imu: remap);
+  ~odom_topic, default `wheel_odom` (nav_msgs/Odometry, wheel odometry) when ~use_odom. It is not `odom`
+  because this node publishes its own odometry there.
+Publishes
+  tf ~fixed_frame -> ~base_frame (~publish_tf); pose2D (geometry_msgs/Pose2D, ~publish_pose);
+  pose_stamped, pose_with_covariance, pose_with_covariance_stamped (~publish_pose_stamped, ...);
+  odom (nav_msgs/Odometry: frame ~fixed_frame, child ~base_frame, body twist, covariances; ~publish_odom);
+  ~diagnostics (std_msgs/String, 1 Hz: the counters of scans, matches, fallbacks, degenerate matches,
+  keyframes, resets; a fallback is also logged, throttled).
+Needs tf ~base_frame -> the scan's frame (static; looked up once, scans wait for it with a throttled warning).
+Parameters: project4.scan_matching.config.LaserScanMatcherConfig (laser_scan_matcher's names).
+"""
+import numpy as np
+import rospy
+import tf2_ros
+from geometry_msgs.msg import Pose2D, PoseStamped, PoseWithCovariance, PoseWithCovarianceStamped
+from nav_msgs.msg import Odometry
+from sensor_msgs.msg import Imu, LaserScan
+from std_msgs.msg import String
+
+from project4.ros.conversions import array_to_pose, array_to_transform, pose_to_array, scan_to_data, \
+    transform_to_array
+from project4.ros.params import load_config_or_exit
+from project4.scan_matching.config import ACCEPTED_WITHOUT_EFFECT, LaserScanMatcherConfig
+from project4.scan_matching.keyframe_odometry import FALLBACK, REINITIALISED, RESET, SKIPPED, KeyframeOdometry
+from project4.scan_matching.prediction_inputs import PoseBuffer, YawRateBuffer
+
+WARN_PERIOD = 5.0  # [s] between repeats of one warning
+
+
+def pose_covariance_36(cov3, cfg):
+    """(x, y, yaw) covariance (3, 3) + the configured floors -> 36 row-major values (z, roll, pitch 1e6)."""
+    full = np.zeros((6, 6))
+    idx = np.array([0, 1, 5])
+    full[np.ix_(idx, idx)] = cov3
+    full[np.diag_indices(6)] += np.concatenate([cfg.position_covariance, cfg.orientation_covariance])
+    full[2, 2] = full[3, 3] = full[4, 4] = 1e6
+    return full.ravel().tolist()
+
+
+class ScanMatcherNode:
+    """Wires LaserScan/Imu/Odometry messages to a KeyframeOdometry and publishes its output."""
+
+    def __init__(self, config):
+        self.config = config
+        self.odometry = None                     # built at the first scan, when the laser offset is known
+        self.laser_offsets = {}                  # scan frame -> (3,) laser pose in base_frame
+        self.last_scan_stamp = None
+        self.imu = YawRateBuffer()
+        self.wheel = PoseBuffer()
+        self.tf_buffer = tf2_ros.Buffer()
+        self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
+        self.tf_broadcaster = tf2_ros.TransformBroadcaster() if config.publish_tf else None
+        self.pose_pub = rospy.Publisher('pose2D', Pose2D, queue_size=5) if config.publish_pose else None
+        self.pose_stamped_pub = (rospy.Publisher('pose_stamped', PoseStamped, queue_size=5)
+                                 if config.publish_pose_stamped else None)
+        self.pose_cov_pub = (rospy.Publisher('pose_with_covariance', PoseWithCovariance, queue_size=5)
+                             if config.publish_pose_with_covariance else None)
+        self.pose_cov_stamped_pub = (rospy.Publisher('pose_with_covariance_stamped', PoseWithCovarianceStamped,
+                                                     queue_size=5)
+                                     if config.publish_pose_with_covariance_stamped else None)
+        self.odom_pub = rospy.Publisher('odom', Odometry, queue_size=5) if config.publish_odom else None
+        self.diag_pub = rospy.Publisher('~diagnostics', String, queue_size=1, latch=True)
+        self.imu_sub = rospy.Subscriber('imu/data', Imu, self.on_imu, queue_size=200) if config.use_imu else None
+        self.odom_sub = (rospy.Subscriber(config.odom_topic, Odometry, self.on_wheel_odom, queue_size=100)
+                         if config.use_odom else None)
+        self.scan_sub = rospy.Subscriber('scan', LaserScan, self.on_scan, queue_size=5, buff_size=2 ** 22)
+        self.diag_timer = rospy.Timer(rospy.Duration(1.0), self.publish_diagnostics)
+
+    def warn(self, text):
+        rospy.logwarn_throttle_identical(WARN_PERIOD, f'laser_scan_matcher: {text}')
+
+    # -- inputs ----------------------------------------------------------------------------------------
+    def on_imu(self, msg):
+        status = self.imu.add(msg.header.stamp.to_sec(), msg.angular_velocity.z)
+        if status:
+            self.warn(f'IMU sample dropped or history cleared ({status})')
+
+    def on_wheel_odom(self, msg):
+        status = self.wheel.add(msg.header.stamp.to_sec(), pose_to_array(msg.pose.pose))
+        if status:
+            self.warn(f'wheel odometry sample dropped or history cleared ({status})')
+
+    def laser_offset(self, frame_id):
+        """Laser pose (3,) in base_frame from tf (cached: the mount is static), or None while unavailable."""
+        if frame_id in self.laser_offsets:
+            return self.laser_offsets[frame_id]
+        try:
+            tf = self.tf_buffer.lookup_transform(self.config.base_frame, frame_id, rospy.Time(0),
+                                                 rospy.Duration(0.05))
+        except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException) as e:
+            self.warn(f'no tf {self.config.base_frame} -> {frame_id!r} yet ({e}): scan skipped')
+            return None
+        offset = transform_to_array(tf)
+        self.laser_offsets[frame_id] = offset
+        rospy.loginfo('laser_scan_matcher: laser %r at (%.3f, %.3f, %.3f) in %s', frame_id, *offset,
+                      self.config.base_frame)
+        return offset
+
+    def on_scan(self, msg):
+        try:
+            self.process(msg)
+        except Exception as e:  # a node never dies on one message
+            self.warn(f'scan dropped: {type(e).__name__}: {e}')
+
+    def process(self, msg):
+        scan = scan_to_data(msg)
+        frame = msg.header.frame_id or 'laser'
+        offset = self.laser_offset(frame)
+        if offset is None:
+            return
+        if self.odometry is None or not np.allclose(self.odometry.base_to_laser, offset):
+            self.odometry = KeyframeOdometry(self.config, offset)
+        t = scan.stamp
+        imu_delta = odom_delta = None
+        if self.last_scan_stamp is not None and t > self.last_scan_stamp:
+            if self.config.use_imu:
+                imu_delta = self.imu.yaw_delta(self.last_scan_stamp, t)
+            if self.config.use_odom:
+                odom_delta = self.wheel.delta(self.last_scan_stamp, t)
+        update = self.odometry.process(scan, t, imu_delta, odom_delta)
+        if update.status == SKIPPED:
+            self.warn(f'scan at {t:.3f} s skipped: {update.reason}')
+            return
+        self.last_scan_stamp = t
+        if update.status == FALLBACK:
+            s = self.odometry.stats
+            self.warn(f'match refused ({update.reason}); prediction used. {s.fallbacks} fallbacks in {s.scans} scans')
+        elif update.status in (RESET, REINITIALISED):
+            self.warn(update.reason)
+            if update.status == RESET:
+                self.imu.clear()
+                self.wheel.clear()
+        self.publish(msg.header.stamp, update)
+
+    # -- outputs ---------------------------------------------------------------------------------------
+    def publish(self, stamp, update):
+        cfg = self.config
+        pose = update.pose
+        if self.tf_broadcaster is not None:
+            self.tf_broadcaster.sendTransform(array_to_transform(pose, cfg.fixed_frame, cfg.base_frame, stamp))
+        if self.pose_pub is not None:
+            self.pose_pub.publish(Pose2D(float(pose[0]), float(pose[1]), float(pose[2])))
+        if self.pose_stamped_pub is not None:
+            msg = PoseStamped()
+            msg.header.stamp, msg.header.frame_id = stamp, cfg.fixed_frame
+            msg.pose = array_to_pose(pose)
+            self.pose_stamped_pub.publish(msg)
+        cov36 = pose_covariance_36(update.pose_covariance, cfg)
+        if self.pose_cov_pub is not None:
+            self.pose_cov_pub.publish(PoseWithCovariance(array_to_pose(pose), cov36))
+        if self.pose_cov_stamped_pub is not None:
+            msg = PoseWithCovarianceStamped()
+            msg.header.stamp, msg.header.frame_id = stamp, cfg.fixed_frame
+            msg.pose = PoseWithCovariance(array_to_pose(pose), cov36)
+            self.pose_cov_stamped_pub.publish(msg)
+        if self.odom_pub is not None:
+            odom = Odometry()
+            odom.header.stamp, odom.header.frame_id = stamp, cfg.fixed_frame
+            odom.child_frame_id = cfg.base_frame
+            odom.pose.pose = array_to_pose(pose)
+            odom.pose.covariance = cov36
+            v = update.velocity
+            odom.twist.twist.linear.x, odom.twist.twist.linear.y = float(v[0]), float(v[1])
+            odom.twist.twist.angular.z = float(v[2])
+            tw = np.diag([0.0, 0.0, 1e6, 1e6, 1e6, 0.0])
+            idx = np.array([0, 1, 5])
+            tw[np.ix_(idx, idx)] = np.minimum(update.twist_covariance, 1e6)
+            odom.twist.covariance = tw.ravel().tolist()
+            self.odom_pub.publish(odom)
+
+    def publish_diagnostics(self, _event=None):
+        s = self.odometry.stats if self.odometry is not None else None
+        if s is None:
+            self.diag_pub.publish(String('waiting for the first scan (and tf base_frame -> laser)'))
+            return
+        self.diag_pub.publish(String(
+            f'scans={s.scans} matched={s.matched} fallbacks={s.fallbacks} degenerate={s.degenerate} '
+            f'keyframes={s.keyframes} reinitialisations={s.reinitialisations} resets={s.resets} '
+            f'skipped={s.skipped} last_fallback="{s.last_fallback_reason}"'))
+
+
+def main():
+    rospy.init_node('laser_scan_matcher')
+    config = load_config_or_exit(LaserScanMatcherConfig)
+    unused = [name for name in ACCEPTED_WITHOUT_EFFECT if rospy.has_param('~' + name)]
+    if unused:
+        rospy.loginfo('laser_scan_matcher: parameters accepted without effect here: %s', ', '.join(unused))
+    ScanMatcherNode(config)
+    rospy.loginfo('laser_scan_matcher: %s -> %s, use_imu %s, use_odom %s (%s), constant velocity %s, '
+                  'keyframes every %.2f m / %.3f rad', config.fixed_frame, config.base_frame, config.use_imu,
+                  config.use_odom, config.odom_topic, config.use_vel, config.kf_dist_linear,
+                  config.kf_dist_angular)
+    rospy.spin()

@@ -1,0 +1,72 @@
+"""Pure pursuit and the speed profile, closed loop with a simple kinematic bicycle."""
+import numpy as np
+import pytest
+
+from project4.control.pure_pursuit import PurePursuit, PurePursuitConfig
+from project4.control.speed_profile import SpeedProfileConfig, speed_profile
+
+L = 0.325
+
+
+def simulate(controller, pose, steps, dt=1 / 60, remaining=None, tau=0.15):
+    """Kinematic bicycle (rear axle) with a first-order speed lag tau [s]; returns poses, speeds, commands."""
+    pose = np.array(pose, float)
+    v = 0.0
+    poses, speeds, cmds = [], [], []
+    for k in range(steps):
+        rem = None if remaining is None else remaining(controller, pose)
+        cmd = controller.command(pose, v, rem)
+        v += (cmd.speed - v) * min(1.0, dt / tau)
+        pose = pose + dt * np.array([v * np.cos(pose[2]), v * np.sin(pose[2]), v * np.tan(cmd.steering) / L])
+        poses.append(pose.copy())
+        speeds.append(v)
+        cmds.append(cmd)
+    return np.array(poses), np.array(speeds), cmds
+
+
+def test_tracks_a_circle():
+    r = 3.0
+    t = np.linspace(0, 2 * np.pi, 400, endpoint=False)
+    path = np.column_stack([r * np.cos(t), r * np.sin(t)])
+    speed_cfg = SpeedProfileConfig(v_max=5.0, a_lat_max=3.0)
+    pp = PurePursuit(path, PurePursuitConfig(), speed_cfg)
+    poses, speeds, cmds = simulate(pp, (r + 0.4, -0.5, np.pi / 2), 60 * 20)
+    radial = np.hypot(poses[:, 0], poses[:, 1]) - r
+    late = slice(len(poses) // 2, None)
+    assert np.abs(radial[late]).max() < 0.1
+    v_expect = np.sqrt(3.0 / (1 / r))
+    assert np.mean(speeds[late]) == pytest.approx(v_expect, rel=0.15)
+    assert cmds[-1].progress > 2 * 2 * np.pi * r  # more than two laps, counted by progress
+    assert pp.laps >= 2
+
+
+def test_tracks_a_straight_line_and_stops_at_its_end():
+    path = np.column_stack([np.linspace(0, 20, 201), np.zeros(201)])
+    pp = PurePursuit(path, closed=False, speed_config=SpeedProfileConfig(v_max=3.0))
+    poses, speeds, _ = simulate(pp, (0.0, 0.6, 0.3), 60 * 15)
+    reach = np.flatnonzero(poses[:, 0] > 5.0)[0]
+    assert np.abs(poses[reach:, 1]).max() < 0.05
+    assert abs(poses[-1, 0] - 20.0) < 0.5
+    assert speeds[-1] < 0.6
+
+
+def test_speed_profile_limits():
+    kappa = np.r_[np.zeros(100), np.full(20, 1.0), np.zeros(100)]
+    cfg = SpeedProfileConfig(v_max=5.0, a_lat_max=4.0, a_accel=2.0, a_decel=3.0)
+    v = speed_profile(kappa, 0.1, cfg, closed=False)
+    assert np.all(v[100:120] <= 2.0 + 1e-9)
+    dv2 = np.diff(v ** 2)
+    assert np.all(dv2 <= 2 * 2.0 * 0.1 + 1e-9)
+    assert np.all(-dv2 <= 2 * 3.0 * 0.1 + 1e-9)
+    assert v.max() == pytest.approx(5.0)
+    closed = speed_profile(kappa, 0.1, cfg, closed=True)
+    assert (closed[-1] ** 2 - closed[0] ** 2) <= 2 * 3.0 * 0.1 + 1e-9  # braking across the seam too
+
+
+def test_bad_input():
+    with pytest.raises(ValueError, match='pose'):
+        PurePursuit(np.random.default_rng(0).random((10, 2))).command([np.nan, 0, 0], 0.0)
+    with pytest.raises(ValueError, match='path'):
+        PurePursuit(np.zeros((2, 2)))
+    with pytest.raises(ValueError, match='a_lat_max'):
+        SpeedProfileConfig(a_lat_max=0.0).validate()

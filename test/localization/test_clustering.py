@@ -1,0 +1,45 @@
+import numpy as np
+import pytest
+
+from project4.localization.clustering import cluster_labels, clusters
+
+
+def test_cluster_mean_with_yaw_near_pi():
+    rng = np.random.default_rng(0)
+    n = 4000
+    yaw = np.pi + 0.05 * rng.standard_normal(n)           # straddles +-pi
+    p = np.column_stack([1.0 + 0.05 * rng.standard_normal(n), -2.0 + 0.05 * rng.standard_normal(n),
+                         (yaw + np.pi) % (2 * np.pi) - np.pi])
+    cl = clusters(p, np.ones(n))
+    assert len(cl) == 1                                      # bins across +-pi are neighbours
+    c = cl[0]
+    assert abs(np.angle(np.exp(1j * (c.mean[2] - np.pi)))) < 0.005
+    assert c.mean[:2] == pytest.approx([1.0, -2.0], abs=0.005)
+    assert c.cov[0, 0] == pytest.approx(0.05 ** 2, rel=0.1)
+    assert c.cov[2, 2] == pytest.approx(0.05 ** 2, rel=0.1)  # circular variance -2 ln R ~ sigma^2
+    assert c.weight == pytest.approx(1.0)
+
+
+def test_two_clusters_weighted_heaviest_first():
+    rng = np.random.default_rng(1)
+    a = np.column_stack([rng.normal(0, 0.05, 500), rng.normal(0, 0.05, 500), rng.normal(0, 0.02, 500)])
+    b = np.column_stack([rng.normal(5, 0.05, 300), rng.normal(5, 0.05, 300), rng.normal(1, 0.02, 300)])
+    p = np.vstack([a, b])
+    w = np.concatenate([np.full(500, 0.1), np.full(300, 1.0)])   # b is heavier despite fewer particles
+    labels, n = cluster_labels(p)
+    assert n == 2
+    cl = clusters(p, w)
+    assert cl[0].mean[:2] == pytest.approx([5, 5], abs=0.02) and cl[0].count == 300
+    assert cl[0].weight == pytest.approx(300 / 350)
+    assert cl[1].weight == pytest.approx(50 / 350)
+    # weighted mean inside a cluster
+    q = np.array([[0.1, 0.1, 0.0], [0.2, 0.1, 0.0]])
+    c = clusters(q, np.array([3.0, 1.0]))[0]
+    assert c.mean[0] == pytest.approx(0.125)
+    assert c.cov[0, 0] == pytest.approx(0.75 * 0.025 ** 2 + 0.25 * 0.075 ** 2)
+
+
+def test_diagonal_neighbours_join():
+    p = np.array([[0.25, 0.25, 0.0], [0.75, 0.75, 0.0], [1.25, 1.25, np.deg2rad(12)], [3.0, 3.0, 0.0]])
+    labels, n = cluster_labels(p)
+    assert n == 2 and labels[0] == labels[1] == labels[2] != labels[3]

@@ -1,0 +1,140 @@
+"""The filter on a synthetic room: tracking from a wrong-but-close pose, global localization, recovery, API rules."""
+import numpy as np
+import pytest
+
+from project4.geometry import compose, relative, wrap_angle
+from project4.localization import AmclConfig, AmclFilter
+
+PATH_START = np.array([3.2, -0.4, 0.0])   # on a circle of radius 1.4 m about (3.2, 1.0), clear of the boxes
+
+
+def _config(**kw):
+    base = dict(min_particles=300, max_particles=1500, kld_err=0.05, kld_z=0.99, odom_model_type='diff-corrected',
+                odom_alpha1=0.01, odom_alpha2=0.02, odom_alpha3=0.01, odom_alpha4=0.02, laser_max_beams=60,
+                laser_z_hit=0.5, laser_z_rand=0.5, laser_sigma_hit=0.2, laser_likelihood_max_dist=1.0,
+                update_min_d=-1.0, update_min_a=-1.0, resample_interval=1, recovery_alpha_slow=0.0,
+                recovery_alpha_fast=0.0)
+    base.update(kw)
+    return AmclConfig(**base)
+
+
+def _drive(n, step=0.05, turn=0.05 / 1.4):
+    """True poses: the circle inside the room, anticlockwise from PATH_START."""
+    poses = [PATH_START]
+    for _ in range(n - 1):
+        poses.append(compose(poses[-1], np.array([step, 0.0, turn])))
+    return np.array(poses)
+
+
+def _odometry(true, rng, noise=0.01):
+    rel = relative(true[:-1], true[1:]) * (1 + noise * rng.standard_normal((len(true) - 1, 3)))
+    odom = [np.array([5.0, -3.0, 1.0])]     # odom frame unrelated to the map frame
+    for r in rel:
+        odom.append(compose(odom[-1], r))
+    return np.array(odom)
+
+
+def _run(amcl, sim, true, odom, rng, events=None):
+    err = []
+    for k in range(len(true)):
+        if events and k in events:
+            events[k](amcl)
+        sim.update(amcl, odom[k], true[k], rng)
+        est = compose(amcl.map_to_odom(odom[k]), odom[k])
+        err.append((np.hypot(*(est[:2] - true[k, :2])), abs(wrap_angle(est[2] - true[k, 2]))))
+    return np.array(err)
+
+
+@pytest.mark.parametrize('laser', ['likelihood_field', 'likelihood_field_prob', 'beam'])
+def test_converges_from_wrong_but_close_pose(room, scan_sim, laser):
+    rng = np.random.default_rng(7)
+    n = 40 if laser == 'beam' else 80
+    true = _drive(n)
+    odom = _odometry(true, rng)
+    wrong = PATH_START + np.array([0.3, -0.25, 0.15])
+    cfg = _config(laser_model_type=laser, initial_pose_x=wrong[0], initial_pose_y=wrong[1], initial_pose_a=wrong[2],
+                  initial_cov_xx=0.2 ** 2, initial_cov_yy=0.2 ** 2, initial_cov_aa=0.15 ** 2,
+                  max_particles=800 if laser == 'beam' else 1500)
+    amcl = AmclFilter(room, cfg, rng=np.random.default_rng(1))
+    assert np.hypot(*(amcl.estimate.pose[:2] - true[0, :2])) > 0.3   # starts wrong
+    err = _run(amcl, scan_sim, true, odom, rng)
+    assert err[-10:, 0].max() < 0.06             # ends within 6 cm
+    assert err[-10:, 1].max() < np.deg2rad(2.0)
+    assert amcl.n_particles < cfg.max_particles  # KLD shrank the set once converged
+    assert amcl.converged
+
+
+def test_global_localization_converges_in_the_room(room, scan_sim):
+    ok = 0
+    for seed in range(3):
+        rng = np.random.default_rng(3 + seed)
+        true = _drive(120)
+        odom = _odometry(true, rng)
+        amcl = AmclFilter(room, _config(max_particles=6000, min_particles=500), rng=np.random.default_rng(seed))
+        amcl.global_localization()
+        assert amcl.n_particles == 6000 and not amcl.converged
+        err = _run(amcl, scan_sim, true, odom, rng)
+        ok += err[-10:, 0].max() < 0.1 and err[-10:, 1].max() < 0.05
+    assert ok >= 2
+
+
+def test_recovery_from_kidnapping(room, scan_sim):
+    rng = np.random.default_rng(11)
+    true = _drive(160)
+    # after 40 scans the robot is carried 1 m along x; odometry does not see it
+    true[40:, :2] += np.array([1.0, 0.0])
+    odom = _odometry(np.vstack([true[:40], true[40:] - np.array([1.0, 0.0, 0.0])]), rng)
+    cfg = _config(recovery_alpha_slow=0.001, recovery_alpha_fast=0.1, max_particles=3000,
+                  initial_pose_x=PATH_START[0], initial_pose_y=PATH_START[1], initial_pose_a=PATH_START[2],
+                  initial_cov_xx=0.01, initial_cov_yy=0.01, initial_cov_aa=0.01)
+    amcl = AmclFilter(room, cfg, rng=np.random.default_rng(2))
+    err = _run(amcl, scan_sim, true, odom, rng)
+    assert err[38, 0] < 0.1 and err[41, 0] > 0.8
+    assert err[-10:, 0].max() < 0.1
+
+
+def test_seed_reproduces_and_update_thresholds(room, scan_sim):
+    rng = np.random.default_rng(0)
+    scan = scan_sim.scan(PATH_START, rng)
+    cfg = _config(update_min_d=0.2, update_min_a=0.5, random_seed=4, initial_pose_x=1.0, initial_pose_a=0.3)
+    outs = []
+    for _ in range(2):
+        amcl = AmclFilter(room, cfg)
+        first = amcl.update(PATH_START, scan, scan_sim.angle_min, scan_sim.angle_increment, 0.05, 10.0,
+                            scan_sim.laser_pose)
+        assert first.updated and first.estimate is not None
+        small = amcl.update(PATH_START + [0.1, 0.0, 0.1], scan, scan_sim.angle_min, scan_sim.angle_increment)
+        assert not small.updated                     # below update_min_d / update_min_a
+        amcl.request_nomotion_update()
+        forced = amcl.update(PATH_START + [0.1, 0.0, 0.1], scan, scan_sim.angle_min, scan_sim.angle_increment)
+        assert forced.updated and forced.resampled
+        outs.append(amcl.particles.copy())
+    assert np.array_equal(outs[0], outs[1])
+
+
+def test_bad_input_raises_or_skips(room, scan_sim):
+    amcl = AmclFilter(room, _config(), rng=np.random.default_rng(0))
+    with pytest.raises(ValueError, match='odom'):
+        amcl.update([np.nan, 0, 0], np.ones(10), -1.0, 0.2)
+    with pytest.raises(ValueError, match='empty'):
+        amcl.update([0, 0, 0], [], -1.0, 0.2)
+    before = amcl.particles.copy()
+    r = amcl.update([0, 0, 0], np.full(100, np.nan), -1.0, 0.02, 0.05, 10.0)
+    assert r.updated and r.n_beams == 0 and not r.resampled
+    assert np.array_equal(before, amcl.particles)   # first update: no motion, no weighting
+    with pytest.raises(ValueError, match='covariance'):
+        amcl.initialize([0, 0, 0], [[1, 0, 0], [0, -1, 0], [0, 0, 1]])
+
+
+def test_unknown_model_type_is_rejected(room):
+    with pytest.raises(ValueError, match='laser_model_type'):
+        AmclFilter(room, _config(laser_model_type='sonar'))
+
+
+def test_map_to_odom_composes_to_estimate(room):
+    amcl = AmclFilter(room, _config(initial_pose_x=2.0, initial_pose_y=1.0, initial_pose_a=0.5,
+                                    initial_cov_xx=1e-6, initial_cov_yy=1e-6, initial_cov_aa=1e-6),
+                      rng=np.random.default_rng(0))
+    odom = np.array([3.0, -1.0, 2.0])
+    assert compose(amcl.map_to_odom(odom), odom) == pytest.approx(amcl.estimate.pose, abs=1e-9)
+    assert amcl.estimate.pose == pytest.approx([2.0, 1.0, 0.5], abs=1e-3)
