@@ -2,7 +2,7 @@
 """Simulator core speed (no ROS): one scripted lap of the course track with every sensor on.
 
 Prints simulated seconds per wall second (target >= 20) and the time per 1081-beam scan.
-Usage: bench_simulator.py [--map maps/mymap.yaml] [--speed 2.0] [--physics-rate 200]
+Usage: bench_simulator.py [--map maps/mymap.yaml] [--speed 2.0] [--physics-rate 200] [--repeat 3]
 """
 import argparse
 import math
@@ -52,25 +52,13 @@ def densify(points, step=0.1):
     return np.array(out)
 
 
-def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    default_map = os.path.join(ROOT, 'maps', 'mymap.yaml')
-    if not os.path.exists(default_map):
-        default_map = os.path.join(ROOT, '..', 'shared', 'data', 'course', 'mymap.yaml')
-    parser.add_argument('--map', default=default_map)
-    parser.add_argument('--speed', type=float, default=2.0, help='[m/s]')
-    parser.add_argument('--physics-rate', type=float, default=200.0, help='[Hz]')
-    parser.add_argument('--control-rate', type=float, default=20.0, help='[Hz] scripted driver')
-    args = parser.parse_args()
-
-    occupancy_map = load_map(args.map)
-    config = SimulatorConfig(physics_rate=args.physics_rate)
+def run_lap(occupancy_map, config, speed, control_rate):
+    """One scripted lap; returns its measurements (wall and CPU seconds, simulated seconds, scans, ...)."""
     t0 = time.perf_counter()
     sim = Simulator(config, occupancy_map, np.random.default_rng(0))
     build = time.perf_counter() - t0
     path = densify(COURSE_LOOP)
     lap_length = float(np.sum(np.hypot(*np.diff(COURSE_LOOP, axis=0).T)))
-
     scan_time = [0.0]
     scan_fn = sim.lidar.scan
 
@@ -81,38 +69,59 @@ def main():
         return out
 
     sim.lidar.scan = timed_scan
-    period = 1.0 / args.control_rate
+    period = 1.0 / control_rate
     driver = LapDriver(path, 1.2, config.wheelbase)
     scans = 0
     travelled = 0.0
     last = sim.pose
-    t0 = time.perf_counter()
-    while not driver.finished and sim.time < 4.0 * lap_length / args.speed:
-        sim.command(args.speed, driver.steering(sim.pose))
+    t0, c0 = time.perf_counter(), time.process_time()
+    while not driver.finished and sim.time < 4.0 * lap_length / speed:
+        sim.command(speed, driver.steering(sim.pose))
         scans += sum(isinstance(e, Scan) for e in sim.advance(period))
         travelled += float(np.hypot(*(sim.pose[:2] - last[:2])))
         last = sim.pose
-    wall = time.perf_counter() - t0
-
-    # the ray caster alone, at the poses of a lap (no noise)
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+    # the ray caster alone, at poses along the lap (no noise)
     angles = scan_angles(config.num_beams, config.angle_min, config.angle_max)
-    poses = [(x, y, yaw) for x, y, yaw in zip(path[::5, 0], path[::5, 1], np.zeros(len(path[::5])))]
     t = time.perf_counter()
-    for x, y, yaw in poses:
-        sim.caster.cast_rays((x, y), yaw + angles, config.range_max)
-    cast = (time.perf_counter() - t) / len(poses)
+    for x, y in path[::5]:
+        sim.caster.cast_rays((x, y), angles, config.range_max)
+    cast = (time.perf_counter() - t) / len(path[::5])
+    return dict(sim=sim, build=build, lap_length=lap_length, travelled=travelled, scans=scans, wall=wall,
+                cpu=cpu, scan=scan_time[0] / max(scans, 1), cast=cast,
+                step=(wall - scan_time[0]) / sim.step_count)
 
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    default_map = os.path.join(ROOT, 'maps', 'mymap.yaml')
+    if not os.path.exists(default_map):
+        default_map = os.path.join(ROOT, '..', 'shared', 'data', 'course', 'mymap.yaml')
+    parser.add_argument('--map', default=default_map)
+    parser.add_argument('--speed', type=float, default=2.0, help='[m/s]')
+    parser.add_argument('--physics-rate', type=float, default=200.0, help='[Hz]')
+    parser.add_argument('--control-rate', type=float, default=20.0, help='[Hz] scripted driver')
+    parser.add_argument('--repeat', type=int, default=3, help='laps; the fastest is reported (shared machine)')
+    args = parser.parse_args()
+
+    occupancy_map = load_map(args.map)
+    config = SimulatorConfig(physics_rate=args.physics_rate)
+    runs = [run_lap(occupancy_map, config, args.speed, args.control_rate) for _ in range(max(args.repeat, 1))]
+    best = min(runs, key=lambda r: r['wall'])
+    sim = best['sim']
+    laps = ', '.join(f'{sim.time / r["wall"]:.1f}' for r in runs)
     print(f'map {os.path.relpath(args.map)}: {len(sim.walls.rects)} wall rectangles, '
-          f'{sim.caster.num_segments} boundary segments (built in {build * 1e3:.1f} ms)')
-    print(f'lap: {travelled:.1f} m of {lap_length:.1f} m at {args.speed} m/s, {sim.collisions} collisions, '
-          f'{sim.time:.2f} s simulated, physics {args.physics_rate:g} Hz, lidar {config.num_beams} beams '
-          f'at {config.scan_rate:g} Hz ({scans} scans), encoders {config.encoder_rate:g} Hz, '
-          f'imu {config.imu_rate:g} Hz')
-    print(f'speed: {sim.time / wall:.1f} simulated s per wall s ({wall / sim.time * 1e3:.1f} ms wall per '
-          f'simulated s, target <= 50)')
-    print(f'per scan (ray cast + noise, inside the run): {scan_time[0] / max(scans, 1) * 1e3:.3f} ms; '
-          f'ray cast alone: {cast * 1e3:.3f} ms')
-    print(f'per physics step (the rest): {(wall - scan_time[0]) / sim.step_count * 1e6:.1f} us')
+          f'{sim.caster.num_segments} boundary segments (built in {best["build"] * 1e3:.1f} ms)')
+    print(f'lap: {best["travelled"]:.1f} m of {best["lap_length"]:.1f} m at {args.speed} m/s, {sim.collisions} '
+          f'collisions, {sim.time:.2f} s simulated, physics {args.physics_rate:g} Hz, lidar {config.num_beams} '
+          f'beams at {config.scan_rate:g} Hz ({best["scans"]} scans), encoders {config.encoder_rate:g} Hz, '
+          f'imu {config.imu_rate:g} Hz; fastest of {len(runs)} laps')
+    print(f'speed: {sim.time / best["wall"]:.1f} simulated s per wall s ({best["wall"] / sim.time * 1e3:.1f} ms '
+          f'wall per simulated s, target <= 50); {sim.time / best["cpu"]:.1f} simulated s per CPU s; '
+          f'all laps: {laps}')
+    print(f'per scan (ray cast + noise, inside the run): {best["scan"] * 1e3:.3f} ms; ray cast alone: '
+          f'{min(r["cast"] for r in runs) * 1e3:.3f} ms')
+    print(f'per physics step (all but the scans): {best["step"] * 1e6:.1f} us')
 
 
 if __name__ == '__main__':

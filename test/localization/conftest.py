@@ -13,11 +13,12 @@ def room_map(res=0.05):
     data[:2, :] = data[-2:, :] = 100
     data[:, :2] = data[:, -2:] = 100
 
-    def box(x0, x1, y0, y1):
-        data[int(y0 / res):int(y1 / res), int(x0 / res):int(x1 / res)] = 100
+    def box(x0, x1, y0, y1):   # world coordinates [m]
+        data[int(round((y0 + 2) / res)):int(round((y1 + 2) / res)),
+             int(round((x0 + 1) / res)):int(round((x1 + 1) / res))] = 100
     box(1.0, 1.6, 1.0, 1.3)
-    box(5.0, 5.4, 3.5, 5.0)
-    box(3.0, 3.3, 4.2, 6.0)
+    box(5.0, 5.4, 2.5, 4.0)
+    box(3.0, 3.3, 3.0, 4.0)
     return OccupancyMap(data, res, (-1.0, -2.0, 0.0))
 
 

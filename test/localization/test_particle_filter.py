@@ -70,9 +70,10 @@ def test_global_localization_converges_in_the_room(room, scan_sim):
         rng = np.random.default_rng(3 + seed)
         true = _drive(120)
         odom = _odometry(true, rng)
-        amcl = AmclFilter(room, _config(max_particles=6000, min_particles=500), rng=np.random.default_rng(seed))
+        amcl = AmclFilter(room, _config(max_particles=20000, min_particles=500), rng=np.random.default_rng(seed))
         amcl.global_localization()
-        assert amcl.n_particles == 6000 and not amcl.converged
+        assert amcl.n_particles == 20000 and not amcl.converged
+        assert amcl._in_free_space(amcl.particles).all()
         err = _run(amcl, scan_sim, true, odom, rng)
         ok += err[-10:, 0].max() < 0.1 and err[-10:, 1].max() < 0.05
     assert ok >= 2

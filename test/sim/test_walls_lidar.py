@@ -101,6 +101,8 @@ def test_arbitrary_angles_and_full_circle():
     got = caster.cast_rays((6.5, 2.0), full, 20.0)
     np.testing.assert_allclose(got, [room_distance(6.5, 2.0, a) for a in full], atol=1e-9)
     descending = full[::-1]
+    two_turns = caster.cast_fan((6.5, 2.0), full[0], 2 * math.pi / 720, 1440, 20.0)
+    np.testing.assert_allclose(two_turns, np.tile([room_distance(6.5, 2.0, a) for a in full], 2), atol=1e-9)
     np.testing.assert_allclose(caster.cast_rays((6.5, 2.0), descending, 20.0), got[::-1], atol=1e-9)
 
 

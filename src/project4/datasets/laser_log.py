@@ -6,8 +6,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from project4.datasets.errors import DatasetError
 
-class LogFormatError(ValueError):
+
+class LogFormatError(DatasetError):
     """A log file is unusable; the message names the file, the place (line, topic, message) and the value."""
 
 

@@ -112,7 +112,14 @@ def summarize(result, log, occupancy_map, distance=None, global_start=True, tole
                         jump_threshold, hold)
         out.update({'converged': c.index >= 0, 'convergence_index': c.index, 'convergence_time_s': c.time,
                     'convergence_distance_m': c.distance})
+        # diagnostics: when the cloud first got tight at all, and how often it stayed so afterwards
+        tight = np.flatnonzero(result.cloud_std < std_threshold)
+        path = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(result.odom_poses[:, :2], axis=0).T))])
+        out['first_tight_time_s'] = float(result.times[tight[0]] - result.times[0]) if tight.size else float('nan')
+        out['first_tight_distance_m'] = float(path[tight[0]]) if tight.size else float('nan')
         first = c.index if c.index >= 0 else len(log)
+        if first < len(log):
+            out['tight_share_after_convergence'] = float(np.mean(result.cloud_std[first:] < std_threshold))
     if first < len(log):
         keep = slice(first, None)
         share = log_near_wall_share(occupancy_map, log.take(keep), result.estimates[keep], tolerance, distance,

@@ -13,8 +13,9 @@ from scipy.sparse.csgraph import connected_components
 
 from project4.localization.kld import BIN_SIZE, bin_keys, n_angle_bins, pack_keys, unpack_keys
 
+# half of the 26 neighbour offsets: the graph is undirected, so (a, b, c) covers (-a, -b, -c) too
 _NEIGHBOURS = np.array([(a, b, c) for a in (-1, 0, 1) for b in (-1, 0, 1) for c in (-1, 0, 1)
-                        if (a, b, c) != (0, 0, 0)], dtype=np.int64)
+                        if (a, b, c) > (0, 0, 0)], dtype=np.int64)
 
 
 class Cluster(NamedTuple):

@@ -8,8 +8,7 @@ same cell as the previous sample of its beam (a straight segment never re-enters
 each crossed cell once per beam), and adding into the grid with np.bincount.
 
 Besides the log-odds the grid counts hits and visits per cell and sums the hit endpoints, as GMapping
-does (and their second moments): the scan matcher measures distances to the wall's surface fitted
-through the hit points, not to cell centres (a wall surface
+does: the scan matcher measures distances to a wall cell's mean hit point, not to its centre (a wall surface
 lies anywhere within its cell, so centres would bias poses by up to half a cell). The published map
 uses gmapping's rule: unknown when never visited, a wall when hits / visits > occ_thresh, free otherwise.
 
@@ -47,9 +46,6 @@ class LogOddsGrid:
         self.visits = np.zeros((h, w), dtype=np.int32)
         self.hit_x = np.zeros((h, w))                        # sums of the hit endpoints per cell [m]
         self.hit_y = np.zeros((h, w))
-        self.hit_xx = np.zeros((h, w))                       # sums of their squares and product [m^2]
-        self.hit_xy = np.zeros((h, w))
-        self.hit_yy = np.zeros((h, w))
 
     @property
     def shape(self):
@@ -77,7 +73,7 @@ class LogOddsGrid:
         add_lo = np.where(cell_lo < 0, -cell_lo + margin, 0)
         add_hi = np.where(cell_hi >= np.array([w, h]), cell_hi - np.array([w, h]) + 1 + margin, 0)
         new_w, new_h = w + add_lo[0] + add_hi[0], h + add_lo[1] + add_hi[1]
-        for name in ('logodds', 'hits', 'visits', 'hit_x', 'hit_y', 'hit_xx', 'hit_xy', 'hit_yy'):
+        for name in ('logodds', 'hits', 'visits', 'hit_x', 'hit_y'):
             old = getattr(self, name)
             new = np.zeros((new_h, new_w), dtype=old.dtype)
             new[add_lo[1]:add_lo[1] + h, add_lo[0]:add_lo[0] + w] = old
@@ -132,8 +128,7 @@ class LogOddsGrid:
         self.hits += hit_count.astype(np.int32)
         self.visits += (free_count + hit_count).astype(np.int32)
         hit_xy = endpoints[hit]
-        for name, value in (('hit_x', hit_xy[:, 0]), ('hit_y', hit_xy[:, 1]), ('hit_xx', hit_xy[:, 0] ** 2),
-                            ('hit_xy', hit_xy[:, 0] * hit_xy[:, 1]), ('hit_yy', hit_xy[:, 1] ** 2)):
+        for name, value in (('hit_x', hit_xy[:, 0]), ('hit_y', hit_xy[:, 1])):
             np.add.at(getattr(self, name).reshape(-1), hit_lin, value)
 
         touched = np.concatenate([cells[keep], end_cells])

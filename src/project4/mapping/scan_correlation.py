@@ -2,8 +2,10 @@
 
 The map enters through a capped distance field: d(x) = distance [m] from x to the mean hit point of
 the nearest wall cell, capped at `cap` (GMapping searches a kernel of cells around each endpoint for the
-nearest wall and measures to its mean hit point; the cap plays the role of its kernel size). The
-nearest-wall lookup is kept in step with the grid by recomputing only the window a scan touched
+nearest wall and measures to its mean hit point; the cap plays the role of its kernel size), measured
+along the scan's own surface normal where the scan is locally straight (point to line, as PL-ICP), so
+sparse hits on a far wall seen at a grazing angle do not pull a pose along the wall. The nearest-wall
+lookup is kept in step with the grid by recomputing only the window a scan touched
 (`DistanceField.refresh`); distances to mean hit points resolve poses finer than a cell.
 
 Log likelihood of a pose: sum over the endpoints of -d^2 / (2 sigma^2) (sigma for the search, lsigma
@@ -43,7 +45,6 @@ class DistanceField:
         self.origin = g.origin.copy()
         self.resolution = g.resolution
         self.nearest = np.full(self.shape, -1, dtype=np.int64)
-        self.line = np.zeros((5,) + self.shape)         # per cell: mean x, mean y, normal x, normal y, is-a-line
         self._recompute((0, 0, self.shape[1], self.shape[0]))
 
     def refresh(self, window):
@@ -63,7 +64,6 @@ class DistanceField:
         si0, sj0, si1, sj1 = max(ri0 - pad, 0), max(rj0 - pad, 0), min(ri1 + pad, w), min(rj1 + pad, h)
         if ri0 >= ri1 or rj0 >= rj1:
             return
-        self._fit_lines(ri0, rj0, ri1, rj1)
         sub = self.grid.logodds[sj0:sj1, si0:si1] > self.lo_wall
         out = self.nearest[rj0:rj1, ri0:ri1]
         if not sub.any():
@@ -74,36 +74,13 @@ class DistanceField:
         lin[d * self.resolution > self.cap + self.resolution] = -1
         out[:] = lin[rj0 - sj0:rj1 - sj0, ri0 - si0:ri1 - si0]
 
-    def _fit_lines(self, i0, j0, i1, j1):
-        """Local wall line of every cell in the window: a fit through the hits of its 3 x 3 cells."""
-        g = self.grid
-        h, w = self.shape
-        a0, b0, a1, b1 = max(i0 - 1, 0), max(j0 - 1, 0), min(i1 + 1, w), min(j1 + 1, h)
-        sums = []
-        for arr in (g.hits, g.hit_x, g.hit_y, g.hit_xx, g.hit_xy, g.hit_yy):
-            padded = np.zeros((j1 - j0 + 2, i1 - i0 + 2))
-            padded[b0 - j0 + 1:b1 - j0 + 1, a0 - i0 + 1:a1 - i0 + 1] = arr[b0:b1, a0:a1]
-            box = sum(padded[dj:dj + j1 - j0, di:di + i1 - i0] for dj in range(3) for di in range(3))
-            sums.append(box)
-        n, sx, sy, sxx, sxy, syy = sums
-        nn = np.maximum(n, 1.0)
-        mx, my = sx / nn, sy / nn
-        cxx = sxx / nn - mx * mx
-        cxy = sxy / nn - mx * my
-        cyy = syy / nn - my * my
-        axis = 0.5 * np.arctan2(2.0 * cxy, cxx - cyy)              # direction of the largest spread
-        spread = 0.5 * (cxx + cyy)
-        dev = np.sqrt(0.25 * (cxx - cyy) ** 2 + cxy ** 2)
-        lam_max, lam_min = spread + dev, spread - dev
-        is_line = (n >= 3) & (lam_min < 0.1 * lam_max)
-        own = g.hits[j0:j1, i0:i1] > 0
-        self.line[:, j0:j1, i0:i1] = np.stack([
-            np.where(own, g.hit_x[j0:j1, i0:i1] / np.maximum(g.hits[j0:j1, i0:i1], 1), mx),
-            np.where(own, g.hit_y[j0:j1, i0:i1] / np.maximum(g.hits[j0:j1, i0:i1], 1), my),
-            -np.sin(axis), np.cos(axis), is_line])
+    def distance(self, xy, normals=None):
+        """Capped distance [m] (...,) from points xy (..., 2) [m] to their nearest wall's mean hit point.
 
-    def distance(self, xy):
-        """Capped distance [m] (...,) from points xy (..., 2) [m] to their nearest wall's mean hit point."""
+        normals (..., 2): the scan's surface normal at each point (NaN where the scan is not locally
+        straight); where finite, the distance is measured along it (point to line), so a point sliding
+        along a wall costs nothing, however sparse the wall's hits are.
+        """
         xy = np.asarray(xy, dtype=float)
         h, w = self.shape
         i = np.floor((xy[..., 0] - self.origin[0]) / self.resolution).astype(np.int64)
@@ -112,11 +89,38 @@ class DistanceField:
         n = np.where(inside, self.nearest[np.where(inside, j, 0), np.where(inside, i, 0)], -1)
         found = n >= 0
         k = np.where(found, n, 0)
-        mx, my, nx, ny, is_line = (self.line[c].reshape(-1)[k] for c in range(5))
-        dx = xy[..., 0] - mx
-        dy = xy[..., 1] - my
-        d = np.where(is_line > 0, np.abs(nx * dx + ny * dy), np.sqrt(dx * dx + dy * dy))
+        g = self.grid
+        count = np.maximum(g.hits.reshape(-1)[k], 1)
+        dx = xy[..., 0] - g.hit_x.reshape(-1)[k] / count
+        dy = xy[..., 1] - g.hit_y.reshape(-1)[k] / count
+        if normals is None:
+            d = np.sqrt(dx * dx + dy * dy)
+        else:
+            along = np.abs(normals[..., 0] * dx + normals[..., 1] * dy)
+            d = np.where(np.isnan(along), np.sqrt(dx * dx + dy * dy), along)
         return np.where(found, np.minimum(d, self.cap), self.cap)
+
+
+def scan_normals(points, max_gap=0.3, max_offset=0.02, k=1):
+    """Unit surface normals (B, 2) of consecutive scan endpoints (B, 2) (in beam order), NaN at corners.
+
+    The normal at point i is perpendicular to the chord from point i - k to point i + k; it is NaN when
+    that chord is longer than max_gap [m] (a depth jump) or point i lies more than max_offset [m] off it.
+    """
+    points = np.asarray(points, dtype=float).reshape(-1, 2)
+    b = points.shape[0]
+    normals = np.full((b, 2), np.nan)
+    if b < 2 * k + 1:
+        return normals
+    prev, mid, nxt = points[:-2 * k], points[k:-k], points[2 * k:]
+    chord = nxt - prev
+    length = np.hypot(chord[:, 0], chord[:, 1])
+    ok = (length > 1e-6) & (length < max_gap)
+    nrm = np.stack([-chord[:, 1], chord[:, 0]], axis=1) / np.maximum(length, 1e-9)[:, None]
+    offset = np.abs(((mid - prev) * nrm).sum(axis=1))
+    ok &= offset < max_offset
+    normals[k:-k] = np.where(ok[:, None], nrm, np.nan)
+    return normals
 
 
 def endpoints_in_world(poses, points):
@@ -129,15 +133,30 @@ def endpoints_in_world(poses, points):
     return np.stack([x, y], axis=-1)
 
 
-def score(field, poses, points, sigma):
-    """Match score (M,) in [0, 1] of poses (M, 3) for endpoints (B, 2) in the base frame."""
-    d = field.distance(endpoints_in_world(poses, points))
+def rotate_normals(poses, normals):
+    """Normals (B, 2) in the base frame seen from poses (M, 3) -> (M, B, 2) in the map frame (None stays None)."""
+    if normals is None:
+        return None
+    poses = np.asarray(poses, dtype=float).reshape(-1, 3)
+    c = np.cos(poses[:, 2])[:, None]
+    s = np.sin(poses[:, 2])[:, None]
+    return np.stack([c * normals[None, :, 0] - s * normals[None, :, 1],
+                     s * normals[None, :, 0] + c * normals[None, :, 1]], axis=-1)
+
+
+def _distances(field, poses, points, normals):
+    return field.distance(endpoints_in_world(poses, points), rotate_normals(poses, normals))
+
+
+def score(field, poses, points, sigma, normals=None):
+    """Match score (M,) in [0, 1] of poses (M, 3) for endpoints (B, 2) (normals (B, 2)) in the base frame."""
+    d = _distances(field, poses, points, normals)
     return np.exp(-0.5 * (d / sigma) ** 2).mean(axis=1)
 
 
-def log_likelihood(field, poses, points, lsigma):
+def log_likelihood(field, poses, points, lsigma, normals=None):
     """Log likelihood (M,) of endpoints (B, 2) from poses (M, 3): sum of -d^2 / (2 lsigma^2)."""
-    d = field.distance(endpoints_in_world(poses, points))
+    d = _distances(field, poses, points, normals)
     return -0.5 * ((d / lsigma) ** 2).sum(axis=1)
 
 
@@ -159,7 +178,8 @@ def log_motion_prior(poses, predicted, std):
 _MOVES = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]], dtype=float)
 
 
-def hill_climb(field, poses, points, sigma, lstep, astep, iterations, predicted=None, std=None, max_rounds=None):
+def hill_climb(field, poses, points, sigma, lstep, astep, iterations, predicted=None, std=None, normals=None,
+               max_rounds=None):
     """GMapping's local search from each of poses (N, 3): returns (matched poses (N, 3), objective (N,)).
 
     The objective of a pose is the endpoints' log likelihood with std sigma (sum of -d^2 / (2 sigma^2))
@@ -174,7 +194,7 @@ def hill_climb(field, poses, points, sigma, lstep, astep, iterations, predicted=
     n = cur.shape[0]
 
     def objective(p, rows):
-        value = log_likelihood(field, p, points, sigma)
+        value = log_likelihood(field, p, points, sigma, normals)
         if predicted is not None:
             value = value + log_motion_prior(p, predicted[rows], std[rows])
         return value

@@ -30,7 +30,8 @@ import numpy as np
 from project4.geometry import compose, inverse, relative, wrap_angle
 from project4.localization.resampling import effective_sample_size, systematic_resample
 from project4.mapping.log_odds_grid import LogOddsGrid
-from project4.mapping.scan_correlation import DistanceField, hill_climb, log_likelihood, log_motion_prior, score
+from project4.mapping.scan_correlation import (DistanceField, hill_climb, log_likelihood, log_motion_prior,
+                                               scan_normals, score)
 from project4.mapping.slam_config import SlamConfig
 
 
@@ -38,6 +39,8 @@ class SlamInputError(ValueError):
     """A scan or odometry pose that cannot be used (wrong sizes, NaN pose, time going backwards)."""
 
 
+MATCH_RANGE_MARGIN = 1.0   # [m] match only endpoints this much closer than maxUrange
+NORMAL_SPAN = 0.0087       # [rad] half the angular span of the chord that gives a scan point's normal (~0.5 deg)
 MIN_STD = np.array([0.002, 0.002, 0.002])  # [m, m, rad] floor of the motion noise (no zero-width prior)
 
 
@@ -134,7 +137,11 @@ class ParticleSlam:
 
     # ---- the filter ----------------------------------------------------------------------------------
     def scan_points(self, ranges, angles, range_min, range_max):
-        """A scan -> (endpoints (B, 2) in base_link, hit (B,) bool) for the map, and match points (M, 2).
+        """A scan -> endpoints (B, 2) in base_link and hit (B,) bool for the map; match points (M, 2), normals (M, 2).
+
+        The match points are every (lskip + 1)-th hit closer than maxUrange - MATCH_RANGE_MARGIN (the
+        map reaches that far ahead, so no endpoint falls just past its frontier), with the scan's
+        surface normals there (scan_correlation.scan_normals, NaN at corners).
 
         Readings that are NaN or below range_min are dropped; inf, >= range_max (or >= maxRange) are
         "no return" and clear up to maxUrange; readings beyond maxUrange clear up to maxUrange.
@@ -158,9 +165,13 @@ class ParticleSlam:
         py = d * np.sin(a)
         pts = np.stack([self.laser_pose[0] + lc * px - ls * py, self.laser_pose[1] + ls * px + lc * py], axis=1)
         hit_v = hit[valid]
-        near = hit_v & (use[valid] < c.maxUrange - 1.0)
-        match = pts[near][::c.lskip + 1]
-        return pts, hit_v, match
+        hit_pts = pts[hit_v]
+        inc = np.median(np.abs(np.diff(angles))) if angles.size > 1 else 1.0
+        normals = scan_normals(hit_pts, k=max(1, int(round(NORMAL_SPAN / max(inc, 1e-6)))))
+        near = (use[valid][hit_v] < c.maxUrange - MATCH_RANGE_MARGIN)[::c.lskip + 1]
+        match = hit_pts[::c.lskip + 1][near]
+        match_normals = normals[::c.lskip + 1][near]
+        return pts, hit_v, match, match_normals
 
     def _integrate(self, pose, pts, hit):
         sensor = compose(pose, self.laser_pose)[:2]
@@ -190,7 +201,7 @@ class ParticleSlam:
         stamp = float(stamp)
         if self.last_scan_stamp is not None and stamp < self.last_scan_stamp:
             raise SlamInputError(f'time went backwards: scan at {stamp:.3f} s after one at {self.last_scan_stamp:.3f} s')
-        pts, hit, match = self.scan_points(ranges, angles, range_min, range_max)
+        pts, hit, match, normals = self.scan_points(ranges, angles, range_min, range_max)
         self.last_scan_stamp = stamp
 
         if not self.initialized:
@@ -214,11 +225,11 @@ class ParticleSlam:
         if match.shape[0] > 0:
             std = np.tile(motion_std(delta, c), (c.particles, 1))
             matched, objective = hill_climb(self.field, sampled, match, c.sigma, c.lstep, c.astep, c.iterations,
-                                            predicted, std)
-            good = score(self.field, matched, match, c.sigma) >= c.minimumScore
+                                            predicted, std, normals)
+            good = score(self.field, matched, match, c.sigma, normals) >= c.minimumScore
             self.particles = np.where(good[:, None], matched, sampled)
             self.particles[:, 2] = wrap_angle(self.particles[:, 2])
-            gain = (log_likelihood(self.field, self.particles, match, c.lsigma)
+            gain = (log_likelihood(self.field, self.particles, match, c.lsigma, normals)
                     + log_motion_prior(self.particles, predicted, std))
             self.log_weights = self.log_weights + gain / c.ogain
             self.log_weights -= self.log_weights.max()

@@ -3,35 +3,33 @@
 Parameter names and defaults follow laser_scan_matcher (and the CSM options it forwards), so a launch or
 YAML file written for it loads here. The parameters fall in three groups:
 
-- used with the same meaning: frames, prediction switches, keyframes, outputs, `max_iterations`,
-  `max_correspondence_dist`, `epsilon_xy`, `epsilon_theta`, `sigma`,
-  `clustering_threshold` (a gap that ends a fitted line), `use_point_to_line_distance`, `do_compute_covariance` (accepted; a covariance is
-  always computed, it is cheap), `position_covariance` / `orientation_covariance` (the floor added to
-  the match covariance).
+- used with the same meaning: frames, prediction switches, keyframes, outputs (publish_*),
+  `max_iterations`, `max_correspondence_dist`, `epsilon_xy`, `epsilon_theta`, `sigma`,
+  `clustering_threshold` (a gap between consecutive points that ends a fitted line),
+  `use_point_to_line_distance` (0: point-to-point ICP), `position_covariance` /
+  `orientation_covariance` (floors added to the published covariance).
 - used with a documented change of meaning:
   `use_vel` -- constant-velocity prediction from the last matched motion (laser_scan_matcher reads a
-  `vel` Twist topic instead; default True here, because a zero-motion prediction is what makes scan-only
-  matching collapse in long corridors).
+  `vel` Twist topic instead; default True here, because a zero-motion prediction is what makes
+  scan-only matching collapse in long corridors).
   `max_linear_correction` [m], `max_angular_correction_deg` [deg] -- the largest accepted difference
   between the match and the prediction; beyond it the match is refused and the prediction used.
   `use_corr_tricks` -- 1: search the keyframe beams around each point's projected bearing (Censi's
   use of the angular order; `corr_search_window` beams each side); 0: exact k-d tree nearest point.
   `outliers_adaptive_order`, `outliers_adaptive_mult` -- the robust residual scale is the
   `outliers_adaptive_order` quantile of |residual| (normalised to a Gaussian sigma), and each
-  correspondence gets the Cauchy weight 1 / (1 + (r / (outliers_adaptive_mult * scale))^2) instead of a
-  hard percentile cut.
-- accepted with no effect (listed in `ACCEPTED_WITHOUT_EFFECT`): `use_cloud_input` and the cloud_*
-  options, `outliers_maxPerc` (a fixed-percentile trim drops the few correspondences that carry the
-  motion along a corridor), `restart*`,
-  `do_alpha_test*`, `do_visibility_test`, `orientation_neighbourhood` (lines are fitted over
-  `normal_fit_length` metres instead), `outliers_remove_doubles`, `debug_verify_tricks`,
-  `use_ml_weights`, `use_sigma_weights`, `stamped_vel`, `publish_pose_stamped`,
-  `publish_pose_with_covariance`, `publish_pose_with_covariance_stamped` (these three ARE published by
-  the node; they are listed here only because the library does not use them).
+  correspondence gets the Cauchy weight 1 / (1 + (r / (outliers_adaptive_mult * scale))^2) instead
+  of a hard percentile cut.
+- accepted with no effect (`ACCEPTED_WITHOUT_EFFECT`; the node logs those that are set):
+  `use_cloud_input` and the cloud_* options, `outliers_maxPerc` (a fixed-percentile trim drops the few
+  correspondences that carry the motion along a corridor), `restart*`, `do_alpha_test*`,
+  `do_visibility_test`, `orientation_neighbourhood` (lines are fitted over `normal_fit_length` metres
+  instead), `outliers_remove_doubles`, `debug_verify_tricks`, `use_ml_weights`, `use_sigma_weights`,
+  `stamped_vel`, `do_compute_covariance` (a covariance is always computed: it is cheap).
 
 project4 extensions (not in laser_scan_matcher): `min_correspondences`, `max_residual`,
-`degeneracy_min_eigenvalue`, `degeneracy_length`, `velocity_smoothing`, `normal_fit_length`, `corr_search_window`,
-`odom_topic`, `publish_odom`: see the field comments.
+`degeneracy_min_eigenvalue`, `degeneracy_length`, `velocity_smoothing`, `normal_fit_length`,
+`corr_search_window`, `odom_topic`, `publish_odom`: see the field comments.
 """
 from dataclasses import dataclass, fields
 

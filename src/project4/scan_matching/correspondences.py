@@ -4,10 +4,12 @@ The reference scan is prepared once per keyframe: each valid point gets the line
 axis) through a window of its neighbours along the scan (fit_lines: the longest clean one of nine
 windows, so corners stay sharp), is replaced by its projection onto that line (which averages the range
 noise away) and carries the line's unit normal. Well-fitted normals matter: a wall's normal tilted by
-noise gives spurious information along the wall, which in a corridor is the only weak direction. A k-d tree over the reference points answers the
-nearest-point queries of every ICP iteration. The point-to-line residual of a reading p paired with
-reference point q of normal n is n . (p - q) (Censi, ICRA 2008, with the line from a local fit instead
-of the two nearest points, which at 1 cm range noise and 4 mm beam spacing would be mostly noise).
+noise gives spurious information along the wall, which in a corridor is the only weak direction.
+Each ICP iteration pairs every reading with the nearest reference point: among the few keyframe beams
+around its projected bearing (the keyframe is ordered by angle), or from a k-d tree. The point-to-line
+residual of a reading p paired with reference point q of normal n is n . (p - q) (Censi, ICRA 2008,
+with the line from a local fit instead of the two nearest points, which at 1 cm range noise and 4 mm
+beam spacing would be mostly noise).
 """
 from typing import NamedTuple, Optional
 

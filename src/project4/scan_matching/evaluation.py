@@ -7,14 +7,14 @@ Gaussian range noise. Optional simulated IMU yaw increments and wheel-odometry i
 """
 import time
 from dataclasses import dataclass
-from typing import NamedTuple, Optional
+from typing import NamedTuple
 
 import numpy as np
 
 from project4.geometry import compose, relative, wrap_angle
 from project4.scan_matching.config import LaserScanMatcherConfig
 from project4.scan_matching.correspondences import Scan
-from project4.scan_matching.keyframe_odometry import FALLBACK, KeyframeOdometry
+from project4.scan_matching.keyframe_odometry import KeyframeOdometry
 
 BASE_TO_LASER = np.array([0.265, 0.0, 0.0])   # racecar Hokuyo mount (x, y, yaw) in base_link
 
@@ -99,12 +99,13 @@ class SimulatedSensors:
 
 
 def simulate_sensors(trajectory, caster, rng, lidar_model=None, imu_rate_noise=0.01, imu_bias=0.002,
-                     odom_noise=0.02):
+                     odom_noise=0.02, clutter=0.0):
     """Simulate the sensors along `trajectory`.
 
     caster: project4.sim.lidar.RayCaster; lidar_model: LidarModel (default: the sim's defaults, 1081 beams,
     0.01 m noise). imu_rate_noise [rad/s] white noise and imu_bias [rad/s] constant bias on the yaw rate;
-    odom_noise: relative std of the wheel-odometry translation and rotation increments.
+    odom_noise: relative std of the wheel-odometry translation and rotation increments. clutter: fraction
+    of beams per scan replaced by a return uniformly short of the wall (people, legs, spurious echoes).
     """
     from project4.sim.lidar import Lidar, LidarModel
     model = lidar_model or LidarModel()
@@ -113,7 +114,11 @@ def simulate_sensors(trajectory, caster, rng, lidar_model=None, imu_rate_noise=0
     scans = []
     for pose in trajectory.poses:       # one vectorized ray cast per scan
         laser = compose(pose, BASE_TO_LASER)
-        scans.append(Scan(lidar.scan(laser, rng).astype(np.float64), angles, model.range_min, model.range_max))
+        ranges = lidar.scan(laser, rng).astype(np.float64)
+        if clutter > 0:
+            hit = np.flatnonzero(rng.random(len(ranges)) < clutter)
+            ranges[hit] = rng.uniform(model.range_min, np.minimum(ranges[hit], model.range_max))
+        scans.append(Scan(ranges, angles, model.range_min, model.range_max))
     inc = relative(trajectory.poses[:-1], trajectory.poses[1:])
     dt = np.diff(trajectory.times)
     imu = np.zeros(len(trajectory.times))

@@ -27,7 +27,7 @@ from typing import NamedTuple, Optional
 
 import numpy as np
 
-from project4.geometry import compose, inverse, relative, wrap_angle
+from project4.geometry import compose, inverse, relative
 from project4.scan_matching.config import LaserScanMatcherConfig
 from project4.scan_matching.correspondences import build_reference, scan_points
 from project4.scan_matching.plicp import match
@@ -169,7 +169,9 @@ class KeyframeOdometry:
         predicted_laser = compose(predicted_base, self.base_to_laser)
         guess = relative(kf.laser_pose, predicted_laser)
         points, beams_idx = scan_points(scan)
-        result = match(kf.reference, points, guess, cfg)
+        # the prediction's own uncertainty (for directions the scan cannot fix): 10 % of the step + 5 mm
+        guess_std = 0.1 * np.hypot(inc[0], inc[1]) + 0.005
+        result = match(kf.reference, points, guess, cfg, guess_std)
         reason = result.reason
         if result.ok:
             correction = relative(guess, result.pose)
@@ -205,10 +207,19 @@ class KeyframeOdometry:
 
     # -- helpers -------------------------------------------------------------------------------------
     def _base_covariance(self, kf_laser_pose, result):
-        """Covariance (3, 3) of the base pose increment from the match, rotated into the fixed frame."""
+        """Covariance (3, 3) in the fixed frame of the base pose from the match (laser pose in keyframe).
+
+        base = kf (+) q (+) laser_to_base: the match covariance rotated by the keyframe yaw, plus the
+        lever arm of the laser mount turning with the yaw uncertainty.
+        """
         c, s = np.cos(kf_laser_pose[2]), np.sin(kf_laser_pose[2])
         rot = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-        return rot @ result.covariance @ rot.T
+        laser = compose(kf_laser_pose, result.pose)
+        cl, sl = np.cos(laser[2]), np.sin(laser[2])
+        lx, ly = self._laser_to_base[0], self._laser_to_base[1]
+        lever = np.array([[1.0, 0.0, -sl * lx - cl * ly], [0.0, 1.0, cl * lx - sl * ly], [0.0, 0.0, 1.0]])
+        jac = lever @ rot
+        return jac @ result.covariance @ jac.T
 
     def _accept(self, base, dt, matched, match_cov=None):
         """Move to base pose `base`, update the velocity and the covariance."""

@@ -20,7 +20,7 @@ so that component stays at the guess (the prediction), as in "solution remapping
 Singh, ICRA 2016). The step is the Gauss-Newton step of J^T W J restricted to the other directions.
 
 Covariance: s_r^2 (J^T W J)^-1 on the constrained directions, s_r^2 the weighted residual variance; the
-degenerate directions get a variance of max_linear_correction^2 (scaled units): the match says nothing there.
+degenerate directions get the guess's variance (scaled units): the match says nothing there.
 """
 from typing import NamedTuple
 
@@ -66,14 +66,16 @@ def gaussian_abs_quantile(order):
     return float(np.sqrt(2.0) * erfinv(order))
 
 
-def match(reference, points, guess, config):
+def match(reference, points, guess, config, guess_std=None):
     """PL-ICP of `points` (N, 2) [m] (current scan frame) against `reference` (a correspondences.Reference).
 
     guess: (3,) initial pose of the current frame in the reference frame (the prediction).
     config: LaserScanMatcherConfig (max_iterations, max_correspondence_dist, epsilon_xy, epsilon_theta,
     sigma, outliers_adaptive_order, outliers_adaptive_mult, use_point_to_line_distance,
     min_correspondences, max_residual, degeneracy_min_eigenvalue, degeneracy_length,
-    max_linear_correction). Returns a MatchResult (never raises on bad geometry: ok=False instead).
+    max_linear_correction). guess_std [m]: uncertainty of the guess, the std given to degenerate
+    directions in the covariance (default max_linear_correction). Returns a MatchResult (never raises on
+    bad geometry: ok=False instead).
     """
     x = np.asarray(guess, dtype=float).copy()
     points = np.asarray(points, dtype=float)
@@ -138,7 +140,8 @@ def match(reference, points, guess, config):
     ncorr = int(np.count_nonzero(w > 0.5))
     cov = res_var * (basis @ np.linalg.inv(reduced) @ basis.T)
     loose = eigvec[:, ~good]
-    cov = cov + config.max_linear_correction ** 2 * (loose @ loose.T)
+    loose_std = config.max_linear_correction if guess_std is None else float(guess_std)
+    cov = cov + loose_std ** 2 * (loose @ loose.T)
     cov = cov * np.outer(d, d)
     ok, reason = True, ''
     if ncorr < config.min_correspondences:

@@ -132,7 +132,9 @@ class RayCaster:
         idx = self._candidates(ox, oy, max_range)
         if len(idx) == 0:
             return np.full(n, np.inf)
-        if inc < 0:
+        if abs(inc) * (n - 1) >= TWO_PI or inc == 0:  # more than one turn: the general path
+            out = self._cast_general(ox, oy, a0 + inc * np.arange(n), idx)
+        elif inc < 0:
             out = self._cast_fan(ox, oy, a0 + inc * (n - 1), -inc, n, idx)[::-1].copy()
         else:
             out = self._cast_fan(ox, oy, a0, inc, n, idx)

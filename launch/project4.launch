@@ -1,0 +1,46 @@
+<launch>
+  <!-- project4: the whole stack. Simulator (+ map_server, static tf), scan matcher (odom -> base_link), AMCL
+       (map -> odom, /amcl_pose) and the main node slam_main (plans around the circuit, drives `laps` laps).
+       Headless by default. localization:=fake replaces AMCL by test/rostest/nodes/fake_localization.py
+       (ROS fake_localization's idea: /amcl_pose from the simulator's ground truth) for wiring tests only. -->
+  <arg name="map" default="$(find project4)/maps/mymap.yaml" doc="map_server YAML: walls, /map, planning"/>
+  <arg name="x" default="-3.5" doc="start x [m], map frame"/>
+  <arg name="y" default="12.0" doc="start y [m]"/>
+  <arg name="yaw" default="0.0" doc="start heading [rad]"/>
+  <arg name="laps" default="1" doc="laps to drive before stopping"/>
+  <arg name="gui" default="false" doc="start rviz"/>
+  <arg name="real_time_factor" default="1.0" doc="simulated / wall time; 0 = as fast as possible"/>
+  <arg name="random_seed" default="-1" doc="-1 = from entropy (simulator and slam_main)"/>
+  <arg name="localization" default="amcl" doc="amcl | fake (test stand-in from ground truth)"/>
+
+  <include file="$(find project4)/launch/simulator.launch">
+    <arg name="map" value="$(arg map)"/>
+    <arg name="x" value="$(arg x)"/>
+    <arg name="y" value="$(arg y)"/>
+    <arg name="yaw" value="$(arg yaw)"/>
+    <arg name="real_time_factor" value="$(arg real_time_factor)"/>
+    <arg name="gui" value="$(arg gui)"/>
+    <arg name="random_seed" value="$(arg random_seed)"/>
+  </include>
+
+  <include file="$(find project4)/launch/laser_scan_matcher.launch"/>
+
+  <node if="$(eval localization == 'amcl')" pkg="project4" type="amcl" name="amcl" output="screen">
+    <rosparam command="load" file="$(find project4)/config/localization.yaml"/>
+    <param name="initial_pose_x" value="$(arg x)"/>
+    <param name="initial_pose_y" value="$(arg y)"/>
+    <param name="initial_pose_a" value="$(arg yaw)"/>
+  </node>
+  <node if="$(eval localization == 'fake')" pkg="project4" type="fake_localization.py" name="fake_localization"
+        output="screen"/>
+
+  <node pkg="project4" type="slam_main" name="slam_main" output="screen">
+    <rosparam command="load" file="$(find project4)/config/main.yaml"/>
+    <param name="map_file" value="$(arg map)"/>
+    <param name="start_x" value="$(arg x)"/>
+    <param name="start_y" value="$(arg y)"/>
+    <param name="start_yaw" value="$(arg yaw)"/>
+    <param name="laps" value="$(arg laps)"/>
+    <param name="random_seed" value="$(arg random_seed)"/>
+  </node>
+</launch>

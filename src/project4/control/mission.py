@@ -1,0 +1,258 @@
+"""The course's main-node logic without ROS: states INIT, PATH_PLANNING, RUNNING, FINISH, laps, replanning.
+
+`MainConfig` holds every parameter of the `slam_main` node (the course's names margin, K, MaxStep,
+waypoint_margin and their defaults). `LapMission` plans the circuit once (PATH_PLANNING), then at each tick
+turns the current pose into a drive command (RUNNING): pure pursuit on the closed path, laps counted by
+the distance driven along it (a lap = back past the start after every waypoint in order), a stop planned at
+the start after the last lap, then FINISH (speed 0, for good). When the car is farther than
+`replan_distance` from the path it plans an RRT detour from its pose back to the path `rejoin_distance`
+ahead and follows that until it is back. `PoseExtrapolator` composes AMCL's last pose with odometry.
+"""
+import enum
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from project4.control.pure_pursuit import PurePursuit, PurePursuitConfig
+from project4.control.speed_profile import SpeedProfileConfig
+from project4.geometry import compose, inverse
+from project4.planning.circuit import plan_circuit
+from project4.planning.rrt import PlanningError, RRTConfig, RRTTree, densify
+from project4.planning.smoothing import SmoothingConfig
+from project4.planning.waypoints import WaypointConfig
+
+
+class State(enum.IntEnum):
+    """The course's state numbers."""
+
+    INIT = 0
+    PATH_PLANNING = 1
+    RUNNING = 2
+    FINISH = -1
+
+
+@dataclass(frozen=True)
+class MainConfig:
+    """Parameters of slam_main (private parameters of the same names)."""
+
+    map_file: str = ''              # the map_server YAML the map server serves
+    margin: int = 5                 # [px] RRT collision margin (course)
+    K: int = 500                    # RRT iterations (course)
+    MaxStep: float = 2.0            # [m] longest RRT arc (course)
+    waypoint_margin: int = 24       # [px] clearance the waypoint loop seeks (course)
+    max_alpha: float = 0.2          # [rad] RRT steering limit
+    wheelbase: float = 0.325        # [m]
+    start_x: float = -3.5           # [m] start pose (course start)
+    start_y: float = 12.0
+    start_yaw: float = 0.0          # [rad]
+    laps: int = 1
+    rate: float = 60.0              # [Hz] control loop
+    v_max: float = 4.5              # [m/s]
+    v_min: float = 0.5
+    a_lat_max: float = 4.0          # [m/s^2]
+    a_accel: float = 3.0
+    a_decel: float = 4.0
+    cmd_accel: float = 3.0          # [m/s^2] AckermannDrive.acceleration sent (the car's speed ramp)
+    lookahead_min: float = 0.6      # [m] pure pursuit
+    lookahead_gain: float = 0.35    # [s]
+    lookahead_max: float = 2.5      # [m]
+    max_steering: float = 0.34      # [rad] steering command limit
+    path_clearance: float = 0.35    # [m] clearance of the smoothed path
+    kappa_max: float = 0.55         # [1/m] curvature limit of the smoothed path
+    replan_distance: float = 0.8    # [m] farther from the path than this: plan a detour
+    rejoin_distance: float = 3.0    # [m] the detour rejoins the path this far ahead
+    pose_timeout: float = 1.0       # [s] no AMCL pose for this long: stop and wait
+    odom_frame: str = 'odom'
+    base_frame: str = 'base_link'
+    map_frame: str = 'map'
+    publish_tree: bool = True       # /rrt_tree (MarkerArray) of the last RRT segment
+    random_seed: int = -1           # -1 = from entropy
+
+    def validate(self):
+        for name in ('MaxStep', 'max_alpha', 'wheelbase', 'rate', 'v_max', 'v_min', 'a_lat_max', 'a_accel',
+                     'a_decel', 'cmd_accel', 'lookahead_min', 'lookahead_max', 'max_steering', 'path_clearance',
+                     'kappa_max', 'replan_distance', 'rejoin_distance', 'pose_timeout'):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value > 0):
+                raise ValueError(f'{name} must be a positive number, got {value!r}')
+        if self.laps < 1 or self.K < 1 or self.margin < 0 or self.waypoint_margin < 1:
+            raise ValueError(f'laps and K must be >= 1, margin >= 0, waypoint_margin >= 1; got laps={self.laps!r}, '
+                             f'K={self.K!r}, margin={self.margin!r}, waypoint_margin={self.waypoint_margin!r}')
+        if not np.isfinite([self.start_x, self.start_y, self.start_yaw]).all():
+            raise ValueError('start_x, start_y, start_yaw must be finite')
+        self.speed_config().validate()
+        self.pursuit_config().validate()
+        self.rrt_config().validate()
+        return self
+
+    @property
+    def start(self):
+        return np.array([self.start_x, self.start_y, self.start_yaw])
+
+    def rrt_config(self):
+        return replace(RRTConfig(), K=self.K, MaxStep=self.MaxStep, margin=self.margin, max_alpha=self.max_alpha,
+                       wheelbase=self.wheelbase)
+
+    def waypoint_config(self):
+        return replace(WaypointConfig(), waypoint_margin=self.waypoint_margin, path_clearance=self.path_clearance,
+                       kappa_max=self.kappa_max)
+
+    def smoothing_config(self):
+        return replace(SmoothingConfig(), clearance=self.path_clearance, kappa_max=self.kappa_max)
+
+    def speed_config(self):
+        return SpeedProfileConfig(v_max=self.v_max, v_min=self.v_min, a_lat_max=self.a_lat_max,
+                                  a_accel=self.a_accel, a_decel=self.a_decel)
+
+    def pursuit_config(self):
+        return replace(PurePursuitConfig(), wheelbase=self.wheelbase, ld_min=self.lookahead_min,
+                       ld_gain=self.lookahead_gain, ld_max=self.lookahead_max, max_steering=self.max_steering)
+
+
+class PoseExtrapolator:
+    """map -> base_link now = (AMCL pose at t (+) (-)odom pose at t) (+) latest odom pose."""
+
+    def __init__(self):
+        self.map_to_odom = None
+        self.amcl_pose = None
+
+    def on_amcl(self, pose_map, odom_at_stamp=None):
+        """AMCL's pose (3,) and odom -> base_link (3,) at the same stamp (None: no odometry available)."""
+        self.amcl_pose = np.asarray(pose_map, dtype=float)
+        if odom_at_stamp is not None:
+            self.map_to_odom = compose(self.amcl_pose, inverse(odom_at_stamp))
+
+    def current(self, odom_now=None):
+        """The pose now from the latest odom -> base_link (3,); AMCL's pose when odometry is missing."""
+        if self.amcl_pose is None:
+            return None
+        if odom_now is None or self.map_to_odom is None:
+            return self.amcl_pose
+        return compose(self.map_to_odom, odom_now)
+
+
+@dataclass(frozen=True)
+class Drive:
+    """A drive command: speed [m/s], steering [rad], acceleration [m/s^2] (the ramp limit)."""
+
+    speed: float
+    steering: float
+    acceleration: float
+
+
+class LapMission:
+    """The state machine; call plan() once, then tick(t, pose) at `rate`."""
+
+    def __init__(self, config: MainConfig, rng=None):
+        self.config = config.validate()
+        self.rng = np.random.default_rng() if rng is None else rng
+        self.state = State.INIT
+        self.circuit = None
+        self.pursuit = None
+        self.detour = None
+        self.error = ''
+        self.progress0 = None
+        self.lap_times = []
+        self.lap_start = None
+        self.start_time = None
+        self.finish_time = None
+        self.distance = 0.0
+        self.replans = 0
+        self._last_pose = None
+        self._speed = 0.0
+        self.rot = None
+
+    def plan(self, rot):
+        """PATH_PLANNING: waypoints, RRT and smoothing on the rotated map. False (state FINISH, `error` set)
+        when no circuit can be planned."""
+        from project4.planning.waypoints import WaypointError
+        self.state = State.PATH_PLANNING
+        self.rot = rot
+        cfg = self.config
+        try:
+            self.circuit = plan_circuit(rot, cfg.start, cfg.waypoint_config(), cfg.rrt_config(),
+                                        cfg.smoothing_config(), self.rng)
+        except (WaypointError, PlanningError) as e:
+            self.error = str(e)
+            self.state = State.FINISH
+            return False
+        self.pursuit = PurePursuit(self.circuit.path, cfg.pursuit_config(), cfg.speed_config())
+        self._collision = rot.dilated(cfg.margin)
+        self.state = State.RUNNING
+        return True
+
+    @property
+    def total_length(self):
+        return self.config.laps * self.pursuit.length
+
+    def laps_completed(self):
+        return len(self.lap_times)
+
+    def _plan_detour(self, pose):
+        """An RRT from the pose back to the path rejoin_distance ahead; None when it fails."""
+        cfg = self.config
+        p = self.pursuit
+        s_goal = p.s[p.index] + cfg.rejoin_distance
+        goal = p._point_at(s_goal)
+        ahead = p._point_at(s_goal + 0.3)
+        goal_pose = np.array([goal[0], goal[1], np.arctan2(*(ahead - goal)[::-1])])
+        rrt = replace(cfg.rrt_config(), retries=1)
+        tree = RRTTree(self._collision, self.rot.res, self.rot.map_origin_x, self.rot.map_origin_y, rrt)
+        if tree.blocked(np.asarray(pose)[None])[0]:
+            return None
+        if not tree.generate(pose, goal_pose, self.rng, K=rrt.K):
+            return None
+        pts = densify(tree.trajectory(), cfg.wheelbase, 0.1)[:, :2]
+        if len(pts) < 4:
+            return None
+        return PurePursuit(pts, cfg.pursuit_config(), cfg.speed_config(), closed=False)
+
+    def tick(self, t, pose):
+        """Drive command for pose (3,) [map frame] at time t [s]; None pose: stop (no localization)."""
+        stop = Drive(0.0, 0.0, self.config.a_decel)
+        if self.state != State.RUNNING:
+            return stop
+        if pose is None or not np.isfinite(pose).all():
+            return stop
+        pose = np.asarray(pose, dtype=float)
+        if self.start_time is None:
+            self.start_time = self.lap_start = t
+            self.pursuit.reset(pose)
+            self.progress0 = self.pursuit.command(pose, 0.0).progress
+        if self._last_pose is not None:
+            self.distance += float(np.hypot(*(pose[:2] - self._last_pose[:2])))
+        self._last_pose = pose
+        main = self.pursuit.command(pose, self._speed)
+        progress = main.progress - self.progress0
+        while progress >= (len(self.lap_times) + 1) * self.pursuit.length and len(self.lap_times) < self.config.laps:
+            self.lap_times.append(t - self.lap_start)
+            self.lap_start = t
+        remaining = self.total_length - progress
+        if len(self.lap_times) >= self.config.laps or remaining < self.pursuit.config.stop_distance:
+            self.state = State.FINISH
+            self.finish_time = t
+            return stop
+        cmd = self.pursuit.command(pose, self._speed, remaining=remaining)
+        if self.detour is None and cmd.lateral_error > self.config.replan_distance:
+            self.detour = self._plan_detour(pose)
+            self.replans += 1
+        if self.detour is not None:
+            dcmd = self.detour.command(pose, self._speed)
+            if dcmd.progress >= self.detour.length - 0.3 or cmd.lateral_error < 0.2:
+                self.detour = None
+            else:
+                cmd = dcmd
+        self._speed = cmd.speed
+        return Drive(cmd.speed, cmd.steering, self.config.cmd_accel)
+
+    def result(self):
+        """Summary dict: state, error, laps_completed, lap_times_s, distance_m, planning_time_s, replans."""
+        running = None if self.start_time is None else ((self.finish_time or 0.0) - self.start_time)
+        return {
+            'state': self.state.name, 'error': self.error, 'laps_completed': self.laps_completed(),
+            'laps_requested': self.config.laps, 'lap_times_s': [round(v, 3) for v in self.lap_times],
+            'distance_m': round(self.distance, 3), 'replans': self.replans,
+            'planning_time_s': None if self.circuit is None else round(self.circuit.planning_time, 3),
+            'path_length_m': None if self.pursuit is None else round(self.pursuit.length, 3),
+            'drive_time_s': None if self.finish_time is None else round(running, 3),
+        }

@@ -1,0 +1,288 @@
+"""amcl: adaptive Monte Carlo localization (project4.localization.AmclFilter) with ROS amcl's interface.
+
+Subscribes
+  scan (sensor_msgs/LaserScan); initialpose (geometry_msgs/PoseWithCovarianceStamped);
+  map (nav_msgs/OccupancyGrid) when ~use_map_topic (else the map comes from the `static_map` service).
+Publishes
+  amcl_pose (geometry_msgs/PoseWithCovarianceStamped, frame ~global_frame_id, latched);
+  particlecloud (geometry_msgs/PoseArray, at most ~gui_publish_rate Hz, latched);
+  tf ~global_frame_id -> ~odom_frame_id, stamped scan time + ~transform_tolerance (~tf_broadcast).
+Services
+  global_localization (std_srvs/Empty), request_nomotion_update (std_srvs/Empty), set_map (nav_msgs/SetMap).
+Needs tf ~odom_frame_id -> ~base_frame_id at each scan's stamp (waits up to 0.1 s) and ~base_frame_id ->
+the scan's frame. Parameters: project4.localization.AmclConfig (ROS amcl's names and defaults); an
+unknown model type or an impossible value stops the node at start with one clear line.
+
+Bad input never kills the node: NaN-only or empty scans, a changing number of ranges, a missing tf and
+time going backwards (a bag looping: the tf buffer is cleared and the odometry reference reset) each
+give a throttled warning, and the scan is skipped or used as far as it is valid.
+"""
+import threading
+
+import numpy as np
+import rospy
+import tf2_ros
+from geometry_msgs.msg import PoseArray, PoseWithCovarianceStamped
+from nav_msgs.msg import OccupancyGrid
+from nav_msgs.srv import GetMap, SetMap, SetMapResponse
+from sensor_msgs.msg import LaserScan
+from std_srvs.srv import Empty, EmptyResponse
+
+from project4.localization import AmclConfig, AmclFilter
+from project4.ros.conversions import (array_to_pose, array_to_transform, covariance_3x3_to_6x6,
+                                      covariance_6x6_to_3x3, msg_to_occupancy_map, pose_to_array,
+                                      transform_to_array)
+from project4.ros.params import load_config_or_exit
+
+WARN_PERIOD = 5.0       # [s] between repeats of one warning
+TF_TIMEOUT = 0.1        # [s] wait for the odom tf at a scan's stamp
+BACKWARDS_SLACK = 0.5   # [s] a scan this much older than the previous one means time went backwards
+
+
+class AmclNode:
+    """Wires scans, tf, the map and the services to one AmclFilter."""
+
+    def __init__(self, config):
+        self.config = config
+        self.lock = threading.RLock()
+        self.filter = None
+        self.pending_initial_pose = None
+        self.laser_poses = {}
+        self.last_stamp = None
+        self.last_count = None
+        self.latest_map_to_odom = None
+        self.last_cloud_time = None
+        self.last_scan_wall = None
+        self.map_received = False
+        self.tf_buffer = tf2_ros.Buffer(cache_time=rospy.Duration(30.0))
+        self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
+        self.tf_broadcaster = tf2_ros.TransformBroadcaster()
+        self.pose_pub = rospy.Publisher('amcl_pose', PoseWithCovarianceStamped, queue_size=2, latch=True)
+        self.cloud_pub = rospy.Publisher('particlecloud', PoseArray, queue_size=2, latch=True)
+        rospy.Service('global_localization', Empty, self.on_global_localization)
+        rospy.Service('request_nomotion_update', Empty, self.on_nomotion_update)
+        rospy.Service('set_map', SetMap, self.on_set_map)
+        rospy.Subscriber('initialpose', PoseWithCovarianceStamped, self.on_initial_pose, queue_size=2)
+        if config.use_map_topic:
+            rospy.Subscriber('map', OccupancyGrid, self.on_map, queue_size=1)
+            rospy.loginfo('amcl: subscribed to the map topic')
+        else:
+            self.request_map()
+        rospy.Subscriber('scan', LaserScan, self.on_scan, queue_size=1, buff_size=2 ** 22)
+        if config.save_pose_rate > 0:
+            rospy.Timer(rospy.Duration(1.0 / config.save_pose_rate), self.save_pose)
+        rospy.Timer(rospy.Duration(15.0), self.check_scans)
+
+    # -- map --------------------------------------------------------------------------------------
+    def request_map(self):
+        """Call static_map until it answers (amcl blocks at start the same way)."""
+        rospy.loginfo('amcl: requesting the map from static_map')
+        get_map = rospy.ServiceProxy('static_map', GetMap)
+        while not rospy.is_shutdown():
+            try:
+                get_map.wait_for_service(timeout=2.0)
+                self.handle_map(get_map().map)
+                return
+            except (rospy.ROSException, rospy.ServiceException) as e:
+                rospy.logwarn_throttle(WARN_PERIOD, f'amcl: request for map failed ({e}); trying again...')
+                rospy.sleep(0.5)
+
+    def on_map(self, msg):
+        if self.config.first_map_only and self.map_received:
+            return
+        self.handle_map(msg)
+
+    def handle_map(self, msg, mean=None, cov=None):
+        """Build or re-seed the filter on a new map message; returns False if the map is unusable."""
+        try:
+            occ = msg_to_occupancy_map(msg)
+        except ValueError as e:
+            rospy.logwarn(f'amcl: ignoring unusable map: {e}')
+            return False
+        if msg.header.frame_id and msg.header.frame_id.strip('/') != self.config.global_frame_id:
+            rospy.logwarn(f'amcl: map frame {msg.header.frame_id!r} is not global_frame_id '
+                          f'{self.config.global_frame_id!r}')
+        rospy.loginfo(f'amcl: received a {occ.width} x {occ.height} map @ {occ.resolution:.3f} m/cell')
+        if mean is None:
+            mean, cov = self.pose_from_server()
+        with self.lock:
+            try:
+                if self.filter is None:
+                    self.filter = AmclFilter(occ, self.config)
+                    self.filter.initialize(mean, cov)
+                else:
+                    self.filter.set_map(occ, mean, cov)
+            except ValueError as e:
+                rospy.logerr(f'amcl: cannot localize on this map: {e}')
+                return False
+            self.latest_map_to_odom = None
+            self.map_received = True
+            if self.pending_initial_pose is not None:
+                self.filter.initialize(*self.pending_initial_pose)
+                self.pending_initial_pose = None
+        return True
+
+    def pose_from_server(self):
+        """(mean (3,), cov (3, 3)) from ~initial_pose_* / ~initial_cov_* (NaN values keep the config's)."""
+        c = self.config
+        vals = []
+        for name, default in (('initial_pose_x', c.initial_pose_x), ('initial_pose_y', c.initial_pose_y),
+                              ('initial_pose_a', c.initial_pose_a), ('initial_cov_xx', c.initial_cov_xx),
+                              ('initial_cov_yy', c.initial_cov_yy), ('initial_cov_aa', c.initial_cov_aa)):
+            try:
+                v = float(rospy.get_param('~' + name, default))
+            except (TypeError, ValueError):
+                v = default
+            vals.append(default if not np.isfinite(v) else v)
+        return np.array(vals[:3]), np.diag(vals[3:])
+
+    # -- callbacks ----------------------------------------------------------------------------------
+    def on_initial_pose(self, msg):
+        frame = msg.header.frame_id.strip('/')
+        if frame and frame != self.config.global_frame_id:
+            rospy.logwarn(f'amcl: ignoring initial pose in frame {frame!r}; it must be in '
+                          f'{self.config.global_frame_id!r}')
+            return
+        mean = pose_to_array(msg.pose.pose)
+        cov = covariance_6x6_to_3x3(msg.pose.covariance)
+        if not (np.all(np.isfinite(mean)) and np.all(np.isfinite(cov))):
+            rospy.logwarn('amcl: ignoring an initial pose with NaN values')
+            return
+        rospy.loginfo(f'amcl: setting pose: {mean[0]:.3f} {mean[1]:.3f} {mean[2]:.3f}')
+        with self.lock:
+            if self.filter is None:
+                self.pending_initial_pose = (mean, cov)
+                return
+            try:
+                self.filter.initialize(mean, cov)
+            except ValueError as e:
+                rospy.logwarn(f'amcl: ignoring initial pose: {e}')
+
+    def on_global_localization(self, _req):
+        with self.lock:
+            if self.filter is not None:
+                rospy.loginfo('amcl: initializing with uniform distribution over free space')
+                self.filter.global_localization()
+        return EmptyResponse()
+
+    def on_nomotion_update(self, _req):
+        with self.lock:
+            if self.filter is not None:
+                self.filter.request_nomotion_update()
+        return EmptyResponse()
+
+    def on_set_map(self, req):
+        mean = pose_to_array(req.initial_pose.pose.pose)
+        cov = covariance_6x6_to_3x3(req.initial_pose.pose.covariance)
+        ok = self.handle_map(req.map, mean, cov)
+        return SetMapResponse(success=bool(ok))
+
+    def lookup(self, target, source, stamp, timeout):
+        """(3,) pose of `source` in `target` at stamp, or None (with a throttled warning)."""
+        try:
+            t = self.tf_buffer.lookup_transform(target, source, stamp, rospy.Duration(timeout))
+        except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException,
+                tf2_ros.TransformException) as e:
+            rospy.logwarn_throttle(WARN_PERIOD, f'amcl: no tf {target} -> {source}: {e}')
+            return None
+        return transform_to_array(t)
+
+    def on_scan(self, msg):
+        self.last_scan_wall = rospy.get_time()
+        with self.lock:
+            if self.filter is None:
+                rospy.logwarn_throttle(WARN_PERIOD, 'amcl: no map yet; ignoring scans')
+                return
+            self.process_scan(msg)
+
+    def process_scan(self, msg):
+        c = self.config
+        stamp = msg.header.stamp
+        t = stamp.to_sec()
+        if self.last_stamp is not None and t < self.last_stamp - BACKWARDS_SLACK:
+            rospy.logwarn(f'amcl: time went backwards ({self.last_stamp:.3f} -> {t:.3f} s); '
+                          'clearing the tf buffer and the odometry reference')
+            self.tf_buffer.clear()
+            self.filter.reset_odometry()
+            self.latest_map_to_odom = None
+            self.last_cloud_time = None
+        self.last_stamp = t
+        n = len(msg.ranges)
+        if n == 0:
+            rospy.logwarn_throttle(WARN_PERIOD, 'amcl: empty scan ignored')
+            return
+        if self.last_count is not None and n != self.last_count:
+            rospy.logwarn_throttle(WARN_PERIOD, f'amcl: scan size changed from {self.last_count} to {n} ranges')
+        self.last_count = n
+        frame = msg.header.frame_id.strip('/') or c.base_frame_id
+        laser = self.laser_poses.get(frame)
+        if laser is None:
+            laser = self.lookup(c.base_frame_id, frame, rospy.Time(0), TF_TIMEOUT)
+            if laser is None:
+                return
+            self.laser_poses[frame] = laser
+        odom = self.lookup(c.odom_frame_id, c.base_frame_id, stamp, TF_TIMEOUT)
+        if odom is None:
+            return
+        try:
+            result = self.filter.update(odom, np.asarray(msg.ranges, dtype=np.float64), msg.angle_min,
+                                        msg.angle_increment, msg.range_min, msg.range_max, laser)
+        except ValueError as e:
+            rospy.logwarn_throttle(WARN_PERIOD, f'amcl: scan ignored: {e}')
+            return
+        if result.updated and result.n_beams == 0:
+            rospy.logwarn_throttle(WARN_PERIOD, 'amcl: scan has no valid range (NaN, inf or out of limits)')
+        if result.updated:
+            self.publish_cloud(stamp)
+        if result.estimate is not None:
+            self.publish_pose(result.estimate, stamp)
+            self.latest_map_to_odom = self.filter.map_to_odom(odom)
+        if c.tf_broadcast and self.latest_map_to_odom is not None:
+            tf_stamp = stamp + rospy.Duration(c.transform_tolerance)
+            self.tf_broadcaster.sendTransform(array_to_transform(self.latest_map_to_odom, c.global_frame_id,
+                                                                 c.odom_frame_id, tf_stamp))
+
+    # -- output -------------------------------------------------------------------------------------
+    def publish_pose(self, estimate, stamp):
+        msg = PoseWithCovarianceStamped()
+        msg.header.stamp = stamp
+        msg.header.frame_id = self.config.global_frame_id
+        msg.pose.pose = array_to_pose(estimate.pose)
+        msg.pose.covariance = covariance_3x3_to_6x6(estimate.cov)
+        self.pose_pub.publish(msg)
+
+    def publish_cloud(self, stamp):
+        rate = self.config.gui_publish_rate
+        now = rospy.get_time()
+        if rate > 0 and self.last_cloud_time is not None and now - self.last_cloud_time < 1.0 / rate:
+            return
+        if self.cloud_pub.get_num_connections() == 0 and self.last_cloud_time is not None:
+            return
+        self.last_cloud_time = now
+        msg = PoseArray()
+        msg.header.stamp = stamp
+        msg.header.frame_id = self.config.global_frame_id
+        msg.poses = [array_to_pose(p) for p in self.filter.particles]
+        self.cloud_pub.publish(msg)
+
+    def save_pose(self, _event):
+        with self.lock:
+            if self.filter is None or self.latest_map_to_odom is None:
+                return
+            est = self.filter.estimate
+        for name, v in (('initial_pose_x', est.pose[0]), ('initial_pose_y', est.pose[1]),
+                        ('initial_pose_a', est.pose[2]), ('initial_cov_xx', est.cov[0, 0]),
+                        ('initial_cov_yy', est.cov[1, 1]), ('initial_cov_aa', est.cov[2, 2])):
+            rospy.set_param('~' + name, float(v))
+
+    def check_scans(self, _event):
+        if self.last_scan_wall is None or rospy.get_time() - self.last_scan_wall > 15.0:
+            rospy.logwarn(f'amcl: no laser scan received for 15 s; check that data is published on '
+                          f'{rospy.resolve_name("scan")}')
+
+
+def main():
+    rospy.init_node('amcl')
+    config = load_config_or_exit(AmclConfig)
+    AmclNode(config)
+    rospy.spin()

@@ -1,0 +1,222 @@
+"""slam_main: the course's main node (plan around the circuit, then drive it), in Python.
+
+Loop at ~rate (60 Hz). INIT loads ~map_file (the YAML the map server serves) and rotates it as the course does
+(project4.planning.map_rotation); PATH_PLANNING runs set_waypoints, the RRT and the smoothing
+(project4.planning.circuit); RUNNING follows the path (project4.control.mission); FINISH sends a stop and
+stays stopped. The pose is /amcl_pose (geometry_msgs/PoseWithCovarianceStamped) extrapolated to now with the tf
+odom -> base_link (map -> odom from AMCL's pose and the odom pose at its stamp, composed with the latest
+odom pose). Ground truth is never read.
+
+Publishes: /vesc/high_level/ackermann_cmd_mux/input/nav_0 (ackermann_msgs/AckermannDriveStamped), /waypoints
+(visualization_msgs/MarkerArray), /planned_path (nav_msgs/Path), /rrt_tree (MarkerArray, ~publish_tree),
+~state (std_msgs/String: INIT, PATH_PLANNING, RUNNING, FINISH; latched) and ~result (std_msgs/String, JSON
+summary, latched, on FINISH). Parameters: project4.control.mission.MainConfig.
+"""
+import json
+
+import numpy as np
+import rospy
+import tf2_ros
+from ackermann_msgs.msg import AckermannDriveStamped
+from geometry_msgs.msg import Point, PoseStamped, PoseWithCovarianceStamped
+from nav_msgs.msg import Path
+from std_msgs.msg import ColorRGBA, String
+from visualization_msgs.msg import Marker, MarkerArray
+
+from project4.control.mission import LapMission, MainConfig, PoseExtrapolator, State
+from project4.maps import MapError, load_map
+from project4.planning.map_rotation import RotatedMap
+from project4.ros.conversions import array_to_pose, pose_to_array, transform_to_array
+from project4.ros.params import load_config_or_exit
+
+DRIVE_TOPIC = '/vesc/high_level/ackermann_cmd_mux/input/nav_0'
+
+
+def path_msg(points, frame, stamp):
+    """(M, 2) or (M, 3) -> nav_msgs/Path (heading from the point differences when not given)."""
+    points = np.asarray(points, dtype=float)
+    if points.shape[1] < 3:
+        d = np.diff(np.vstack([points, points[-1:] + (points[-1:] - points[-2:-1])]), axis=0)
+        points = np.column_stack([points, np.arctan2(d[:, 1], d[:, 0])])
+    msg = Path()
+    msg.header.frame_id = frame
+    msg.header.stamp = stamp
+    for p in points:
+        ps = PoseStamped()
+        ps.header = msg.header
+        ps.pose = array_to_pose(p)
+        msg.poses.append(ps)
+    return msg
+
+
+def waypoint_markers(points, frame, stamp):
+    """Waypoints (N, 3) -> MarkerArray: a sphere list plus a number per waypoint."""
+    out = MarkerArray()
+    spheres = Marker(type=Marker.SPHERE_LIST, action=Marker.ADD, ns='waypoints', id=0)
+    spheres.header.frame_id, spheres.header.stamp = frame, stamp
+    spheres.scale.x = spheres.scale.y = spheres.scale.z = 0.3
+    spheres.color = ColorRGBA(1.0, 0.2, 0.2, 1.0)
+    spheres.pose.orientation.w = 1.0
+    spheres.points = [Point(float(p[0]), float(p[1]), 0.1) for p in points]
+    out.markers.append(spheres)
+    for k, p in enumerate(points[:-1]):
+        text = Marker(type=Marker.TEXT_VIEW_FACING, action=Marker.ADD, ns='waypoint_ids', id=k, text=str(k))
+        text.header = spheres.header
+        text.pose.position = Point(float(p[0]), float(p[1]), 0.5)
+        text.pose.orientation.w = 1.0
+        text.scale.z = 0.4
+        text.color = ColorRGBA(1.0, 1.0, 1.0, 1.0)
+        out.markers.append(text)
+    return out
+
+
+def tree_markers(edges, frame, stamp):
+    """Tree edges (n, 2, 2) -> MarkerArray with one LINE_LIST."""
+    m = Marker(type=Marker.LINE_LIST, action=Marker.ADD, ns='rrt_tree', id=0)
+    m.header.frame_id, m.header.stamp = frame, stamp
+    m.scale.x = 0.02
+    m.color = ColorRGBA(0.2, 0.6, 1.0, 0.8)
+    m.pose.orientation.w = 1.0
+    m.points = [Point(float(x), float(y), 0.05) for x, y in np.asarray(edges).reshape(-1, 2)]
+    return MarkerArray(markers=[m])
+
+
+class MainNode:
+    """Wires /amcl_pose and tf into a LapMission and publishes its commands and plans."""
+
+    def __init__(self, config: MainConfig):
+        self.config = config
+        seed = None if config.random_seed < 0 else config.random_seed
+        self.mission = LapMission(config, np.random.default_rng(seed))
+        self.extrapolator = PoseExtrapolator()
+        self.last_amcl = None
+        self.tf_buffer = tf2_ros.Buffer(cache_time=rospy.Duration(10.0))
+        self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
+        self.drive_pub = rospy.Publisher(DRIVE_TOPIC, AckermannDriveStamped, queue_size=1)
+        self.state_pub = rospy.Publisher('~state', String, queue_size=1, latch=True)
+        self.result_pub = rospy.Publisher('~result', String, queue_size=1, latch=True)
+        self.waypoint_pub = rospy.Publisher('/waypoints', MarkerArray, queue_size=1, latch=True)
+        self.path_pub = rospy.Publisher('/planned_path', Path, queue_size=1, latch=True)
+        self.tree_pub = rospy.Publisher('/rrt_tree', MarkerArray, queue_size=1, latch=True)
+        self.amcl_sub = rospy.Subscriber('/amcl_pose', PoseWithCovarianceStamped, self.on_amcl, queue_size=5)
+        self._published_state = None
+        self._result_sent = False
+
+    def warn(self, text):
+        rospy.logwarn_throttle(2.0, f'slam_main: {text}')
+
+    def odom_pose(self, stamp):
+        """odom -> base_link at stamp (rospy.Time(0): latest) as (3,), or None."""
+        try:
+            tf = self.tf_buffer.lookup_transform(self.config.odom_frame, self.config.base_frame, stamp)
+        except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException):
+            return None
+        return transform_to_array(tf)
+
+    def on_amcl(self, msg):
+        pose = pose_to_array(msg.pose.pose)
+        if not np.isfinite(pose).all():
+            self.warn('non-finite /amcl_pose: message dropped')
+            return
+        if msg.header.frame_id and msg.header.frame_id.lstrip('/') != self.config.map_frame:
+            self.warn(f'/amcl_pose in frame {msg.header.frame_id!r}, expected {self.config.map_frame!r}: dropped')
+            return
+        odom = self.odom_pose(msg.header.stamp)
+        if odom is None:
+            odom = self.odom_pose(rospy.Time(0))
+            if odom is not None:
+                self.warn('no odom -> base_link at the AMCL stamp: using the latest')
+        self.extrapolator.on_amcl(pose, odom)
+        self.last_amcl = rospy.get_time()
+
+    def publish_state(self):
+        name = self.mission.state.name
+        if name != self._published_state:
+            self.state_pub.publish(String(name))
+            self._published_state = name
+            rospy.loginfo(f'slam_main: state {name}')
+
+    def send(self, drive):
+        msg = AckermannDriveStamped()
+        msg.header.stamp = rospy.Time.now()
+        msg.header.frame_id = self.config.base_frame
+        msg.drive.speed = float(drive.speed)
+        msg.drive.steering_angle = float(drive.steering)
+        msg.drive.acceleration = float(drive.acceleration)
+        self.drive_pub.publish(msg)
+
+    def init_and_plan(self):
+        """INIT + PATH_PLANNING; False when the node must stop (error logged and published)."""
+        cfg = self.config
+        self.publish_state()
+        try:
+            if not cfg.map_file:
+                raise MapError('parameter ~map_file is empty: set it to the map_server YAML')
+            rot = RotatedMap.from_occupancy(load_map(cfg.map_file))
+        except MapError as e:
+            self.mission.error = str(e)
+            self.mission.state = State.FINISH
+            return False
+        self.mission.state = State.PATH_PLANNING
+        self.publish_state()
+        if not self.mission.plan(rot):
+            return False
+        c = self.mission.circuit
+        stamp = rospy.Time.now()
+        self.waypoint_pub.publish(waypoint_markers(c.waypoints.points, cfg.map_frame, stamp))
+        self.path_pub.publish(path_msg(np.vstack([c.path, c.path[:1]]), cfg.map_frame, stamp))
+        if cfg.publish_tree and c.tree is not None and len(c.tree.states) > 1:
+            self.tree_pub.publish(tree_markers(c.tree.edges_world(), cfg.map_frame, stamp))
+        rospy.loginfo(f'slam_main: {len(c.waypoints.points)} waypoints, path {self.mission.pursuit.length:.1f} m '
+                      f'(smoothed: {c.smoothed}, max curvature {np.abs(c.kappa).max():.2f} 1/m, min clearance '
+                      f'{c.clearance.min():.2f} m), planned in {c.planning_time:.2f} s (median RRT segment '
+                      f'{1000 * np.median(c.segment_times):.1f} ms)')
+        return True
+
+    def finish(self):
+        self.publish_state()
+        if not self._result_sent:
+            result = self.mission.result()
+            self.result_pub.publish(String(json.dumps(result)))
+            self._result_sent = True
+            if self.mission.error:
+                rospy.logerr(f'slam_main: not driving: {self.mission.error}')
+            else:
+                rospy.loginfo(f'slam_main: finished: {json.dumps(result)}')
+
+    def spin(self):
+        rate = rospy.Rate(self.config.rate)
+        ok = self.init_and_plan()
+        if not ok:
+            self.finish()
+        while not rospy.is_shutdown():
+            t = rospy.get_time()
+            pose = None
+            if self.last_amcl is not None and t - self.last_amcl <= self.config.pose_timeout:
+                pose = self.extrapolator.current(self.odom_pose(rospy.Time(0)))
+            elif self.mission.state == State.RUNNING and self.last_amcl is not None:
+                self.warn(f'no /amcl_pose for {t - self.last_amcl:.1f} s: stopped')
+            try:
+                drive = self.mission.tick(t, pose)
+            except (ValueError, FloatingPointError) as e:  # a bad pose: stop this tick, keep running
+                self.warn(f'control step failed ({e}): stop')
+                drive = None
+            if drive is None:
+                from project4.control.mission import Drive
+                drive = Drive(0.0, 0.0, self.config.a_decel)
+            self.send(drive)
+            self.publish_state()
+            if self.mission.state == State.FINISH:
+                self.finish()
+            try:
+                rate.sleep()
+            except rospy.ROSTimeMovedBackwardsException:
+                self.warn('time moved backwards')
+            except rospy.ROSInterruptException:
+                break
+
+
+def main():
+    rospy.init_node('slam_main')
+    config = load_config_or_exit(MainConfig)
+    MainNode(config).spin()
