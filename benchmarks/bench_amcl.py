@@ -31,12 +31,13 @@ LASER = np.array([0.265, 0.0, 0.0])
 
 
 def _time(fn, min_time):
+    """Calls per second of CPU time of this process (robust to other processes on a shared machine)."""
     fn()
-    n, t0 = 0, time.perf_counter()
+    n, t0 = 0, time.process_time()
     while True:
         fn()
         n += 1
-        dt = time.perf_counter() - t0
+        dt = time.process_time() - t0
         if dt >= min_time and n >= 3:
             return n / dt
 
@@ -54,7 +55,8 @@ def main(argv=None):
     lp = POSE[:2] + 0.265 * np.array([np.cos(POSE[2]), np.sin(POSE[2])])
     scan = caster.cast(lp[0], lp[1], POSE[2] + angles, 10.0)
     scan[scan >= 10.0] = np.inf
-    print(f'# bench_amcl: {args.map}, scan 1081 beams, likelihood_field, diff-corrected; updates per second')
+    print(f'# bench_amcl: {args.map}, scan 1081 beams, likelihood_field, diff-corrected; updates per CPU second '
+          f'(process time, one thread), load average {os.getloadavg()[0]:.1f}')
     full = {}
     model_only = {}
     for n in PARTICLES:

@@ -75,3 +75,30 @@ def test_config_errors():
         MainConfig(laps=0).validate()
     with pytest.raises(ValueError, match='v_max'):
         MainConfig(v_max=-1.0).validate()
+
+
+def test_replans_after_being_pushed_off_the_path():
+    """The car is moved 1.2 m off its path mid-lap: slam_main plans a detour back and still finishes."""
+    from project4.sim.config import SimulatorConfig
+    from project4.sim.simulator import Simulator
+    config = MainConfig(laps=1)
+    grid = load_map(os.path.join(COURSE, 'mymap.yaml'))
+    mission = LapMission(config, np.random.default_rng(0))
+    assert mission.plan(RotatedMap.from_occupancy(grid))
+    sim = Simulator(dataclasses.replace(SimulatorConfig(), num_beams=9), grid, np.random.default_rng(0))
+    pushed = False
+    for k in range(int(60 * config.rate)):
+        pose = sim.pose
+        if not pushed and pose[1] < -12.0 and 1.0 < pose[0] < 1.5:  # along the bottom straight
+            assert sim.teleport(np.array([pose[0], pose[1] + 1.2, pose[2]]))
+            pushed = True
+            continue
+        cmd = mission.tick(k / config.rate, pose)
+        sim.command(cmd.speed, cmd.steering, cmd.acceleration)
+        sim.advance(1.0 / config.rate)
+        if mission.state == State.FINISH:
+            break
+    assert pushed
+    assert mission.replans >= 1
+    assert mission.state == State.FINISH and mission.laps_completed() == 1
+    assert sim.collisions == 0

@@ -3,7 +3,8 @@ import numpy as np
 import pytest
 
 from project4.datasets.laser_log import LaserLog
-from project4.evaluation.metrics import (beam_endpoints, cloud_position_std, convergence, estimate_jumps,
+from project4.evaluation.metrics import (beam_endpoints, cloud_position_std, cluster_position_std,
+                                         concentrated_spread, convergence, estimate_jumps,
                                          log_near_wall_share, near_wall_share)
 from project4.maps import OccupancyMap
 
@@ -80,3 +81,12 @@ def test_convergence_needs_tight_and_stable_for_hold_seconds():
     # never converged
     c3 = convergence(t, np.full_like(t, 1.0), est, odom)
     assert c3.index == -1 and np.isnan(c3.time)
+
+
+def test_cluster_spread_and_concentration():
+    cov = np.zeros((2, 3, 3))
+    cov[0, :2, :2] = [[0.04, 0.0], [0.0, 0.01]]
+    cov[1, :2, :2] = [[0.5, 0.5], [0.5, 0.5]]  # a 1 m^2 spread along the diagonal
+    np.testing.assert_allclose(cluster_position_std(cov), [0.2, 1.0])
+    spread = concentrated_spread([0.2, 0.1], [0.95, 0.6])
+    assert spread[0] == 0.2 and np.isinf(spread[1])

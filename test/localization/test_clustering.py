@@ -43,3 +43,20 @@ def test_diagonal_neighbours_join():
     p = np.array([[0.25, 0.25, 0.0], [0.75, 0.75, 0.0], [1.25, 1.25, np.deg2rad(12)], [3.0, 3.0, 0.0]])
     labels, n = cluster_labels(p)
     assert n == 2 and labels[0] == labels[1] == labels[2] != labels[3]
+
+
+def test_dense_and_graph_labelling_agree():
+    from project4.localization.clustering import _labels_graph
+    from project4.localization.kld import BIN_SIZE
+    rng = np.random.default_rng(5)
+    centres = rng.uniform(-5, 5, (30, 3))
+    centres[:, 2] = rng.uniform(-np.pi, np.pi, 30)
+    p = np.repeat(centres, 40, axis=0) + rng.normal(0, [0.3, 0.3, 0.2], (1200, 3))
+    p[:, 2] = (p[:, 2] + np.pi) % (2 * np.pi) - np.pi
+    la, na = cluster_labels(p)
+    from project4.localization.kld import bin_keys
+    lb, nb = _labels_graph(bin_keys(p), BIN_SIZE)
+    assert na == nb
+    # same partition: a bijection between the label sets
+    pairs = set(zip(la.tolist(), lb.tolist()))
+    assert len(pairs) == na

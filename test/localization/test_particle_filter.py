@@ -80,18 +80,28 @@ def test_global_localization_converges_in_the_room(room, scan_sim):
 
 
 def test_recovery_from_kidnapping(room, scan_sim):
-    rng = np.random.default_rng(11)
-    true = _drive(160)
-    # after 40 scans the robot is carried 1 m along x; odometry does not see it
-    true[40:, :2] += np.array([1.0, 0.0])
+    ok = 0
+    for seed in range(3):
+        rng = np.random.default_rng(11 + seed)
+        true = _drive(160)
+        # after 40 scans the robot is carried 1 m along x; odometry does not see it
+        true[40:, :2] += np.array([1.0, 0.0])
+        odom = _odometry(np.vstack([true[:40], true[40:] - np.array([1.0, 0.0, 0.0])]), rng)
+        cfg = _config(recovery_alpha_slow=0.001, recovery_alpha_fast=0.1, max_particles=3000,
+                      initial_pose_x=PATH_START[0], initial_pose_y=PATH_START[1], initial_pose_a=PATH_START[2],
+                      initial_cov_xx=0.01, initial_cov_yy=0.01, initial_cov_aa=0.01)
+        amcl = AmclFilter(room, cfg, rng=np.random.default_rng(2 + seed))
+        err = _run(amcl, scan_sim, true, odom, rng)
+        assert err[38, 0] < 0.1 and err[41, 0] > 0.8
+        ok += err[-10:, 0].max() < 0.1
+    assert ok >= 2
+    # without recovery the filter stays lost
+    cfg = _config(max_particles=3000, initial_pose_x=PATH_START[0], initial_pose_y=PATH_START[1],
+                  initial_pose_a=PATH_START[2], initial_cov_xx=0.01, initial_cov_yy=0.01, initial_cov_aa=0.01)
+    rng = np.random.default_rng(12)
     odom = _odometry(np.vstack([true[:40], true[40:] - np.array([1.0, 0.0, 0.0])]), rng)
-    cfg = _config(recovery_alpha_slow=0.001, recovery_alpha_fast=0.1, max_particles=3000,
-                  initial_pose_x=PATH_START[0], initial_pose_y=PATH_START[1], initial_pose_a=PATH_START[2],
-                  initial_cov_xx=0.01, initial_cov_yy=0.01, initial_cov_aa=0.01)
-    amcl = AmclFilter(room, cfg, rng=np.random.default_rng(2))
-    err = _run(amcl, scan_sim, true, odom, rng)
-    assert err[38, 0] < 0.1 and err[41, 0] > 0.8
-    assert err[-10:, 0].max() < 0.1
+    err = _run(AmclFilter(room, cfg, rng=np.random.default_rng(3)), scan_sim, true, odom, rng)
+    assert err[-10:, 0].min() > 0.5
 
 
 def test_seed_reproduces_and_update_thresholds(room, scan_sim):

@@ -35,3 +35,18 @@ def test_tracking_the_first_seconds_keeps_beams_on_walls():
     # dead reckoning from the same rough start agrees with the map much less
     odom_only = summarize(result._replace(estimates=result.odom_poses), log, occ, dist, global_start=False)
     assert odom_only['near_wall_share'] < s['near_wall_share'] - 0.1
+
+
+def test_two_rough_starts_end_at_the_same_pose():
+    log = read_rosbag2_laser_log(os.path.join(DATA, 'macfirst_floor_take_2'), t_end=30.0)
+    occ = load_map(os.path.join(DATA, 'mac_1st_floor_final.yaml'))
+    config = make_config(TURTLEBOT4_PARAMS, max_particles=1000, min_particles=300)
+    cov = np.diag(np.square(TURTLEBOT4_INITIAL_STD))
+    ends = []
+    for seed, offset in ((3, (0.0, 0.0, 0.0)), (4, (0.4, -0.3, 0.1))):
+        r = replay_log(log, occ, config, np.random.default_rng(seed), initial=(log.odom_poses[0] + offset, cov))
+        ends.append(r.estimates[-1])
+    assert np.hypot(*(ends[0][:2] - ends[1][:2])) < 0.25 and abs(ends[0][2] - ends[1][2]) < 0.1
+    # and both differ from dead reckoning from the start, which drifted by more than that
+    drift = log.odom_poses[-1][:2] - ends[0][:2]
+    assert np.hypot(*drift) > 0.5

@@ -1,7 +1,7 @@
 """Offline scoring of a run from logged trajectories (used by tools/evaluate; no ROS).
 
-Laps: a lap counts when the true trajectory passes within `visit_radius` of every intermediate waypoint in
-order and then comes back within `visit_radius` of the start. Clearance: the car's box (body_length x
+Laps: a lap counts when the true trajectory passes every intermediate waypoint in order (within
+`visit_radius` of it, or across its gate) and then the start again. Clearance: the car's box (body_length x
 body_width, rear overhang behind base_link) sampled on its outline against the map's distance field.
 Localization: AMCL poses against the ground truth interpolated at their stamps.
 """
@@ -10,16 +10,34 @@ import numpy as np
 from project4.geometry import wrap_angle
 
 
-def count_laps(times, xy, waypoints, visit_radius=1.0):
+def count_laps(times, xy, waypoints, visit_radius=1.0, t0=None, start_yaw=None, gate_half_width=2.5):
     """(lap end times [s] list, lap durations [s] list) from a true trajectory times (T,), xy (T, 2) and the
-    waypoints (N, >=2) whose first and last are the start."""
+    waypoints (N, >=2) whose first and last are the start; the first lap starts at t0 (default times[0]).
+
+    A waypoint is passed when the car comes within visit_radius of it or crosses its gate: the segment of
+    half-length gate_half_width through it, across the loop's direction there (the start's gate is across
+    start_yaw when given). Waypoints count only in order; passing the start's gate after the last one ends a lap.
+    """
     wps = np.asarray(waypoints, dtype=float)[:, :2]
+    xy = np.asarray(xy, dtype=float)
     targets = np.vstack([wps[1:-1], wps[-1:]])
-    ends, k, t_start = [], 0, times[0] if len(times) else 0.0
-    durations = []
-    d_all = np.hypot(xy[:, None, 0] - targets[None, :, 0], xy[:, None, 1] - targets[None, :, 1])
+    dirs = np.vstack([wps[2:] - wps[:-2], wps[-1:] - wps[-2:-1]])
+    if start_yaw is not None:
+        dirs[-1] = (np.cos(start_yaw), np.sin(start_yaw))
+    dirs /= np.maximum(np.hypot(dirs[:, 0], dirs[:, 1]), 1e-9)[:, None]
+    rel = xy[:, None, :] - targets[None, :, :]
+    along = np.einsum('tkc,kc->tk', rel, dirs)
+    across = np.abs(rel[..., 0] * dirs[None, :, 1] - rel[..., 1] * dirs[None, :, 0])
+    near = np.hypot(rel[..., 0], rel[..., 1]) <= visit_radius
+    crossed = np.zeros_like(near)
+    crossed[1:] = (along[:-1] < 0) & (along[1:] >= 0) & (across[1:] <= gate_half_width)
+    hit = near | crossed
+    ends, durations, k = [], [], 0
+    t_start = t0 if t0 is not None else (times[0] if len(times) else 0.0)
     for n in range(len(times)):
-        if d_all[n, k] <= visit_radius:
+        if times[n] < t_start:
+            continue
+        if hit[n, k]:
             k += 1
             if k == len(targets):
                 ends.append(float(times[n]))

@@ -6,7 +6,8 @@ turns the current pose into a drive command (RUNNING): pure pursuit on the close
 the distance driven along it (a lap = back past the start after every waypoint in order), a stop planned at
 the start after the last lap, then FINISH (speed 0, for good). When the car is farther than
 `replan_distance` from the path it plans an RRT detour from its pose back to the path `rejoin_distance`
-ahead and follows that until it is back. `PoseExtrapolator` composes AMCL's last pose with odometry.
+ahead (2x, 3x if that fails; at most once per replan_period, lost_speed meanwhile) and follows that
+until it is back. `PoseExtrapolator` composes AMCL's last pose with odometry.
 """
 import enum
 from dataclasses import dataclass, replace
@@ -60,7 +61,9 @@ class MainConfig:
     path_clearance: float = 0.35    # [m] clearance of the smoothed path
     kappa_max: float = 0.55         # [1/m] curvature limit of the smoothed path
     replan_distance: float = 0.8    # [m] farther from the path than this: plan a detour
-    rejoin_distance: float = 3.0    # [m] the detour rejoins the path this far ahead
+    rejoin_distance: float = 3.0    # [m] the detour rejoins the path this far ahead (or 2x, 3x)
+    replan_period: float = 0.5      # [s] at most one detour planning per period
+    lost_speed: float = 1.0         # [m/s] speed limit while off the path without a detour
     pose_timeout: float = 1.0       # [s] no AMCL pose for this long: stop and wait
     odom_frame: str = 'odom'
     base_frame: str = 'base_link'
@@ -71,7 +74,7 @@ class MainConfig:
     def validate(self):
         for name in ('MaxStep', 'max_alpha', 'wheelbase', 'rate', 'v_max', 'v_min', 'a_lat_max', 'a_accel',
                      'a_decel', 'cmd_accel', 'lookahead_min', 'lookahead_max', 'max_steering', 'path_clearance',
-                     'kappa_max', 'replan_distance', 'rejoin_distance', 'pose_timeout'):
+                     'kappa_max', 'replan_distance', 'rejoin_distance', 'replan_period', 'lost_speed', 'pose_timeout'):
             value = getattr(self, name)
             if not (np.isfinite(value) and value > 0):
                 raise ValueError(f'{name} must be a positive number, got {value!r}')
@@ -160,6 +163,7 @@ class LapMission:
         self.replans = 0
         self._last_pose = None
         self._speed = 0.0
+        self._last_replan = -np.inf
         self.rot = None
 
     def plan(self, rot):
@@ -189,23 +193,25 @@ class LapMission:
         return len(self.lap_times)
 
     def _plan_detour(self, pose):
-        """An RRT from the pose back to the path rejoin_distance ahead; None when it fails."""
+        """An RRT from the pose back onto the path, rejoining 1x, 2x or 3x rejoin_distance ahead (guided by
+        the path, any heading at the goal); None when every attempt fails."""
         cfg = self.config
         p = self.pursuit
-        s_goal = p.s[p.index] + cfg.rejoin_distance
-        goal = p._point_at(s_goal)
-        ahead = p._point_at(s_goal + 0.3)
-        goal_pose = np.array([goal[0], goal[1], np.arctan2(*(ahead - goal)[::-1])])
-        rrt = replace(cfg.rrt_config(), retries=1)
+        rrt = replace(cfg.rrt_config(), retries=0)
         tree = RRTTree(self._collision, self.rot.res, self.rot.map_origin_x, self.rot.map_origin_y, rrt)
         if tree.blocked(np.asarray(pose)[None])[0]:
             return None
-        if not tree.generate(pose, goal_pose, self.rng, K=rrt.K):
-            return None
-        pts = densify(tree.trajectory(), cfg.wheelbase, 0.1)[:, :2]
-        if len(pts) < 4:
-            return None
-        return PurePursuit(pts, cfg.pursuit_config(), cfg.speed_config(), closed=False)
+        for factor in (1.0, 2.0, 3.0):
+            s_goal = p.s[p.index] + factor * cfg.rejoin_distance
+            goal = p._point_at(s_goal)
+            guide = np.array([p._point_at(s) for s in np.linspace(p.s[p.index], s_goal, 30)])
+            bounds = (min(pose[0], guide[:, 0].min()) - 2.0, max(pose[0], guide[:, 0].max()) + 2.0,
+                      min(pose[1], guide[:, 1].min()) - 2.0, max(pose[1], guide[:, 1].max()) + 2.0)
+            if tree.generate(pose, goal, self.rng, K=2 * rrt.K, bounds=bounds, guide=guide):
+                pts = densify(tree.trajectory(), cfg.wheelbase, 0.1)[:, :2]
+                if len(pts) >= 4:
+                    return PurePursuit(pts, cfg.pursuit_config(), cfg.speed_config(), closed=False)
+        return None
 
     def tick(self, t, pose):
         """Drive command for pose (3,) [map frame] at time t [s]; None pose: stop (no localization)."""
@@ -233,9 +239,13 @@ class LapMission:
             self.finish_time = t
             return stop
         cmd = self.pursuit.command(pose, self._speed, remaining=remaining)
-        if self.detour is None and cmd.lateral_error > self.config.replan_distance:
+        off_path = cmd.lateral_error > self.config.replan_distance
+        if self.detour is None and off_path and t - self._last_replan >= self.config.replan_period:
+            self._last_replan = t
             self.detour = self._plan_detour(pose)
             self.replans += 1
+        if self.detour is None and off_path:
+            cmd = replace(cmd, speed=min(cmd.speed, self.config.lost_speed))
         if self.detour is not None:
             dcmd = self.detour.command(pose, self._speed)
             if dcmd.progress >= self.detour.length - 0.3 or cmd.lateral_error < 0.2:

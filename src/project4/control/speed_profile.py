@@ -52,3 +52,15 @@ def speed_profile(kappa, ds, config=SpeedProfileConfig(), closed=True, v_start=N
             i = (k - 1) % n
             v[i] = min(v[i], np.sqrt(v[k] ** 2 + 2 * config.a_decel * ds[i]))
     return v
+
+
+def lap_time(path, config=SpeedProfileConfig(), ds=0.25):
+    """Minimum time [s] of a flying lap of a point on the closed path (M, 2) [m] under the limits, and the
+    path's length [m]. The path is resampled at ds and its curvature taken from central differences."""
+    from project4.planning.polyline import closed_curvature, resample_closed
+    pts = resample_closed(np.asarray(path, dtype=float)[:, :2], ds)
+    kappa, _ = closed_curvature(pts)
+    seg = np.hypot(*np.diff(np.vstack([pts, pts[:1]]), axis=0).T)
+    v = speed_profile(kappa, seg, config, closed=True)
+    v_next = np.roll(v, -1)
+    return float(np.sum(2 * seg / (v + v_next))), float(seg.sum())

@@ -6,10 +6,13 @@ A well localized robot in a static, well mapped building gets most of its beams 
 gets a share near the share of the map's area close to walls.
 
 Convergence (global localization): the filter has converged at the first update k from which, for at
-least `hold` seconds of log time, (a) the particle cloud's position spread (square root of the largest
-eigenvalue of the weighted position covariance) stays below `std_threshold` (0.3 m) and (b) the estimate
-is stable: between consecutive updates it moves as the odometry says within `jump_threshold` (0.3 m and
-0.3 rad), so a cloud that collapses onto a wrong place and then jumps does not count.
+least `hold` seconds of log time, (a) the particle cloud is concentrated: its heaviest cluster (amcl's
+clustering, the estimate) holds at least `MIN_CLUSTER_WEIGHT` (90%) of the weight and that cluster's
+position spread (square root of the largest eigenvalue of its position covariance) stays below
+`std_threshold` (0.3 m), and (b) the estimate is stable: between consecutive updates it moves as the
+odometry says within `jump_threshold` (0.3 m and 0.3 rad), so a cloud that collapses onto a wrong place
+and then jumps does not count. (The spread of the whole cloud is reported too; a few stray particles,
+e.g. recovery's random ones, inflate it, so it makes a brittle criterion.)
 """
 from typing import NamedTuple
 
@@ -22,6 +25,18 @@ NEAR_WALL_TOLERANCE = 0.2  # [m]
 STD_THRESHOLD = 0.3  # [m]
 JUMP_THRESHOLD = (0.3, 0.3)  # [m], [rad]
 HOLD = 5.0  # [s]
+MIN_CLUSTER_WEIGHT = 0.9
+
+
+def cluster_position_std(cov):
+    """Spread [m] of clusters from their (..., 3, 3) (x, y, yaw) covariances: sqrt of the largest xy eigenvalue."""
+    cov = np.asarray(cov, dtype=np.float64)
+    return np.sqrt(np.maximum(np.linalg.eigvalsh(cov[..., :2, :2])[..., -1], 0.0))
+
+
+def concentrated_spread(cluster_std, cluster_weight, min_weight=MIN_CLUSTER_WEIGHT):
+    """(K,) the heaviest cluster's spread [m] where it holds >= min_weight of the weight, +inf elsewhere."""
+    return np.where(np.asarray(cluster_weight) >= min_weight, np.asarray(cluster_std, dtype=np.float64), np.inf)
 
 
 def cloud_position_std(particles, weights=None):

@@ -10,22 +10,31 @@ from typing import NamedTuple
 
 import numpy as np
 
-from project4.evaluation.metrics import (HOLD, JUMP_THRESHOLD, NEAR_WALL_TOLERANCE, STD_THRESHOLD,
-                                         cloud_position_std, convergence, log_near_wall_share)
+from project4.evaluation.metrics import (HOLD, JUMP_THRESHOLD, MIN_CLUSTER_WEIGHT, NEAR_WALL_TOLERANCE,
+                                         STD_THRESHOLD, cloud_position_std, cluster_position_std,
+                                         concentrated_spread, convergence, log_near_wall_share)
 from project4.geometry import compose
-from project4.localization import AmclConfig, AmclFilter
+from project4.localization import AmclConfig, AmclFilter, make_laser_model
 from project4.maps import distance_to_obstacles
 
 
 # amcl parameters for the two real logs (everything else keeps AmclConfig's defaults). Both robots are
 # differential drives; the corrected model takes standard deviations, so its alphas are small. More
-# frequent updates (0.1 m / 0.2 rad) and resampling at every update speed up global localization; with a
-# global start, recovery's random particles only add noise, so it is off for Wean Hall.
+# frequent updates (0.1 m / 0.2 rad) and resampling at every update speed up global localization.
 COMMON_PARAMS = dict(odom_model_type='diff-corrected', odom_alpha1=0.05, odom_alpha2=0.05, odom_alpha3=0.05,
                      odom_alpha4=0.05, laser_max_beams=60, update_min_d=0.1, update_min_a=0.2,
                      resample_interval=1)
-WEAN_PARAMS = dict(COMMON_PARAMS, max_particles=20000, min_particles=500, laser_max_range=20.0,
+# Wean Hall: the corridor repeats itself every few metres (doors): with 20000 particles one seed in six
+# settled 6 m off along it on robotdata1 (and kept a near-wall share of 0.83); with 40000, six of six
+# agree. Recovery off: from a global start its random particles (the book's rule, recovery.py) kept the
+# cloud from concentrating within 80 s for four seeds in six. Odometry noise 0.1: with 0.05, robotdata2
+# (seed 0) lost track for good at a corner.
+WEAN_PARAMS = dict(COMMON_PARAMS, max_particles=40000, min_particles=500, laser_max_range=20.0,
+                   odom_alpha1=0.1, odom_alpha2=0.1, odom_alpha3=0.1, odom_alpha4=0.1,
                    recovery_alpha_slow=0.0, recovery_alpha_fast=0.0)
+# The likelihood field over the whole occupied area, as amcl: with the library's default surface-only
+# field, robotdata1's global localization (seeds 0 and 1) settled 24 m off, at (15.9, 41.8).
+WEAN_LASER_OPTIONS = dict(surface_only=False)
 TURTLEBOT4_PARAMS = dict(COMMON_PARAMS, max_particles=2000, min_particles=500)
 # TurtleBot4 bag: the rough initial pose is the first odometry pose taken as a map pose (map->odom =
 # identity), about 0.55 m and 2 degrees off the pose a brute-force scan-to-map search finds
@@ -40,7 +49,8 @@ def make_config(base, **overrides):
 
 class ReplayResult(NamedTuple):
     """Per scan (K of them): times (K,) [s], odom_poses (K, 3), estimates (K, 3) in the map frame,
-    cloud_std (K,) [m], n_particles (K,), updated (K,) bool; wall_time [s] of the whole replay."""
+    cloud_std (K,) [m] spread of the whole cloud, n_particles (K,), updated (K,) bool; wall_time [s] of the
+    whole replay; cluster_std (K,) [m] and cluster_weight (K,) of the heaviest cluster (the estimate)."""
     times: np.ndarray
     odom_poses: np.ndarray
     estimates: np.ndarray
@@ -48,16 +58,21 @@ class ReplayResult(NamedTuple):
     n_particles: np.ndarray
     updated: np.ndarray
     wall_time: float
+    cluster_std: np.ndarray = None
+    cluster_weight: np.ndarray = None
 
 
-def replay_log(log, occupancy_map, config=None, rng=None, initial='global'):
+def replay_log(log, occupancy_map, config=None, rng=None, initial='global', laser_options=None):
     """Run AmclFilter over every scan of `log`; returns a ReplayResult.
 
     initial: 'global' (uniform over free space, amcl's global_localization) or (mean (3,), cov (3, 3)) in
-    the map frame. config: an AmclConfig (default: amcl's defaults); rng: np.random.Generator.
+    the map frame. config: an AmclConfig (default: amcl's defaults); rng: np.random.Generator;
+    laser_options: options of the laser model (`make_laser_model(map, config, **options)`; None: defaults).
     """
     config = config or AmclConfig()
-    filt = AmclFilter(occupancy_map, config, rng=rng if rng is not None else np.random.default_rng(0))
+    laser = None if not laser_options else make_laser_model(occupancy_map, config, **laser_options)
+    filt = AmclFilter(occupancy_map, config, rng=rng if rng is not None else np.random.default_rng(0),
+                      laser_model=laser)
     if isinstance(initial, str):
         if initial != 'global':
             raise ValueError(f"initial must be 'global' or (mean, cov), got {initial!r}")
@@ -70,6 +85,8 @@ def replay_log(log, occupancy_map, config=None, rng=None, initial='global'):
     cloud = np.zeros(k)
     counts = np.zeros(k, dtype=np.int64)
     updated = np.zeros(k, dtype=bool)
+    c_std = np.zeros(k)
+    c_weight = np.zeros(k)
     angles_min, inc = log.angle_min, log.angle_increment
     map_to_odom = None
     spread = cloud_position_std(filt.particles, filt.weights)
@@ -83,14 +100,18 @@ def replay_log(log, occupancy_map, config=None, rng=None, initial='global'):
             spread = cloud_position_std(filt.particles, filt.weights)
         estimates[s] = compose(map_to_odom, odom)
         cloud[s] = spread
+        c_std[s] = cluster_position_std(filt.estimate.cov)
+        c_weight[s] = filt.estimate.weight
         counts[s] = filt.n_particles
         updated[s] = result.updated
     wall = time.perf_counter() - start
-    return ReplayResult(log.times.copy(), log.odom_poses.copy(), estimates, cloud, counts, updated, wall)
+    return ReplayResult(log.times.copy(), log.odom_poses.copy(), estimates, cloud, counts, updated, wall,
+                        c_std, c_weight)
 
 
 def summarize(result, log, occupancy_map, distance=None, global_start=True, tolerance=NEAR_WALL_TOLERANCE,
-              std_threshold=STD_THRESHOLD, jump_threshold=JUMP_THRESHOLD, hold=HOLD, max_range=None):
+              std_threshold=STD_THRESHOLD, jump_threshold=JUMP_THRESHOLD, hold=HOLD, max_range=None,
+              min_cluster_weight=MIN_CLUSTER_WEIGHT):
     """The figures of a replay as a dict (units in the keys).
 
     Convergence (metrics.convergence) only for a global start; the near-wall share is over the scans
@@ -105,21 +126,24 @@ def summarize(result, log, occupancy_map, distance=None, global_start=True, tole
            'realtime_factor': log.duration / result.wall_time if result.wall_time > 0 else float('nan'),
            'particles_first': int(result.n_particles[0]) if len(log) else 0,
            'particles_last': int(result.n_particles[-1]) if len(log) else 0,
-           'cloud_std_last_m': float(result.cloud_std[-1]) if len(log) else float('nan')}
+           'cloud_std_last_m': float(result.cloud_std[-1]) if len(log) else float('nan'),
+           'cluster_std_last_m': float(result.cluster_std[-1]) if len(log) else float('nan'),
+           'cluster_weight_last': float(result.cluster_weight[-1]) if len(log) else float('nan')}
     first = 0
     if global_start:
-        c = convergence(result.times, result.cloud_std, result.estimates, result.odom_poses, std_threshold,
+        spread = concentrated_spread(result.cluster_std, result.cluster_weight, min_cluster_weight)
+        c = convergence(result.times, spread, result.estimates, result.odom_poses, std_threshold,
                         jump_threshold, hold)
         out.update({'converged': c.index >= 0, 'convergence_index': c.index, 'convergence_time_s': c.time,
                     'convergence_distance_m': c.distance})
-        # diagnostics: when the cloud first got tight at all, and how often it stayed so afterwards
-        tight = np.flatnonzero(result.cloud_std < std_threshold)
+        # diagnostics: when the cloud first got concentrated at all, and how often it stayed so afterwards
+        tight = np.flatnonzero(spread < std_threshold)
         path = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(result.odom_poses[:, :2], axis=0).T))])
         out['first_tight_time_s'] = float(result.times[tight[0]] - result.times[0]) if tight.size else float('nan')
         out['first_tight_distance_m'] = float(path[tight[0]]) if tight.size else float('nan')
         first = c.index if c.index >= 0 else len(log)
         if first < len(log):
-            out['tight_share_after_convergence'] = float(np.mean(result.cloud_std[first:] < std_threshold))
+            out['tight_share_after_convergence'] = float(np.mean(spread[first:] < std_threshold))
     if first < len(log):
         keep = slice(first, None)
         share = log_near_wall_share(occupancy_map, log.take(keep), result.estimates[keep], tolerance, distance,

@@ -28,9 +28,9 @@ class BeamModel:
         self.caster = RayCaster(occupancy_map, unknown_blocks=True)
 
     @classmethod
-    def from_config(cls, occupancy_map, config):
+    def from_config(cls, occupancy_map, config, **options):
         return cls(occupancy_map, config.laser_z_hit, config.laser_z_short, config.laser_z_max,
-                   config.laser_z_rand, config.laser_sigma_hit, config.laser_lambda_short)
+                   config.laser_z_rand, config.laser_sigma_hit, config.laser_lambda_short, **options)
 
     def beam_pz(self, z, z_expected, range_max):
         """Per-beam pz for measured z and expected z_expected (same shapes) [m]."""

@@ -8,6 +8,7 @@ weighted mean of x, y, the circular weighted mean of yaw, and the covariance: th
 from typing import NamedTuple
 
 import numpy as np
+from scipy import ndimage
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
@@ -26,9 +27,44 @@ class Cluster(NamedTuple):
     count: int
 
 
+_DENSE_LIMIT = 4_000_000   # bins in the bounding box up to which labelling uses a dense grid
+_STRUCTURE = np.ones((3, 3, 3), dtype=bool)
+
+
 def cluster_labels(poses, bin_size=BIN_SIZE):
     """(labels (N,) int, number of clusters) for poses (N, 3)."""
     keys = bin_keys(poses, bin_size)
+    if keys.shape[0] == 0:
+        return np.zeros(0, dtype=np.int64), 0
+    lo = keys.min(axis=0)
+    span = keys.max(axis=0) - lo + 1
+    if int(np.prod(span)) + span[0] * span[1] <= _DENSE_LIMIT:
+        return _labels_dense(keys - lo, span, n_angle_bins(bin_size))
+    return _labels_graph(keys, bin_size)
+
+
+def _labels_dense(k, span, na):
+    """Connected components on a dense grid of the bins' bounding box; yaw bins wrap when they span all."""
+    wrap = span[2] == na
+    grid = np.zeros((span[0], span[1], span[2] + (1 if wrap else 0)), dtype=bool)
+    grid[k[:, 0], k[:, 1], k[:, 2]] = True
+    if wrap:
+        grid[:, :, -1] = grid[:, :, 0]        # bin 0 again after the last bin: wrap-around neighbours
+    lab, n = ndimage.label(grid, structure=_STRUCTURE)
+    if wrap:
+        a, b = lab[:, :, -1].ravel(), lab[:, :, 0].ravel()
+        pairs = (a > 0) & (a != b)
+        if pairs.any():
+            g = coo_matrix((np.ones(int(pairs.sum())), (a[pairs], b[pairs])), shape=(n + 1, n + 1))
+            _, comp = connected_components(g, directed=False)
+            lab = comp[lab]
+    per = lab[k[:, 0], k[:, 1], k[:, 2]]
+    uniq, labels = np.unique(per, return_inverse=True)
+    return labels.ravel(), int(uniq.size)
+
+
+def _labels_graph(keys, bin_size):
+    """Connected components of the occupied bins as a sparse graph (for huge bounding boxes)."""
     packed = pack_keys(keys)
     bins, inverse = np.unique(packed, return_inverse=True)
     nb = bins.size

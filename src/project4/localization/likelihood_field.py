@@ -2,16 +2,21 @@
 
 The distance field is computed once per map (`project4.maps.distance_to_obstacles`: Euclidean distance
 from each cell centre to the nearest occupied cell centre, unknown cells are not obstacles, as amcl),
-capped at laser_likelihood_max_dist. Endpoints outside the map get the capped distance. A beam endpoint
-(x, y) falls in cell (floor((x - ox) / res), floor((y - oy) / res)), whose centre is at
-origin + (i + 0.5, j + 0.5) * res (ROS amcl rounds instead and so is half a cell off; not reproduced).
+capped at laser_likelihood_max_dist. Deviation from amcl (`surface_only`, default): only occupied cells
+that touch a non-occupied cell count, so that an endpoint inside a thick solid block is not a perfect
+hit (with amcl's field, every pose beside the course's filled island "sees" walls wherever its beams
+end inside the island, and global localization cannot tell the corridors apart).
+Endpoints outside the map get the capped distance. A beam endpoint (x, y) falls in cell
+(floor((x - ox) / res), floor((y - oy) / res)), whose centre is at origin + (i + 0.5, j + 0.5) * res
+(ROS amcl rounds instead and so is half a cell off; not reproduced). With `bilinear`, the table is
+interpolated between the four surrounding cell centres instead (4 gathers instead of 1).
 
 Per beam, pz = z_hit * exp(-d^2 / (2 sigma_hit^2)) + z_rand / range_max, d the distance at the endpoint.
 Beams at max range (or NaN) are skipped. Combination rules, as in amcl_laser.cpp:
 - `likelihood_field`:      p = 1 + sum_k pz_k^3   (amcl's ad-hoc rule: robust, not a probability)
 - `likelihood_field_prob`: p = prod_k pz_k, optionally with beam skipping (below).
 Both per-cell tables (pz^3, log pz) are precomputed once per (map, range_max); an update is one
-broadcast for the endpoints, one gather on the flattened table and a row sum.
+broadcast for the endpoints, one gather on the flattened table and a row sum (no exp per update).
 
 Models return log p (N,) so that products of many beams cannot underflow.
 
@@ -22,8 +27,24 @@ skipped, the filter has probably converged wrongly and every beam is used.
 """
 import numpy as np
 
+from scipy import ndimage
+
 from project4.geometry import compose, inverse
-from project4.maps import distance_to_obstacles
+from project4.maps import FREE, OCCUPIED, distance_to_obstacles
+
+
+def obstacle_surface(occupancy_map):
+    """The map with only the occupied cells that touch a non-occupied cell (8-neighbourhood) kept occupied.
+
+    A beam cannot end inside a solid block: with the surface only, an endpoint deep inside a thick
+    obstacle (the course's filled central island) is as far from a hit as it is from the surface. For
+    walls one or two cells thick this is the map itself.
+    """
+    occ = occupancy_map.occupied
+    open_cells = ndimage.binary_dilation(~occ, structure=np.ones((3, 3), dtype=bool), border_value=1)
+    surface = occ & open_cells
+    data = np.where(surface, OCCUPIED, FREE).astype(np.int8)
+    return occupancy_map.with_data(data)
 
 
 class LikelihoodFieldModel:
@@ -36,13 +57,16 @@ class LikelihoodFieldModel:
 
     name = 'likelihood_field'
 
-    def __init__(self, occupancy_map, z_hit, z_rand, sigma_hit, max_dist):
+    def __init__(self, occupancy_map, z_hit, z_rand, sigma_hit, max_dist, bilinear=False, surface_only=True):
         self.map = occupancy_map
+        self.bilinear = bool(bilinear)
+        self.surface_only = bool(surface_only)
         self.z_hit = float(z_hit)
         self.z_rand = float(z_rand)
         self.sigma_hit = float(sigma_hit)
         self.max_dist = float(max_dist)
-        d = distance_to_obstacles(occupancy_map, max_distance=self.max_dist)
+        d = distance_to_obstacles(obstacle_surface(occupancy_map) if surface_only else occupancy_map,
+                                  max_distance=self.max_dist)
         # one cell of padding all round holds the out-of-map value
         self.distance = np.pad(d, 1, constant_values=self.max_dist)
         self._hit = (self.z_hit * np.exp(-self.distance ** 2 / (2.0 * self.sigma_hit ** 2)))
@@ -54,9 +78,10 @@ class LikelihoodFieldModel:
         self._shape = self.distance.shape   # (H + 2, W + 2)
 
     @classmethod
-    def from_config(cls, occupancy_map, config):
+    def from_config(cls, occupancy_map, config, **options):
+        """The model with config's laser_* parameters; options: bilinear, surface_only."""
         return cls(occupancy_map, config.laser_z_hit, config.laser_z_rand, config.laser_sigma_hit,
-                   config.laser_likelihood_max_dist)
+                   config.laser_likelihood_max_dist, **options)
 
     def pz_table(self, range_max):
         """(H + 2, W + 2) float64 per-cell pz for a scan of this range_max (padded grid)."""
@@ -75,8 +100,8 @@ class LikelihoodFieldModel:
     def _make_table(self, range_max):
         return (self.pz_table(range_max) ** 3).astype(np.float32).ravel()
 
-    def endpoint_cells(self, particles, ranges, bearings, laser_pose):
-        """Flat indices (N, B) into the padded table of the endpoints of beams (B,) from particles (N, 3)."""
+    def endpoint_coords(self, particles, ranges, bearings, laser_pose):
+        """(u, v) (N, B) float32 endpoint coordinates in cells of the padded table (cell (i, j) spans [i, i+1))."""
         p = np.asarray(particles, dtype=np.float64)
         if self._grid_pose is not None:
             p = compose(inverse(self._grid_pose), p)
@@ -102,6 +127,10 @@ class LikelihoodFieldModel:
         v = st * rc
         v += ct * rs
         v += v0[:, None]
+        return u, v
+
+    def cells(self, u, v):
+        """Flat indices into the padded table of the cells holding (u, v); outside points hit the padding."""
         h, w = self._shape
         # truncation == floor for u >= 0; u < 0 (outside, left/below) clips into the padding
         i = u.astype(np.int32)
@@ -111,6 +140,34 @@ class LikelihoodFieldModel:
         j *= w
         j += i
         return j
+
+    def endpoint_cells(self, particles, ranges, bearings, laser_pose):
+        """Flat indices (N, B) into the padded table of the endpoints of beams (B,) from particles (N, 3)."""
+        return self.cells(*self.endpoint_coords(particles, ranges, bearings, laser_pose))
+
+    def lookup(self, table, u, v):
+        """Table values (N, B) at (u, v): the holding cell's (nearest) or bilinear between cell centres."""
+        if not self.bilinear:
+            return table[self.cells(u, v)]
+        h, w = self._shape
+        x = u - np.float32(0.5)          # cell centres at integer x
+        y = v - np.float32(0.5)
+        np.clip(x, 0.0, w - 1.001, out=x)
+        np.clip(y, 0.0, h - 1.001, out=y)
+        i = x.astype(np.int32)
+        j = y.astype(np.int32)
+        x -= i
+        y -= j
+        idx = j * w + i
+        t00 = table[idx]
+        t10 = table[idx + 1]
+        idx += w
+        t01 = table[idx]
+        t11 = table[idx + 1]
+        t00 += x * (t10 - t00)
+        t01 += x * (t11 - t01)
+        t00 += y * (t01 - t00)
+        return t00
 
     @staticmethod
     def _used(beams):
@@ -124,9 +181,8 @@ class LikelihoodFieldModel:
         used = self._used(beams)
         if not used.any():
             return np.zeros(n)
-        flat = self.endpoint_cells(particles, beams.ranges[used], beams.bearings[used], laser_pose)
-        table = self._table(beams.range_max)
-        total = table[flat].sum(axis=1, dtype=np.float64)
+        u, v = self.endpoint_coords(particles, beams.ranges[used], beams.bearings[used], laser_pose)
+        total = self.lookup(self._table(beams.range_max), u, v).sum(axis=1, dtype=np.float64)
         return np.log1p(total)
 
 
@@ -136,8 +192,9 @@ class LikelihoodFieldProbModel(LikelihoodFieldModel):
     name = 'likelihood_field_prob'
 
     def __init__(self, occupancy_map, z_hit, z_rand, sigma_hit, max_dist, do_beamskip=False,
-                 beam_skip_distance=0.5, beam_skip_threshold=0.3, beam_skip_error_threshold=0.9):
-        super().__init__(occupancy_map, z_hit, z_rand, sigma_hit, max_dist)
+                 beam_skip_distance=0.5, beam_skip_threshold=0.3, beam_skip_error_threshold=0.9, bilinear=False,
+                 surface_only=True):
+        super().__init__(occupancy_map, z_hit, z_rand, sigma_hit, max_dist, bilinear, surface_only)
         self.do_beamskip = bool(do_beamskip)
         self.beam_skip_distance = float(beam_skip_distance)
         self.beam_skip_threshold = float(beam_skip_threshold)
@@ -146,10 +203,10 @@ class LikelihoodFieldProbModel(LikelihoodFieldModel):
         self.last_used_beams = None   # (B_valid,) bool mask of the last update (diagnostics)
 
     @classmethod
-    def from_config(cls, occupancy_map, config):
+    def from_config(cls, occupancy_map, config, **options):
         return cls(occupancy_map, config.laser_z_hit, config.laser_z_rand, config.laser_sigma_hit,
                    config.laser_likelihood_max_dist, config.do_beamskip, config.beam_skip_distance,
-                   config.beam_skip_threshold, config.beam_skip_error_threshold)
+                   config.beam_skip_threshold, config.beam_skip_error_threshold, **options)
 
     def _make_table(self, range_max):
         return np.log(self.pz_table(range_max)).astype(np.float32).ravel()
@@ -161,11 +218,11 @@ class LikelihoodFieldProbModel(LikelihoodFieldModel):
         if not used.any():
             self.last_used_beams = used[used]
             return np.zeros(n)
-        flat = self.endpoint_cells(particles, beams.ranges[used], beams.bearings[used], laser_pose)
-        logpz = self._table(beams.range_max)[flat]
-        keep = np.ones(flat.shape[1], dtype=bool)
+        u, v = self.endpoint_coords(particles, beams.ranges[used], beams.bearings[used], laser_pose)
+        logpz = self.lookup(self._table(beams.range_max), u, v)
+        keep = np.ones(u.shape[1], dtype=bool)
         if self.do_beamskip and converged:
-            agree = self._near[flat].mean(axis=0)
+            agree = self._near[self.cells(u, v)].mean(axis=0)
             keep = agree > self.beam_skip_threshold
             skipped = np.count_nonzero(~keep) + np.count_nonzero(~used)
             if skipped >= self.beam_skip_error_threshold * used.size:

@@ -31,12 +31,17 @@ poses injected with probability max(0, 1 - w_fast / w_slow); cluster statistics 
 
 Deviations from amcl, all deliberate: the half-cell map offset is not reproduced; weights accumulate
 between resamplings (amcl's motion model resets them to 1/N); w_avg is not divided by the particle count
-(recovery.py), nor are the averages restarted after an injection (recovery.py); an update with no usable beam moves the particles but does not weight or resample
-them (amcl would weight every particle by 1, which drives w_fast down and injects random poses);
+and leaves out the particles the last resampling drew at random (recovery.py), nor are the averages restarted after an injection, but they are restarted when the
+filter becomes converged (amcl seeds them once, with the likelihood of the initial cloud, so w_slow
+stays far below the tracking likelihood for minutes at alpha_slow 0.001); an update with no
+usable beam moves the particles but does not weight or resample them (amcl would weight every
+particle by 1, which drives w_fast down and injects random poses);
 KLD with one occupied bin keeps min_particles (amcl: max_particles); with `free_space_only` (default)
 a particle whose position is not in a free map cell gets likelihood 0: without it a particle inside a
 solid block (the course's central island is drawn filled) sees "walls everywhere", scores like the
-true pose, and global localization or a kidnapped filter settles there.
+true pose, and global localization or a kidnapped filter settles there; and the likelihood field
+counts only the surface of obstacles (likelihood_field.py, `surface_only`). Both likelihood-field models
+take `bilinear=True` for interpolation between cell centres (pass the model as `laser_model=`).
 """
 from typing import NamedTuple, Optional
 
@@ -63,14 +68,17 @@ LOG_W_FLOOR = -700.0      # log w_avg fed to the recovery averages when every pa
 CONVERGED_DISTANCE = 0.5  # [m] amcl's pf dist_threshold: converged when every particle is this close to the mean
 
 
-def make_laser_model(occupancy_map, config):
-    """The model named by config.laser_model_type for this map; ValueError for an unknown name."""
+def make_laser_model(occupancy_map, config, **options):
+    """The model named by config.laser_model_type for this map; ValueError for an unknown name.
+
+    options go to the model (likelihood fields: bilinear=False, surface_only=True).
+    """
     try:
         cls = LASER_MODELS[config.laser_model_type]
     except KeyError:
         raise ValueError(f'unknown laser_model_type {config.laser_model_type!r}, expected one of '
                          f'{", ".join(LASER_MODELS)}') from None
-    return cls.from_config(occupancy_map, config)
+    return cls.from_config(occupancy_map, config, **options)
 
 
 class Estimate(NamedTuple):
@@ -144,6 +152,7 @@ class AmclFilter:
     def _set_particles(self, particles):
         self.particles = np.ascontiguousarray(particles, dtype=np.float64)
         self.weights = np.full(len(particles), 1.0 / len(particles))
+        self._injected = None   # (N,) bool: particles that the last resampling drew at random
         self._odom = None
         self._resample_count = 0
         self.recovery.reset()
@@ -235,7 +244,16 @@ class AmclFilter:
         if not (total > 0.0 and np.isfinite(total)):
             self.weights = np.full(self.n_particles, 1.0 / self.n_particles)
             return
-        self.recovery.update(m + np.log(total))   # log sum_i w_i p_i, prior weights normalized
+        # log w_avg = log sum_i w_i p_i (prior weights normalized), over the particles that were not just
+        # drawn at random: counting those would lower w_avg, inject more, and spiral into randomness
+        tracked = None if self._injected is None else ~self._injected
+        if tracked is not None and tracked.any():
+            sub = w[tracked].sum()
+            prior = self.weights[tracked].sum()
+            if sub > 0.0:
+                self.recovery.update(m + np.log(sub / prior))
+        else:
+            self.recovery.update(m + np.log(total))
         self.weights = w / total
 
     def _resample(self):
@@ -247,6 +265,7 @@ class AmclFilter:
         idx = systematic_resample(self.weights, m, self.rng)
         cand = self.particles[self.rng.permutation(idx)]
         w_diff = self.recovery.random_fraction
+        rand = None
         if w_diff > 0.0:
             rand = self.rng.random(m) < w_diff
             k = int(np.count_nonzero(rand))
@@ -255,9 +274,14 @@ class AmclFilter:
             if self.recovery.reset_after_injection:
                 self.recovery.reset()
         keep = adaptive_count(cand, c.kld_err, c.kld_z, c.min_particles, c.max_particles)
+        self._injected = None if rand is None else rand[:keep]
         self.particles = np.ascontiguousarray(cand[:keep])
         self.weights = np.full(keep, 1.0 / keep)
+        was_converged = self.converged
         self.converged = self._is_converged()
+        if self.converged and not was_converged:
+            # the long-term average starts from the converged filter's likelihood, not the initial cloud's
+            self.recovery.reset()
         return True
 
     def _is_converged(self):

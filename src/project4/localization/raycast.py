@@ -2,7 +2,7 @@
 
 Used by the beam model (amcl's map_calc_range) and as a small stand-in scan simulator for offline
 evaluation. A ray stops in the first blocking cell (occupied, and unknown when `unknown_blocks`, as amcl)
-or where it leaves the grid; the stop point is refined by bisection to ~res/32 of the cell boundary.
+or where it leaves the grid; the stop point is refined by 12 bisections (to ~step / 4096 of the cell boundary).
 """
 import numpy as np
 from scipy import ndimage
@@ -77,7 +77,7 @@ class RayCaster:
             idx = np.concatenate(hit_idx)
             lo = np.concatenate(hit_lo)
             hi = np.concatenate(hit_hi)
-            for _ in range(6):
+            for _ in range(12):
                 mid = 0.5 * (lo + hi)
                 _, stop = self._lookup(u0[idx] + du[idx] * mid, v0[idx] + dv[idx] * mid)
                 hi = np.where(stop, mid, hi)

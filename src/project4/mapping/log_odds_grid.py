@@ -8,7 +8,8 @@ same cell as the previous sample of its beam (a straight segment never re-enters
 each crossed cell once per beam), and adding into the grid with np.bincount.
 
 Besides the log-odds the grid counts hits and visits per cell and sums the hit endpoints, as GMapping
-does: the scan matcher measures distances to a wall cell's mean hit point, not to its centre (a wall surface
+does: the scan matcher measures distances to a wall cell's mean hit point, not to its centre (weighted
+by 1 / max(range, 1 m)^2, as a far hit's position is less certain) (a wall surface
 lies anywhere within its cell, so centres would bias poses by up to half a cell). The published map
 uses gmapping's rule: unknown when never visited, a wall when hits / visits > occ_thresh, free otherwise.
 
@@ -44,7 +45,8 @@ class LogOddsGrid:
         self.logodds = np.zeros((h, w), dtype=np.float32)
         self.hits = np.zeros((h, w), dtype=np.int32)
         self.visits = np.zeros((h, w), dtype=np.int32)
-        self.hit_x = np.zeros((h, w))                        # sums of the hit endpoints per cell [m]
+        self.hit_w = np.zeros((h, w))                        # sums of the hit weights per cell
+        self.hit_x = np.zeros((h, w))                        # weighted sums of the hit endpoints per cell [m]
         self.hit_y = np.zeros((h, w))
 
     @property
@@ -73,7 +75,7 @@ class LogOddsGrid:
         add_lo = np.where(cell_lo < 0, -cell_lo + margin, 0)
         add_hi = np.where(cell_hi >= np.array([w, h]), cell_hi - np.array([w, h]) + 1 + margin, 0)
         new_w, new_h = w + add_lo[0] + add_hi[0], h + add_lo[1] + add_hi[1]
-        for name in ('logodds', 'hits', 'visits', 'hit_x', 'hit_y'):
+        for name in ('logodds', 'hits', 'visits', 'hit_w', 'hit_x', 'hit_y'):
             old = getattr(self, name)
             new = np.zeros((new_h, new_w), dtype=old.dtype)
             new[add_lo[1]:add_lo[1] + h, add_lo[0]:add_lo[0] + w] = old
@@ -128,7 +130,8 @@ class LogOddsGrid:
         self.hits += hit_count.astype(np.int32)
         self.visits += (free_count + hit_count).astype(np.int32)
         hit_xy = endpoints[hit]
-        for name, value in (('hit_x', hit_xy[:, 0]), ('hit_y', hit_xy[:, 1])):
+        weight = 1.0 / np.maximum(length[hit] * self.resolution, 1.0) ** 2   # far hits are less precise
+        for name, value in (('hit_w', weight), ('hit_x', weight * hit_xy[:, 0]), ('hit_y', weight * hit_xy[:, 1])):
             np.add.at(getattr(self, name).reshape(-1), hit_lin, value)
 
         touched = np.concatenate([cells[keep], end_cells])
@@ -139,7 +142,7 @@ class LogOddsGrid:
     def hit_means(self):
         """(x (H, W), y (H, W)) [m]: mean hit endpoint of each cell (the cell centre where it has no hit)."""
         xc, yc = self.cell_centres()
-        n = np.maximum(self.hits, 1)
+        n = np.where(self.hits > 0, self.hit_w, 1.0)
         has = self.hits > 0
         return (np.where(has, self.hit_x / n, xc[None, :]), np.where(has, self.hit_y / n, yc[:, None]))
 

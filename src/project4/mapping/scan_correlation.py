@@ -45,6 +45,7 @@ class DistanceField:
         self.origin = g.origin.copy()
         self.resolution = g.resolution
         self.nearest = np.full(self.shape, -1, dtype=np.int64)
+        self.mean_xy = np.zeros(self.shape + (2,))   # mean hit point of each cell's nearest wall [m]
         self._recompute((0, 0, self.shape[1], self.shape[0]))
 
     def refresh(self, window):
@@ -73,6 +74,12 @@ class DistanceField:
         lin = (jj + sj0) * w + (ii + si0)
         lin[d * self.resolution > self.cap + self.resolution] = -1
         out[:] = lin[rj0 - sj0:rj1 - sj0, ri0 - si0:ri1 - si0]
+        # the hit means of the window's walls changed too: cache each cell's nearest mean point
+        g = self.grid
+        k = np.maximum(out, 0)
+        wsum = np.maximum(g.hit_w.reshape(-1)[k], 1e-12)
+        self.mean_xy[rj0:rj1, ri0:ri1, 0] = g.hit_x.reshape(-1)[k] / wsum
+        self.mean_xy[rj0:rj1, ri0:ri1, 1] = g.hit_y.reshape(-1)[k] / wsum
 
     def distance(self, xy, normals=None):
         """Capped distance [m] (...,) from points xy (..., 2) [m] to their nearest wall's mean hit point.
@@ -86,13 +93,11 @@ class DistanceField:
         i = np.floor((xy[..., 0] - self.origin[0]) / self.resolution).astype(np.int64)
         j = np.floor((xy[..., 1] - self.origin[1]) / self.resolution).astype(np.int64)
         inside = (i >= 0) & (j >= 0) & (i < w) & (j < h)
-        n = np.where(inside, self.nearest[np.where(inside, j, 0), np.where(inside, i, 0)], -1)
-        found = n >= 0
-        k = np.where(found, n, 0)
-        g = self.grid
-        count = np.maximum(g.hits.reshape(-1)[k], 1)
-        dx = xy[..., 0] - g.hit_x.reshape(-1)[k] / count
-        dy = xy[..., 1] - g.hit_y.reshape(-1)[k] / count
+        lin = np.where(inside, j * w + i, 0)
+        found = inside & (self.nearest.reshape(-1)[lin] >= 0)
+        m = self.mean_xy.reshape(-1, 2)[lin]
+        dx = xy[..., 0] - m[..., 0]
+        dy = xy[..., 1] - m[..., 1]
         if normals is None:
             d = np.sqrt(dx * dx + dy * dy)
         else:
@@ -131,6 +136,31 @@ def endpoints_in_world(poses, points):
     x = poses[:, 0:1] + c * points[None, :, 0] - s * points[None, :, 1]
     y = poses[:, 1:2] + s * points[None, :, 0] + c * points[None, :, 1]
     return np.stack([x, y], axis=-1)
+
+
+def normal_space_sample(normals, count, bins=8):
+    """Indices of about `count` points chosen evenly across surface directions (normal-space sampling).
+
+    normals (B, 2), NaN for points without a normal (one more bin). Each of the bins of normal direction
+    (mod pi) gets an equal quota, taken evenly spaced in beam order within the bin, so the few points
+    on surfaces across a corridor (which fix the position along it) are kept while the many points on
+    its side walls are thinned (Rusinkiewicz and Levoy, Efficient variants of the ICP algorithm, 2001).
+    """
+    normals = np.asarray(normals, dtype=float).reshape(-1, 2)
+    b = normals.shape[0]
+    if b == 0 or count >= b:
+        return np.arange(b)
+    angle = np.arctan2(normals[:, 1], normals[:, 0]) % np.pi
+    angle = np.nan_to_num(angle, nan=-1.0)
+    bin_of = np.where(angle < 0, bins, np.minimum((angle / np.pi * bins).astype(np.int64), bins - 1))
+    order = np.argsort(bin_of, kind='stable')
+    sizes = np.bincount(bin_of, minlength=bins + 1)
+    starts = np.cumsum(sizes) - sizes
+    rank = np.arange(b) - starts[bin_of[order]]
+    quota = max(1, int(np.ceil(count / max(np.count_nonzero(sizes), 1))))
+    stride = np.maximum(np.ceil(sizes / quota), 1).astype(np.int64)
+    keep = order[rank % stride[bin_of[order]] == 0]
+    return np.sort(keep)
 
 
 def rotate_normals(poses, normals):

@@ -31,7 +31,7 @@ from project4.geometry import compose, inverse, relative, wrap_angle
 from project4.localization.resampling import effective_sample_size, systematic_resample
 from project4.mapping.log_odds_grid import LogOddsGrid
 from project4.mapping.scan_correlation import (DistanceField, hill_climb, log_likelihood, log_motion_prior,
-                                               scan_normals, score)
+                                               normal_space_sample, scan_normals, score)
 from project4.mapping.slam_config import SlamConfig
 
 
@@ -139,9 +139,10 @@ class ParticleSlam:
     def scan_points(self, ranges, angles, range_min, range_max):
         """A scan -> endpoints (B, 2) in base_link and hit (B,) bool for the map; match points (M, 2), normals (M, 2).
 
-        The match points are every (lskip + 1)-th hit closer than maxUrange - MATCH_RANGE_MARGIN (the
-        map reaches that far ahead, so no endpoint falls just past its frontier), with the scan's
-        surface normals there (scan_correlation.scan_normals, NaN at corners).
+        The match points are one in (lskip + 1) of the hits closer than maxUrange - MATCH_RANGE_MARGIN
+        (the map reaches that far ahead, so no endpoint falls just past its frontier), chosen evenly over
+        surface directions (scan_correlation.normal_space_sample), with the scan's surface normals there
+        (scan_correlation.scan_normals, NaN at corners).
 
         Readings that are NaN or below range_min are dropped; inf, >= range_max (or >= maxRange) are
         "no return" and clear up to maxUrange; readings beyond maxUrange clear up to maxUrange.
@@ -168,9 +169,10 @@ class ParticleSlam:
         hit_pts = pts[hit_v]
         inc = np.median(np.abs(np.diff(angles))) if angles.size > 1 else 1.0
         normals = scan_normals(hit_pts, k=max(1, int(round(NORMAL_SPAN / max(inc, 1e-6)))))
-        near = (use[valid][hit_v] < c.maxUrange - MATCH_RANGE_MARGIN)[::c.lskip + 1]
-        match = hit_pts[::c.lskip + 1][near]
-        match_normals = normals[::c.lskip + 1][near]
+        near = np.flatnonzero(use[valid][hit_v] < c.maxUrange - MATCH_RANGE_MARGIN)
+        pick = near[normal_space_sample(normals[near], int(np.ceil(near.size / (c.lskip + 1))))]
+        match = hit_pts[pick]
+        match_normals = normals[pick]
         return pts, hit_v, match, match_normals
 
     def _integrate(self, pose, pts, hit):

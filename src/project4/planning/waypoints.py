@@ -279,3 +279,11 @@ def set_waypoints(rot: RotatedMap, start, config=WaypointConfig()):
     mid = np.column_stack([loop[idx], heading[idx]])
     points = np.vstack([start, mid, start])
     return Waypoints(points, loop, s[:-1], clearance, length)
+
+
+def centre_line(rot: RotatedMap, start, config=WaypointConfig(), smooth_length=1.5):
+    """The track's centre line through the start (the clearance ridge: Dijkstra cost 1 / D^2), smoothed by a
+    moving average over smooth_length [m]; (M, 2) [m], closed, in driving order."""
+    loop, _ = find_loop(rot, start, config, saturation=np.inf)
+    loop = resample_closed(loop, 0.05)
+    return _smooth_closed(loop, max(3, int(round(smooth_length / 0.05))))

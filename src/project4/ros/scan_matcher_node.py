@@ -10,10 +10,13 @@ Publishes
   pose_stamped, pose_with_covariance, pose_with_covariance_stamped (~publish_pose_stamped, ...);
   odom (nav_msgs/Odometry: frame ~fixed_frame, child ~base_frame, body twist, covariances; ~publish_odom);
   ~diagnostics (std_msgs/String, 1 Hz: the counters of scans, matches, fallbacks, degenerate matches,
-  keyframes, resets; a fallback is also logged, throttled).
+  keyframes, resets, scans predicted with the IMU / wheel odometry; a fallback is also logged, throttled).
 Needs tf ~base_frame -> the scan's frame (static; looked up once, scans wait for it with a throttled warning).
 Parameters: project4.scan_matching.config.LaserScanMatcherConfig (laser_scan_matcher's names).
 """
+import threading
+import time
+
 import numpy as np
 import rospy
 import tf2_ros
@@ -47,11 +50,14 @@ class ScanMatcherNode:
 
     def __init__(self, config):
         self.config = config
+        self._warned = {}                        # warning key -> wall time it was last logged
         self.odometry = None                     # built at the first scan, when the laser offset is known
         self.laser_offsets = {}                  # scan frame -> (3,) laser pose in base_frame
         self.last_scan_stamp = None
+        self.predictions = {'imu': 0, 'odom': 0}  # scans whose prediction used the IMU / wheel odometry
         self.imu = YawRateBuffer()
         self.wheel = PoseBuffer()
+        self.lock = threading.Lock()             # the buffers are filled and read from different callbacks
         self.tf_buffer = tf2_ros.Buffer()
         self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
         self.tf_broadcaster = tf2_ros.TransformBroadcaster() if config.publish_tf else None
@@ -71,19 +77,26 @@ class ScanMatcherNode:
         self.scan_sub = rospy.Subscriber('scan', LaserScan, self.on_scan, queue_size=5, buff_size=2 ** 22)
         self.diag_timer = rospy.Timer(rospy.Duration(1.0), self.publish_diagnostics)
 
-    def warn(self, text):
-        rospy.logwarn_throttle_identical(WARN_PERIOD, f'laser_scan_matcher: {text}')
+    def warn(self, text, key=None):
+        """Log a warning at most once per WARN_PERIOD [s] (wall clock) per key (default: the text)."""
+        key = text if key is None else key
+        now = time.monotonic()
+        if now - self._warned.get(key, -np.inf) >= WARN_PERIOD:
+            self._warned[key] = now
+            rospy.logwarn(f'laser_scan_matcher: {text}')
 
     # -- inputs ----------------------------------------------------------------------------------------
     def on_imu(self, msg):
-        status = self.imu.add(msg.header.stamp.to_sec(), msg.angular_velocity.z)
+        with self.lock:
+            status = self.imu.add(msg.header.stamp.to_sec(), msg.angular_velocity.z)
         if status:
-            self.warn(f'IMU sample dropped or history cleared ({status})')
+            self.warn(f'IMU sample dropped or history cleared ({status})', 'imu')
 
     def on_wheel_odom(self, msg):
-        status = self.wheel.add(msg.header.stamp.to_sec(), pose_to_array(msg.pose.pose))
+        with self.lock:
+            status = self.wheel.add(msg.header.stamp.to_sec(), pose_to_array(msg.pose.pose))
         if status:
-            self.warn(f'wheel odometry sample dropped or history cleared ({status})')
+            self.warn(f'wheel odometry sample dropped or history cleared ({status})', 'wheel')
 
     def laser_offset(self, frame_id):
         """Laser pose (3,) in base_frame from tf (cached: the mount is static), or None while unavailable."""
@@ -93,7 +106,7 @@ class ScanMatcherNode:
             tf = self.tf_buffer.lookup_transform(self.config.base_frame, frame_id, rospy.Time(0),
                                                  rospy.Duration(0.05))
         except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException) as e:
-            self.warn(f'no tf {self.config.base_frame} -> {frame_id!r} yet ({e}): scan skipped')
+            self.warn(f'no tf {self.config.base_frame} -> {frame_id!r} yet ({e}): scan skipped', 'tf')
             return None
         offset = transform_to_array(tf)
         self.laser_offsets[frame_id] = offset
@@ -105,7 +118,7 @@ class ScanMatcherNode:
         try:
             self.process(msg)
         except Exception as e:  # a node never dies on one message
-            self.warn(f'scan dropped: {type(e).__name__}: {e}')
+            self.warn(f'scan dropped: {type(e).__name__}: {e}', 'exception')
 
     def process(self, msg):
         scan = scan_to_data(msg)
@@ -118,23 +131,28 @@ class ScanMatcherNode:
         t = scan.stamp
         imu_delta = odom_delta = None
         if self.last_scan_stamp is not None and t > self.last_scan_stamp:
-            if self.config.use_imu:
-                imu_delta = self.imu.yaw_delta(self.last_scan_stamp, t)
-            if self.config.use_odom:
-                odom_delta = self.wheel.delta(self.last_scan_stamp, t)
+            with self.lock:
+                if self.config.use_imu:
+                    imu_delta = self.imu.yaw_delta(self.last_scan_stamp, t)
+                if self.config.use_odom:
+                    odom_delta = self.wheel.delta(self.last_scan_stamp, t)
+        self.predictions['imu'] += imu_delta is not None
+        self.predictions['odom'] += odom_delta is not None
         update = self.odometry.process(scan, t, imu_delta, odom_delta)
         if update.status == SKIPPED:
-            self.warn(f'scan at {t:.3f} s skipped: {update.reason}')
+            self.warn(f'scan at {t:.3f} s skipped: {update.reason}', 'skipped')
             return
         self.last_scan_stamp = t
         if update.status == FALLBACK:
             s = self.odometry.stats
-            self.warn(f'match refused ({update.reason}); prediction used. {s.fallbacks} fallbacks in {s.scans} scans')
+            self.warn(f'match refused ({update.reason}); prediction used. {s.fallbacks} fallbacks in {s.scans} scans',
+                      'fallback')
         elif update.status in (RESET, REINITIALISED):
-            self.warn(update.reason)
+            self.warn(update.reason, update.status)
             if update.status == RESET:
-                self.imu.clear()
-                self.wheel.clear()
+                with self.lock:
+                    self.imu.clear()
+                    self.wheel.clear()
         self.publish(msg.header.stamp, update)
 
     # -- outputs ---------------------------------------------------------------------------------------
@@ -181,7 +199,8 @@ class ScanMatcherNode:
         self.diag_pub.publish(String(
             f'scans={s.scans} matched={s.matched} fallbacks={s.fallbacks} degenerate={s.degenerate} '
             f'keyframes={s.keyframes} reinitialisations={s.reinitialisations} resets={s.resets} '
-            f'skipped={s.skipped} last_fallback="{s.last_fallback_reason}"'))
+            f'skipped={s.skipped} imu_predictions={self.predictions["imu"]} '
+            f'odom_predictions={self.predictions["odom"]} last_fallback="{s.last_fallback_reason}"'))
 
 
 def main():

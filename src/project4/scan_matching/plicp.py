@@ -6,6 +6,7 @@ q_i, n_i the nearest reference point and its line normal. Each iteration is one 
 the linearised residuals (exact in x, y; first order in theta) with iteratively re-weighted robust
 weights:
 
+- pairs farther apart than max_correspondence_dist are not used;
 - the residual scale s is the `outliers_adaptive_order` quantile of |r| divided by the same quantile of a
   unit Gaussian (so s estimates the residual sigma), floored at sigma / 2;
 - w_i = line_quality_i / (1 + (r_i / (outliers_adaptive_mult * s))^2) (Cauchy): large residuals lose

@@ -1,0 +1,61 @@
+#!/usr/bin/env python3
+"""Planning figures: set_waypoints, RRT per segment (median / max), smoothing, the whole plan_circuit, on the
+course track and on random tracks from the track generator; plus the predicted lap time of the planned path
+and the centre-line reference (tools/min_lap_time). Prints one line per map."""
+import os
+import sys
+import time
+
+import numpy as np
+
+from project4.control.speed_profile import SpeedProfileConfig, lap_time
+from project4.maps import load_map
+from project4.planning.circuit import plan_circuit
+from project4.planning.map_rotation import RotatedMap
+from project4.planning.waypoints import centre_line, set_waypoints
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def maps():
+    yield 'maps/mymap.yaml', os.path.join(ROOT, 'maps', 'mymap.yaml'), (-3.5, 12.0, 0.0)
+    yield 'course slam_map', os.path.join(ROOT, '..', 'shared', 'data', 'course', 'mymap.yaml'), (-3.5, 12.0, 0.0)
+    try:
+        from project4.maps.track_generator import TrackConfig, generate_track
+    except ImportError:
+        return
+    import tempfile
+    tmp = tempfile.mkdtemp()
+    for seed in (1, 2, 3):
+        track = generate_track(np.random.default_rng(seed), TrackConfig())
+        yield f'make_track seed {seed}', track.save(os.path.join(tmp, f't{seed}')), tuple(track.start_pose)
+
+
+def main():
+    car = SpeedProfileConfig(v_max=5.0, a_lat_max=0.9 * 9.81, a_accel=4.0, a_decel=6.0)
+    drive = SpeedProfileConfig()  # slam_main's limits
+    for name, path, start in maps():
+        if not os.path.exists(path):
+            print(f'{name}: missing, skipped')
+            continue
+        rot = RotatedMap.from_occupancy(load_map(path))
+        t0 = time.perf_counter()
+        wp = set_waypoints(rot, start)
+        t_wp = time.perf_counter() - t0
+        segs, totals = [], []
+        for seed in range(5):
+            c = plan_circuit(rot, start, rng=np.random.default_rng(seed))
+            segs.extend(c.segment_times)
+            totals.append(c.planning_time)
+        planned, length = lap_time(c.path, drive)
+        ref, ref_len = lap_time(centre_line(rot, start), car)
+        print(f'{name}: {len(wp.points)} waypoints in {1000 * t_wp:.0f} ms; RRT segment median '
+              f'{1000 * np.median(segs):.1f} ms, max {1000 * np.max(segs):.1f} ms ({len(segs)} segments); '
+              f'plan_circuit median {np.median(totals):.2f} s; path {length:.1f} m, max |kappa| '
+              f'{np.abs(c.kappa).max():.2f} 1/m, min clearance {c.clearance.min():.2f} m, smoothed {c.smoothed}; '
+              f'predicted lap {planned:.2f} s vs centre-line reference {ref:.2f} s ({ref_len:.1f} m)')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

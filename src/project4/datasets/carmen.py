@@ -1,0 +1,106 @@
+"""CARMEN laser logs (the Radish / Freiburg "corrected" logs): FLASER scans with odometry, and the reference.
+
+Lines used (CARMEN's log format; '#' comments and other messages are skipped):
+    FLASER n r_1 .. r_n x y theta odom_x odom_y odom_theta ipc_timestamp host logger_timestamp
+    ODOM x y theta tv rv accel ipc_timestamp host logger_timestamp
+In the corrected logs (GMapping's output) x, y, theta of a FLASER line (== odom_*) is the corrected pose,
+and the ODOM lines after a scan restart at that pose and then move by raw odometry until the next scan
+(see ../shared/data/logs/carmen/SOURCES.md). So the raw odometry increment from scan k - 1 to scan k is
+relative(pose_{k-1}, last ODOM before scan k), and chaining these gives a dead-reckoned odometry track.
+The corrected poses are GMapping's trajectory: a reference to compare with, not ground truth.
+
+The front laser (SICK) spans 180 deg with n beams: beam i at -pi/2 + i * pi / (n - 1) for n = 181,
+or pi / n spacing centred for n = 180 / 360 (as CARMEN's laser config); it sits at the base origin
+(robot_frontlaser_offset 0 in these logs).
+"""
+import gzip
+from typing import NamedTuple
+
+import numpy as np
+
+from project4.datasets.errors import DatasetError
+from project4.datasets.laser_log import LaserLog
+from project4.geometry import compose, relative
+
+SICK_RANGE_MAX = 80.0   # [m] (readings at or beyond this: no return)
+SICK_RANGE_MIN = 0.0
+
+
+class CarmenLog(NamedTuple):
+    """log: LaserLog with the raw-odometry poses at each scan; reference: (K, 3) corrected poses."""
+    log: LaserLog
+    reference: np.ndarray
+
+
+def _open(path):
+    path = str(path)
+    return gzip.open(path, 'rt') if path.endswith('.gz') else open(path, 'r')
+
+
+def beam_angles(n):
+    """(angle_min, angle_increment) [rad] of a 180 deg SICK scan with n beams."""
+    if n % 2 == 1:
+        inc = np.pi / (n - 1)
+        return -np.pi / 2, inc
+    inc = np.pi / n
+    return -np.pi / 2 + inc / 2, inc
+
+
+def load_carmen(path, max_scans=None, laser_offset=0.0):
+    """Read a CARMEN log with FLASER + ODOM lines -> CarmenLog (see the module docstring).
+
+    max_scans: keep only the first this many scans. Raises DatasetError (file, line, field) on bad input.
+    """
+    poses, times, scans, odom_before = [], [], [], []
+    last_odom = None
+    n_beams = None
+    try:
+        with _open(path) as f:
+            for lineno, line in enumerate(f, 1):
+                if line.startswith('ODOM '):
+                    tok = line.split()
+                    try:
+                        last_odom = np.array([float(tok[1]), float(tok[2]), float(tok[3])])
+                    except (IndexError, ValueError):
+                        raise DatasetError(f'{path}:{lineno}: bad ODOM line') from None
+                elif line.startswith('FLASER '):
+                    tok = line.split()
+                    try:
+                        n = int(tok[1])
+                        ranges = np.array(tok[2:2 + n], dtype=float)
+                        rest = tok[2 + n:]
+                        pose = np.array([float(rest[0]), float(rest[1]), float(rest[2])])
+                        stamp = float(rest[6])
+                    except (IndexError, ValueError):
+                        raise DatasetError(f'{path}:{lineno}: bad FLASER line') from None
+                    if ranges.size != n:
+                        raise DatasetError(f'{path}:{lineno}: FLASER says {n} beams but has {ranges.size}')
+                    if n_beams is None:
+                        n_beams = n
+                    elif n != n_beams:
+                        raise DatasetError(f'{path}:{lineno}: FLASER has {n} beams, earlier scans {n_beams}')
+                    poses.append(pose)
+                    times.append(stamp)
+                    scans.append(ranges)
+                    odom_before.append(pose if last_odom is None else last_odom)
+                    last_odom = pose
+                    if max_scans is not None and len(scans) >= max_scans:
+                        break
+    except OSError as e:
+        raise DatasetError(f'{path}: cannot read: {e}') from None
+    if not scans:
+        raise DatasetError(f'{path}: no FLASER lines')
+    reference = np.array(poses)
+    # raw odometry: chain the increments (pose_{k-1} -> odometry just before scan k)
+    odom = np.empty_like(reference)
+    odom[0] = reference[0]
+    inc = relative(reference[:-1], np.array(odom_before[1:]))
+    for k in range(1, len(reference)):  # chaining is sequential by nature
+        odom[k] = compose(odom[k - 1], inc[k - 1])
+    times = np.array(times)
+    times = np.maximum.accumulate(times)  # logger clocks jitter by a few ms
+    angle_min, angle_inc = beam_angles(n_beams)
+    ranges = np.array(scans)
+    log = LaserLog(times, odom, ranges, angle_min, angle_inc, SICK_RANGE_MIN, SICK_RANGE_MAX,
+                   np.array([laser_offset, 0.0, 0.0]), str(path))
+    return CarmenLog(log, reference)

@@ -1,0 +1,76 @@
+"""Scoring helpers of tools/evaluate, and the tools' argument errors."""
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from project4.control.lap_metrics import count_laps, footprint_points, localization_errors, min_clearance
+from project4.control.speed_profile import SpeedProfileConfig, lap_time
+from project4.maps import OccupancyMap, distance_to_obstacles
+
+ROOT = os.path.join(os.path.dirname(__file__), '..', '..')
+
+
+def test_count_laps_needs_every_waypoint_in_order():
+    t = np.linspace(0, 30, 3001)
+    ang = 2 * np.pi * t / 10.0  # three laps of a circle of radius 5, 10 s each
+    xy = np.column_stack([5 * np.cos(ang), 5 * np.sin(ang)])
+    wps = np.array([[5, 0], [0, 5], [-5, 0], [0, -5], [5, 0]], float)
+    ends, laps = count_laps(t, xy, wps, visit_radius=0.5)
+    assert len(laps) == 3
+    np.testing.assert_allclose(laps, 10.0, atol=0.2)  # a lap ends on entering visit_radius of the start
+    # going back and forth near the start without going round is no lap
+    wiggle = np.column_stack([5 * np.cos(0.3 * np.sin(t)), 5 * np.sin(0.3 * np.sin(t))])
+    assert count_laps(t, wiggle, wps, visit_radius=0.5)[1] == []
+
+
+def test_min_clearance_of_the_footprint():
+    data = np.zeros((100, 100), np.int8)
+    data[:, 60:] = 100  # wall from x = 3.0 m
+    grid = OccupancyMap(data, 0.05, (0, 0, 0))
+    dist = distance_to_obstacles(grid)
+    pose = np.array([[2.0, 2.5, 0.0]])  # front edge at x = 2.4125
+    assert min_clearance(grid, dist, pose) == pytest.approx(3.0 - 2.4125, abs=0.06)
+    assert footprint_points(pose).shape == (1, 24, 2)
+
+
+def test_localization_errors():
+    t = np.linspace(0, 10, 101)
+    truth = np.column_stack([t, np.zeros_like(t), np.zeros_like(t)])
+    est_t = t[::10]
+    est = truth[::10] + np.array([0.0, 0.1, np.radians(2.0)])
+    rmse, emax, yaw = localization_errors(t, truth, est_t, est)
+    assert rmse == pytest.approx(0.1)
+    assert emax == pytest.approx(0.1)
+    assert yaw == pytest.approx(2.0)
+
+
+def test_lap_time_of_a_circle():
+    ang = np.linspace(0, 2 * np.pi, 500, endpoint=False)
+    circle = np.column_stack([4 * np.cos(ang), 4 * np.sin(ang)])
+    t, length = lap_time(circle, SpeedProfileConfig(v_max=10.0, a_lat_max=4.0))
+    assert length == pytest.approx(2 * np.pi * 4, rel=1e-3)
+    assert t == pytest.approx(length / 4.0, rel=0.01)  # v = sqrt(a r) = 4 m/s
+
+
+@pytest.mark.parametrize('tool, args', [
+    ('evaluate', ['--map', '/nonexistent.yaml']),
+    ('evaluate', ['--map', os.path.join(ROOT, '..', 'shared', 'data', 'course', 'mymap.yaml'), '--start', '1 2']),
+    ('min_lap_time', ['--map', '/nonexistent.yaml']),
+])
+def test_tools_bad_arguments_exit_2(tool, args):
+    run = subprocess.run([sys.executable, os.path.join(ROOT, 'tools', tool)] + args, capture_output=True, text=True,
+                         timeout=60)
+    assert run.returncode == 2, run.stderr
+    assert run.stderr.strip()
+
+
+def test_gate_counts_a_waypoint_passed_wide():
+    t = np.linspace(0, 10, 1001)
+    ang = 2 * np.pi * t / 10.0
+    xy = np.column_stack([5 * np.cos(ang), 5 * np.sin(ang)])
+    wps = np.array([[5, 0], [0, 6.5], [-5, 0], [0, -5], [5, 0]], float)  # waypoint 1 is 1.5 m off the route
+    assert len(count_laps(t, xy, wps, visit_radius=0.5)[1]) == 1
+    assert count_laps(t, xy, wps, visit_radius=0.5, gate_half_width=1.0)[1] == []
