@@ -4,7 +4,7 @@ import pytest
 
 from project4.geometry import relative, wrap_angle
 from project4.localization import AmclConfig, make_odometry_model
-from project4.localization.motion_models import DiffModel, OmniModel
+from project4.localization.motion_models import DiffModel
 
 N = 100_000
 ALPHAS = dict(odom_alpha1=0.05, odom_alpha2=0.02, odom_alpha3=0.04, odom_alpha4=0.03, odom_alpha5=0.02)

@@ -10,20 +10,20 @@ import numpy as np
 from project4.geometry import wrap_angle
 
 
-def count_laps(times, xy, waypoints, visit_radius=1.0, t0=None, start_yaw=None, gate_half_width=2.5):
+def count_laps(times, xy, waypoints, visit_radius=1.0, t0=None, start_dir=None, gate_half_width=2.5):
     """(lap end times [s] list, lap durations [s] list) from a true trajectory times (T,), xy (T, 2) and the
     waypoints (N, >=2) whose first and last are the start; the first lap starts at t0 (default times[0]).
 
     A waypoint is passed when the car comes within visit_radius of it or crosses its gate: the segment of
-    half-length gate_half_width through it, across the loop's direction there (the start's gate is across
-    start_yaw when given). Waypoints count only in order; passing the start's gate after the last one ends a lap.
+    half-length gate_half_width through it, across the loop's direction there (the start's: across start_dir
+    (2,), e.g. the planned path's tangent next to the start; default from the neighbouring waypoints). Waypoints count only in order; passing the start's gate after the last one ends a lap.
     """
     wps = np.asarray(waypoints, dtype=float)[:, :2]
     xy = np.asarray(xy, dtype=float)
     targets = np.vstack([wps[1:-1], wps[-1:]])
-    dirs = np.vstack([wps[2:] - wps[:-2], wps[-1:] - wps[-2:-1]])
-    if start_yaw is not None:
-        dirs[-1] = (np.cos(start_yaw), np.sin(start_yaw))
+    dirs = np.vstack([wps[2:] - wps[:-2], wps[1:2] - wps[-2:-1]])
+    if start_dir is not None:
+        dirs[-1] = start_dir
     dirs /= np.maximum(np.hypot(dirs[:, 0], dirs[:, 1]), 1e-9)[:, None]
     rel = xy[:, None, :] - targets[None, :, :]
     along = np.einsum('tkc,kc->tk', rel, dirs)

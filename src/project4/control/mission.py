@@ -62,6 +62,7 @@ class MainConfig:
     kappa_max: float = 0.55         # [1/m] curvature limit of the smoothed path
     replan_distance: float = 0.8    # [m] farther from the path than this: plan a detour
     rejoin_distance: float = 3.0    # [m] the detour rejoins the path this far ahead (or 2x, 3x)
+    finish_overshoot: float = 0.5   # [m] the car stops this far past the start after the last lap
     replan_period: float = 0.5      # [s] at most one detour planning per period
     lost_speed: float = 1.0         # [m/s] speed limit while off the path without a detour
     pose_timeout: float = 1.0       # [s] no AMCL pose for this long: stop and wait
@@ -81,6 +82,8 @@ class MainConfig:
         if self.laps < 1 or self.K < 1 or self.margin < 0 or self.waypoint_margin < 1:
             raise ValueError(f'laps and K must be >= 1, margin >= 0, waypoint_margin >= 1; got laps={self.laps!r}, '
                              f'K={self.K!r}, margin={self.margin!r}, waypoint_margin={self.waypoint_margin!r}')
+        if not (np.isfinite(self.finish_overshoot) and self.finish_overshoot >= 0):
+            raise ValueError(f'finish_overshoot must be >= 0, got {self.finish_overshoot!r}')
         if not np.isfinite([self.start_x, self.start_y, self.start_yaw]).all():
             raise ValueError('start_x, start_y, start_yaw must be finite')
         self.speed_config().validate()
@@ -231,10 +234,11 @@ class LapMission:
         main = self.pursuit.command(pose, self._speed)
         progress = main.progress - self.progress0
         while progress >= (len(self.lap_times) + 1) * self.pursuit.length and len(self.lap_times) < self.config.laps:
+            # a lap ends where the path passes the start (the start's projection onto the path)
             self.lap_times.append(t - self.lap_start)
             self.lap_start = t
-        remaining = self.total_length - progress
-        if len(self.lap_times) >= self.config.laps or remaining < self.pursuit.config.stop_distance:
+        remaining = self.total_length + self.config.finish_overshoot - progress
+        if remaining < self.pursuit.config.stop_distance:
             self.state = State.FINISH
             self.finish_time = t
             return stop

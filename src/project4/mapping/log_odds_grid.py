@@ -3,7 +3,7 @@
 Every beam marks the cells it crosses as more likely free (`lo_free` < 0) and, if it ended on an
 obstacle, its end cell as more likely occupied (`lo_occ` > 0); log-odds are clamped to [lo_min, lo_max]
 (Thrun et al., Probabilistic Robotics, Table 9.1, with the inverse sensor model reduced to two values).
-Beams are traced by sampling every beam at half-cell steps at once, dropping a sample that falls in the
+Beams are traced by sampling every beam at `step`-cell steps at once, dropping a sample that falls in the
 same cell as the previous sample of its beam (a straight segment never re-enters a cell, so that leaves
 each crossed cell once per beam), and adding into the grid with np.bincount.
 
@@ -26,10 +26,12 @@ class LogOddsGrid:
 
     resolution: cell size [m]; extent (xmin, ymin, xmax, ymax) [m]: the initial area covered.
     grow_margin: [m] added beyond the needed area whenever the grid grows (so it grows rarely).
+    step: [cells] spacing of the samples along a beam (<= 1; at 1 a beam may skip the corner of a cell
+    it only clips, which neighbouring beams cover on a dense scan).
     """
 
     def __init__(self, resolution, extent=(-10.0, -10.0, 10.0, 10.0), lo_occ=0.85, lo_free=-0.4,
-                 lo_min=-4.0, lo_max=4.0, grow_margin=5.0):
+                 lo_min=-4.0, lo_max=4.0, grow_margin=5.0, step=0.5):
         if not resolution > 0:
             raise ValueError(f'resolution must be > 0, got {resolution!r}')
         xmin, ymin, xmax, ymax = (float(v) for v in extent)
@@ -39,6 +41,9 @@ class LogOddsGrid:
         self.lo_occ, self.lo_free = float(lo_occ), float(lo_free)
         self.lo_min, self.lo_max = float(lo_min), float(lo_max)
         self.grow_margin = float(grow_margin)
+        if not 0 < step <= 1:
+            raise ValueError(f'trace step must be in (0, 1] cells, got {step!r}')
+        self.step = float(step)
         self.origin = np.array([xmin, ymin])
         w = int(np.ceil((xmax - xmin) / self.resolution))
         h = int(np.ceil((ymax - ymin) / self.resolution))
@@ -104,39 +109,45 @@ class LogOddsGrid:
         self.ensure_contains(lo, hi)
         h, w = self.shape
 
-        # all samples of all beams at once: beam b has n_b samples at t = k / n_b, k = 0 .. n_b - 1
+        # all samples of all beams at once: beam b has n_b samples at t = k / n_b, k = 0 .. n_b - 1,
+        # in the window of cells the scan covers (local indices)
         start = (sensor_xy - self.origin) / self.resolution            # [cells]
         end = (endpoints - self.origin) / self.resolution               # (B, 2)
-        length = np.hypot(*(end - start).T)
-        n = np.ceil(2.0 * length).astype(np.int64) + 1                   # half-cell steps
+        i0, j0 = np.floor(np.minimum(end.min(axis=0), start)).astype(np.int64)
+        i1, j1 = np.floor(np.maximum(end.max(axis=0), start)).astype(np.int64) + 1
+        i0, j0, i1, j1 = max(i0, 0), max(j0, 0), min(i1, w), min(j1, h)
+        ww, hh = i1 - i0, j1 - j0
+        du = end[:, 0] - start[0]
+        dv = end[:, 1] - start[1]
+        length = np.hypot(du, dv)
+        n = np.ceil(length / self.step).astype(np.int64) + 1
         beam = np.repeat(np.arange(n.size), n)
-        k = np.arange(beam.size) - np.repeat(np.cumsum(n) - n, n)
-        t = k / n[beam]
-        uv = start + (end - start)[beam] * t[:, None]
-        cells = np.floor(uv).astype(np.int64)
-        lin = cells[:, 1] * w + cells[:, 0]
-        end_cells = np.floor(end).astype(np.int64)
-        end_lin = end_cells[:, 1] * w + end_cells[:, 0]
-        keep = np.ones(lin.size, dtype=bool)
+        t = (np.arange(beam.size) - np.repeat(np.cumsum(n) - n, n)) / n[beam]
+        ci = np.clip(np.floor(start[0] - i0 + du[beam] * t).astype(np.int64), 0, ww - 1)
+        cj = np.clip(np.floor(start[1] - j0 + dv[beam] * t).astype(np.int64), 0, hh - 1)
+        lin = cj * ww + ci
+        ei = np.clip(np.floor(end[:, 0]).astype(np.int64) - i0, 0, ww - 1)
+        ej = np.clip(np.floor(end[:, 1]).astype(np.int64) - j0, 0, hh - 1)
+        end_lin = ej * ww + ei
+        keep = np.empty(lin.size, dtype=bool)
+        keep[0] = True
         keep[1:] = (lin[1:] != lin[:-1]) | (beam[1:] != beam[:-1])      # first sample per cell per beam
         keep &= lin != end_lin[beam]                                    # end cells handled below
         free_lin = np.concatenate([lin[keep], end_lin[~hit]])
         hit_lin = end_lin[hit]
 
-        free_count = np.bincount(free_lin, minlength=h * w).reshape(h, w)
-        hit_count = np.bincount(hit_lin, minlength=h * w).reshape(h, w)
+        free_count = np.bincount(free_lin, minlength=hh * ww).reshape(hh, ww)
+        hit_count = np.bincount(hit_lin, minlength=hh * ww).reshape(hh, ww)
+        win = (slice(j0, j1), slice(i0, i1))
         lo_update = free_count * self.lo_free + hit_count * self.lo_occ
-        np.clip(self.logodds + lo_update, self.lo_min, self.lo_max, out=self.logodds)
-        self.hits += hit_count.astype(np.int32)
-        self.visits += (free_count + hit_count).astype(np.int32)
+        np.clip(self.logodds[win] + lo_update, self.lo_min, self.lo_max, out=self.logodds[win])
+        self.hits[win] += hit_count.astype(np.int32)
+        self.visits[win] += (free_count + hit_count).astype(np.int32)
         hit_xy = endpoints[hit]
         weight = 1.0 / np.maximum(length[hit] * self.resolution, 1.0) ** 2   # far hits are less precise
+        glob = (ej[hit] + j0) * w + (ei[hit] + i0)
         for name, value in (('hit_w', weight), ('hit_x', weight * hit_xy[:, 0]), ('hit_y', weight * hit_xy[:, 1])):
-            np.add.at(getattr(self, name).reshape(-1), hit_lin, value)
-
-        touched = np.concatenate([cells[keep], end_cells])
-        i0, j0 = touched.min(axis=0)
-        i1, j1 = touched.max(axis=0) + 1
+            np.add.at(getattr(self, name).reshape(-1), glob, value)
         return int(i0), int(j0), int(i1), int(j1)
 
     def hit_means(self):

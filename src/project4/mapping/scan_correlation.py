@@ -81,13 +81,8 @@ class DistanceField:
         self.mean_xy[rj0:rj1, ri0:ri1, 0] = g.hit_x.reshape(-1)[k] / wsum
         self.mean_xy[rj0:rj1, ri0:ri1, 1] = g.hit_y.reshape(-1)[k] / wsum
 
-    def distance(self, xy, normals=None):
-        """Capped distance [m] (...,) from points xy (..., 2) [m] to their nearest wall's mean hit point.
-
-        normals (..., 2): the scan's surface normal at each point (NaN where the scan is not locally
-        straight); where finite, the distance is measured along it (point to line), so a point sliding
-        along a wall costs nothing, however sparse the wall's hits are.
-        """
+    def nearest_points(self, xy):
+        """(mean hit point (..., 2) [m] of the nearest wall cell, found (...,) bool) for points xy (..., 2) [m]."""
         xy = np.asarray(xy, dtype=float)
         h, w = self.shape
         i = np.floor((xy[..., 0] - self.origin[0]) / self.resolution).astype(np.int64)
@@ -95,7 +90,16 @@ class DistanceField:
         inside = (i >= 0) & (j >= 0) & (i < w) & (j < h)
         lin = np.where(inside, j * w + i, 0)
         found = inside & (self.nearest.reshape(-1)[lin] >= 0)
-        m = self.mean_xy.reshape(-1, 2)[lin]
+        return self.mean_xy.reshape(-1, 2)[lin], found
+
+    def distance(self, xy, normals=None):
+        """Capped distance [m] (...,) from points xy (..., 2) [m] to their nearest wall's mean hit point.
+
+        normals (..., 2): the scan's surface normal at each point (NaN where the scan is not locally
+        straight); where finite, the distance is measured along it (point to line), so a point sliding
+        along a wall costs nothing, however sparse the wall's hits are.
+        """
+        m, found = self.nearest_points(xy)
         dx = xy[..., 0] - m[..., 0]
         dy = xy[..., 1] - m[..., 1]
         if normals is None:
@@ -254,3 +258,53 @@ def hill_climb(field, poses, points, sigma, lstep, astep, iterations, predicted=
         active[stuck[halvings[stuck] > iterations]] = False
     cur[:, 2] = (cur[:, 2] + np.pi) % (2 * np.pi) - np.pi
     return cur, best
+
+
+def gauss_newton(field, poses, points, sigma, normals=None, predicted=None, std=None, iterations=2):
+    """Refine poses (N, 3) by Gauss-Newton steps on the point-to-line residuals (plus the motion prior).
+
+    Residual of endpoint b: r_b = n_b . (p_b - m_b), n_b the scan normal in the map frame (or the unit
+    vector from m_b to p_b where the scan has none), m_b the nearest wall's mean hit point; endpoints
+    farther than the cap from any wall are left out. With `predicted` and `std`, the prior residuals
+    (forward, lateral, theta offsets from the prediction, divided by std) join the system. One 3 x 3
+    solve per pose and step, all poses at once. Returns the refined poses (N, 3).
+    """
+    cur = np.array(poses, dtype=float).reshape(-1, 3)
+    if points.shape[0] == 0:
+        return cur
+    nw_base = normals
+    for _ in range(iterations):
+        wp = endpoints_in_world(cur, points)                      # (N, B, 2)
+        m, found = field.nearest_points(wp)
+        diff = wp - m
+        dist = np.hypot(diff[..., 0], diff[..., 1])
+        radial = diff / np.maximum(dist, 1e-9)[..., None]
+        if nw_base is not None:
+            nw = rotate_normals(cur, nw_base)
+            nw = np.where(np.isnan(nw), radial, nw)
+        else:
+            nw = radial
+        r = (nw * diff).sum(axis=-1)
+        inlier = (found & (dist < field.cap)).astype(float)
+        ox = wp[..., 0] - cur[:, 0:1]
+        oy = wp[..., 1] - cur[:, 1:2]
+        jac = np.stack([nw[..., 0], nw[..., 1], -nw[..., 0] * oy + nw[..., 1] * ox], axis=-1) * inlier[..., None]
+        hess = np.einsum('nbi,nbj->nij', jac, jac) / sigma ** 2
+        grad = np.einsum('nbi,nb->ni', jac, r * inlier) / sigma ** 2
+        if predicted is not None:
+            c = np.cos(predicted[:, 2])
+            s = np.sin(predicted[:, 2])
+            dx = cur[:, 0] - predicted[:, 0]
+            dy = cur[:, 1] - predicted[:, 1]
+            e = np.stack([c * dx + s * dy, -s * dx + c * dy,
+                          (cur[:, 2] - predicted[:, 2] + np.pi) % (2 * np.pi) - np.pi], axis=1)
+            jp = np.zeros((cur.shape[0], 3, 3))
+            jp[:, 0, 0], jp[:, 0, 1], jp[:, 1, 0], jp[:, 1, 1], jp[:, 2, 2] = c, s, -s, c, 1.0
+            wgt = 1.0 / std ** 2
+            hess = hess + np.einsum('nki,nk,nkj->nij', jp, wgt, jp)
+            grad = grad + np.einsum('nki,nk,nk->ni', jp, wgt, e)
+        hess = hess + 1e-9 * np.eye(3)
+        step = -np.linalg.solve(hess, grad[..., None])[..., 0]
+        cur = cur + step
+    cur[:, 2] = (cur[:, 2] + np.pi) % (2 * np.pi) - np.pi
+    return cur

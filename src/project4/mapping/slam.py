@@ -6,7 +6,8 @@ Each update (after linearUpdate / angularUpdate of odometry travel, or temporalU
    in rotation; Thrun et al., Probabilistic Robotics, sample_motion_model_odometry, Table 5.6);
 2. scan matching: every particle climbs the correlation of the (subsampled) scan endpoints with the
    map, times the motion prior around its odometry prediction, from its sampled pose
-   (scan_correlation.hill_climb, GMapping's ScanMatcher::optimize and its improved proposal);
+   (scan_correlation.hill_climb, GMapping's ScanMatcher::optimize and its improved proposal), then
+   polished by Gauss-Newton on the point-to-line residuals (scan_correlation.gauss_newton);
 3. weights: w_i *= exp((log likelihood_i + log prior_i) / ogain), normalized;
 4. map: the scan is added to the log-odds grid (every beam) from the best particle's pose;
 5. resampling: when N_eff = 1 / sum(w^2) < resampleThreshold * N, systematic resampling
@@ -31,7 +32,7 @@ from project4.geometry import compose, inverse, relative, wrap_angle
 from project4.localization.resampling import effective_sample_size, systematic_resample
 from project4.mapping.log_odds_grid import LogOddsGrid
 from project4.mapping.scan_correlation import (DistanceField, hill_climb, log_likelihood, log_motion_prior,
-                                               normal_space_sample, scan_normals, score)
+                                               gauss_newton, normal_space_sample, scan_normals, score)
 from project4.mapping.slam_config import SlamConfig
 
 
@@ -41,6 +42,7 @@ class SlamInputError(ValueError):
 
 MATCH_RANGE_MARGIN = 1.0   # [m] match only endpoints this much closer than maxUrange
 NORMAL_SPAN = 0.0087       # [rad] half the angular span of the chord that gives a scan point's normal (~0.5 deg)
+GN_ITERATIONS = 2          # Gauss-Newton steps after the hill climbing (sub-step precision)
 MIN_STD = np.array([0.002, 0.002, 0.002])  # [m, m, rad] floor of the motion noise (no zero-width prior)
 
 
@@ -228,6 +230,7 @@ class ParticleSlam:
             std = np.tile(motion_std(delta, c), (c.particles, 1))
             matched, objective = hill_climb(self.field, sampled, match, c.sigma, c.lstep, c.astep, c.iterations,
                                             predicted, std, normals)
+            matched = gauss_newton(self.field, matched, match, c.sigma, normals, predicted, std, GN_ITERATIONS)
             good = score(self.field, matched, match, c.sigma, normals) >= c.minimumScore
             self.particles = np.where(good[:, None], matched, sampled)
             self.particles[:, 2] = wrap_angle(self.particles[:, 2])
