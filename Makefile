@@ -67,7 +67,7 @@ bench: setup
 	@$(RUN) python benchmarks/run_all.py
 
 evaluate: setup
-	@$(RUN) python tools/evaluate --map "$(MAP)" --laps "$(LAPS)" --report "$(REPORT)" $(if $(START),--start $(START))
+	@$(RUN) python tools/evaluate --map "$(MAP)" --laps "$(LAPS)" --report "$(REPORT)" $(if $(START),--start "$(START)")
 
 clean:
 	rm -rf $(WS) $(STAMP)

@@ -11,3 +11,4 @@ a_lat_max: 4.0       # [m/s^2]
 a_accel: 3.0
 a_decel: 4.0
 cmd_accel: 3.0
+path_clearance: 0.4  # [m] clearance of the smoothed path

@@ -20,7 +20,7 @@ from project4.geometry import compose, inverse
 from project4.planning.circuit import plan_circuit
 from project4.planning.rrt import PlanningError, RRTConfig, RRTTree, densify
 from project4.planning.smoothing import SmoothingConfig
-from project4.planning.waypoints import WaypointConfig
+from project4.planning.waypoints import WaypointConfig, WaypointError
 
 
 class State(enum.IntEnum):
@@ -58,7 +58,7 @@ class MainConfig:
     lookahead_gain: float = 0.35    # [s]
     lookahead_max: float = 2.5      # [m]
     max_steering: float = 0.34      # [rad] steering command limit
-    path_clearance: float = 0.35    # [m] clearance of the smoothed path
+    path_clearance: float = 0.4     # [m] clearance of the smoothed path (at most what the track allows)
     kappa_max: float = 0.55         # [1/m] curvature limit of the smoothed path
     replan_distance: float = 0.8    # [m] farther from the path than this: plan a detour
     rejoin_distance: float = 3.0    # [m] the detour rejoins the path this far ahead (or 2x, 3x)
@@ -172,7 +172,6 @@ class LapMission:
     def plan(self, rot):
         """PATH_PLANNING: waypoints, RRT and smoothing on the rotated map. False (state FINISH, `error` set)
         when no circuit can be planned."""
-        from project4.planning.waypoints import WaypointError
         self.state = State.PATH_PLANNING
         self.rot = rot
         cfg = self.config
@@ -206,8 +205,8 @@ class LapMission:
             return None
         for factor in (1.0, 2.0, 3.0):
             s_goal = p.s[p.index] + factor * cfg.rejoin_distance
-            goal = p._point_at(s_goal)
-            guide = np.array([p._point_at(s) for s in np.linspace(p.s[p.index], s_goal, 30)])
+            goal = p.point_at(s_goal)
+            guide = np.array([p.point_at(s) for s in np.linspace(p.s[p.index], s_goal, 30)])
             bounds = (min(pose[0], guide[:, 0].min()) - 2.0, max(pose[0], guide[:, 0].max()) + 2.0,
                       min(pose[1], guide[:, 1].min()) - 2.0, max(pose[1], guide[:, 1].max()) + 2.0)
             if tree.generate(pose, goal, self.rng, K=2 * rrt.K, bounds=bounds, guide=guide):

@@ -99,7 +99,7 @@ class PurePursuit:
         best = int(window[np.argmin(d)])
         return best, float(d.min())
 
-    def _point_at(self, s):
+    def point_at(self, s):
         """Point (2,) at arc length s (wrapped on a closed path, clamped on an open one)."""
         if self.closed:
             s = s % self.length
@@ -134,7 +134,7 @@ class PurePursuit:
         progress = self.laps * self.length + s_near if self.closed else s_near
         v_ref = max(float(speed_now), 0.0)
         ld = float(np.clip(cfg.ld_min + cfg.ld_gain * v_ref, cfg.ld_min, cfg.ld_max))
-        target = self._point_at(s_near + max(ld - 0.0, 0.1))
+        target = self.point_at(s_near + max(ld - 0.0, 0.1))
         dx, dy = target - pose[:2]
         c, s_ = np.cos(pose[2]), np.sin(pose[2])
         tx, ty = c * dx + s_ * dy, -s_ * dx + c * dy

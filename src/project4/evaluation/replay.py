@@ -26,12 +26,10 @@ COMMON_PARAMS = dict(odom_model_type='diff-corrected', odom_alpha1=0.05, odom_al
                      resample_interval=1)
 # Wean Hall: the corridor repeats itself every few metres (doors): with 20000 particles one seed in six
 # settled 6 m off along it on robotdata1 (and kept a near-wall share of 0.83); with 40000, six of six
-# agree. Recovery off: from a global start its random particles (the book's rule, recovery.py) kept the
-# cloud from concentrating within 80 s for four seeds in six. Odometry noise 0.1: with 0.05, robotdata2
-# (seed 0) lost track for good at a corner.
+# agree (in 28-33 s with odometry noise 0.1). Recovery keeps amcl's defaults: on robotdata2 (seed 0) the
+# filter loses track at a corner two thirds in; recovery brings it back (share 0.87; 0.74 without).
 WEAN_PARAMS = dict(COMMON_PARAMS, max_particles=40000, min_particles=500, laser_max_range=20.0,
-                   odom_alpha1=0.1, odom_alpha2=0.1, odom_alpha3=0.1, odom_alpha4=0.1,
-                   recovery_alpha_slow=0.0, recovery_alpha_fast=0.0)
+                   odom_alpha1=0.1, odom_alpha2=0.1, odom_alpha3=0.1, odom_alpha4=0.1)
 # The likelihood field over the whole occupied area, as amcl: with the library's default surface-only
 # field, robotdata1's global localization (seeds 0 and 1) settled 24 m off, at (15.9, 41.8).
 WEAN_LASER_OPTIONS = dict(surface_only=False)

@@ -65,6 +65,13 @@ class AmclConfig:
     global_frame_id: str = 'map'
     tf_broadcast: bool = True           # publish map->odom
     random_seed: int = -1               # seed of the filter's generator (-1: from entropy)
+    # ours, not ROS amcl's: the unconverged regime and sensor-resetting recovery (particle_filter.py)
+    global_particles: int = 20000       # poses global_localization spreads over free space (first update
+    #                                     weighs them all, its resampling keeps <= max_particles)
+    global_likelihood_power: float = 0.1  # while unconverged: weight = (prod_k pz_k)^power (0: laser model)
+    global_roughening_xy: float = 0.02  # [m] std of the jitter added to x, y after resampling while unconverged
+    global_roughening_a: float = 0.01   # [rad] std of the yaw jitter after resampling while unconverged
+    recovery_candidates: int = 10000    # sensor resetting: free-space poses scored per injection (0: uniform)
 
     def validate(self):
         """Raise ValueError naming the first parameter whose value is impossible."""
@@ -108,6 +115,11 @@ class AmclConfig:
         for name in ('odom_alpha1', 'odom_alpha2', 'odom_alpha3', 'odom_alpha4', 'odom_alpha5'):
             _check(getattr(self, name) >= 0.0 and math.isfinite(getattr(self, name)), name,
                    getattr(self, name), 'must be >= 0')
+        _check(self.global_particles >= 0, 'global_particles', self.global_particles, 'must be >= 0')
+        for name in ('global_likelihood_power', 'global_roughening_xy', 'global_roughening_a'):
+            _check(getattr(self, name) >= 0.0 and math.isfinite(getattr(self, name)), name,
+                   getattr(self, name), 'must be finite and >= 0')
+        _check(self.recovery_candidates >= 0, 'recovery_candidates', self.recovery_candidates, 'must be >= 0')
         for name in ('odom_frame_id', 'base_frame_id', 'global_frame_id'):
             _check(bool(getattr(self, name).strip('/')), name, getattr(self, name), 'must not be empty')
         _check(len({self.odom_frame_id, self.base_frame_id, self.global_frame_id}) == 3, 'odom_frame_id',

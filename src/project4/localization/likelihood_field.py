@@ -177,13 +177,35 @@ class LikelihoodFieldModel:
 
     def log_likelihood(self, particles, beams, laser_pose, converged=False):
         """(N,) log(1 + sum_k pz_k^3) over the beams that are not max-range or NaN."""
+        return self.log_likelihood_and_fit(particles, beams, laser_pose, converged, fit=False)[0]
+
+    def log_likelihood_and_fit(self, particles, beams, laser_pose, converged=False, fit=True):
+        """(log p (N,) as log_likelihood, fit (N,) or None): fit = mean over the used beams of log pz_k.
+
+        The fit (per-beam mean log-likelihood of the Gaussian-plus-random mixture) is what the filter's
+        recovery and unconverged regime use (particle_filter.py); it shares the endpoint computation.
+        With no usable beam both are zeros.
+        """
         n = np.asarray(particles).shape[0]
         used = self._used(beams)
         if not used.any():
-            return np.zeros(n)
+            return np.zeros(n), (np.zeros(n) if fit else None)
         u, v = self.endpoint_coords(particles, beams.ranges[used], beams.bearings[used], laser_pose)
         total = self.lookup(self._table(beams.range_max), u, v).sum(axis=1, dtype=np.float64)
-        return np.log1p(total)
+        mean_log = None
+        if fit:
+            mean_log = self.lookup(self._log_table(beams.range_max), u, v).mean(axis=1, dtype=np.float64)
+        return np.log1p(total), mean_log
+
+    def _log_table(self, range_max):
+        key = ('log', float(range_max))
+        t = self._tables.get(key)
+        if t is None:
+            if len(self._tables) > 8:
+                self._tables.clear()
+            t = np.log(self.pz_table(float(range_max))).astype(np.float32).ravel()
+            self._tables[key] = t
+        return t
 
 
 class LikelihoodFieldProbModel(LikelihoodFieldModel):
@@ -213,11 +235,15 @@ class LikelihoodFieldProbModel(LikelihoodFieldModel):
 
     def log_likelihood(self, particles, beams, laser_pose, converged=False):
         """(N,) sum_k log pz_k, over the beams kept by beam skipping when it applies."""
+        return self.log_likelihood_and_fit(particles, beams, laser_pose, converged, fit=False)[0]
+
+    def log_likelihood_and_fit(self, particles, beams, laser_pose, converged=False, fit=True):
+        """(log p (N,), fit (N,) or None): fit = mean log pz_k over every used beam (no beam skipping)."""
         n = np.asarray(particles).shape[0]
         used = self._used(beams)
         if not used.any():
             self.last_used_beams = used[used]
-            return np.zeros(n)
+            return np.zeros(n), (np.zeros(n) if fit else None)
         u, v = self.endpoint_coords(particles, beams.ranges[used], beams.bearings[used], laser_pose)
         logpz = self.lookup(self._table(beams.range_max), u, v)
         keep = np.ones(u.shape[1], dtype=bool)
@@ -228,4 +254,5 @@ class LikelihoodFieldProbModel(LikelihoodFieldModel):
             if skipped >= self.beam_skip_error_threshold * used.size:
                 keep[:] = True
         self.last_used_beams = keep
-        return logpz[:, keep].sum(axis=1, dtype=np.float64)
+        mean_log = logpz.mean(axis=1, dtype=np.float64) if fit else None
+        return logpz[:, keep].sum(axis=1, dtype=np.float64), mean_log

@@ -146,8 +146,12 @@ class AmclFilter:
         self._set_particles(p)
 
     def global_localization(self):
-        """max_particles uniform over the map's free space (amcl's global_localization service)."""
-        self._set_particles(self.free_space.sample(self.config.max_particles, self.rng))
+        """max(global_particles, max_particles) poses uniform over the map's free space (amcl's service).
+
+        The next update weighs all of them; its resampling keeps at most max_particles.
+        """
+        n = max(self.config.global_particles, self.config.max_particles)
+        self._set_particles(self.free_space.sample(n, self.rng))
 
     def _set_particles(self, particles):
         self.particles = np.ascontiguousarray(particles, dtype=np.float64)
@@ -213,14 +217,12 @@ class AmclFilter:
         n_beams = beams.n_valid
         if n_beams == 0:
             return UpdateResult(True, False, self._refresh_estimate() if first else None, self.n_particles, 0)
-        log_p = self.laser_model.log_likelihood(self.particles, beams, laser_pose, self.converged)
-        if self.free_space_only:
-            log_p = np.where(self._in_free_space(self.particles), log_p, -np.inf)
-        self._weigh(log_p)
+        log_p, fit = self._score(self.particles, beams, laser_pose, self.converged)
+        self._weigh(log_p, fit)
         resampled = False
         self._resample_count += 1
         if self._resample_count % self.config.resample_interval == 0:
-            resampled = self._resample()
+            resampled = self._resample(beams, laser_pose)
         estimate = self._refresh_estimate() if (resampled or first) else None
         return UpdateResult(True, resampled, estimate, self.n_particles, n_beams)
 
@@ -231,7 +233,29 @@ class AmclFilter:
         free[inside] = self.map.free[j[inside], i[inside]]
         return free
 
-    def _weigh(self, log_p):
+    def _score(self, particles, beams, laser_pose, converged):
+        """(log weight factor (N,), fit (N,)) of particles (N, 3) for one scan.
+
+        fit: mean per-beam log pz (the recovery signal); log weight: the laser model's log p when
+        converged, else global_likelihood_power * sum_k log pz_k (tempered product of the beams).
+        Particles off free space (free_space_only) get -inf in both.
+        """
+        model = self.laser_model
+        if hasattr(model, 'log_likelihood_and_fit'):
+            log_p, fit = model.log_likelihood_and_fit(particles, beams, laser_pose, converged)
+        else:   # beam model: its log p is already a product over the beams
+            log_p = model.log_likelihood(particles, beams, laser_pose, converged)
+            fit = log_p / max(1, beams.n_valid)
+        power = self.config.global_likelihood_power
+        if not converged and power > 0.0:
+            log_p = power * beams.n_valid * fit
+        if self.free_space_only:
+            free = self._in_free_space(particles)
+            log_p = np.where(free, log_p, -np.inf)
+            fit = np.where(free, fit, -np.inf)
+        return log_p, fit
+
+    def _weigh(self, log_p, fit):
         log_p = np.where(np.isnan(log_p), -np.inf, log_p)
         m = log_p.max()
         if not np.isfinite(m):
@@ -239,24 +263,27 @@ class AmclFilter:
             self.recovery.update(LOG_W_FLOOR)
             self.weights = np.full(self.n_particles, 1.0 / self.n_particles)
             return
+        # recovery signal: log w_avg = log sum_i w_i exp(fit_i) (prior weights), the per-beam geometric
+        # mean likelihood, over the particles that were not just drawn at random: counting those would
+        # lower w_avg, inject more, and spiral into randomness
+        fit = np.where(np.isnan(fit), -np.inf, fit)
+        tracked = np.ones(self.n_particles, dtype=bool) if self._injected is None else ~self._injected
+        if tracked.any():
+            f = fit[tracked]
+            fm = f.max()
+            prior = self.weights[tracked]
+            if np.isfinite(fm):
+                self.recovery.update(fm + np.log(np.dot(prior, np.exp(f - fm)) / prior.sum()))
+            else:
+                self.recovery.update(LOG_W_FLOOR)
         w = self.weights * np.exp(log_p - m)
         total = w.sum()
         if not (total > 0.0 and np.isfinite(total)):
             self.weights = np.full(self.n_particles, 1.0 / self.n_particles)
             return
-        # log w_avg = log sum_i w_i p_i (prior weights normalized), over the particles that were not just
-        # drawn at random: counting those would lower w_avg, inject more, and spiral into randomness
-        tracked = None if self._injected is None else ~self._injected
-        if tracked is not None and tracked.any():
-            sub = w[tracked].sum()
-            prior = self.weights[tracked].sum()
-            if sub > 0.0:
-                self.recovery.update(m + np.log(sub / prior))
-        else:
-            self.recovery.update(m + np.log(total))
         self.weights = w / total
 
-    def _resample(self):
+    def _resample(self, beams, laser_pose):
         c = self.config
         n = self.n_particles
         if c.selective_resampling and effective_sample_size(self.weights) > 0.5 * n:
@@ -270,12 +297,21 @@ class AmclFilter:
             rand = self.rng.random(m) < w_diff
             k = int(np.count_nonzero(rand))
             if k:
-                cand[rand] = self.free_space.sample(k, self.rng)
+                cand[rand] = self._random_poses(k, beams, laser_pose)
             if self.recovery.reset_after_injection:
                 self.recovery.reset()
-        keep = adaptive_count(cand, c.kld_err, c.kld_z, c.min_particles, c.max_particles)
+        # while unconverged the cloud keeps max_particles: KLD on a multi-modal cloud whose modes are
+        # compact drops to a few hundred particles and starves the true mode before the scans decide
+        keep = m if not self.converged else adaptive_count(cand, c.kld_err, c.kld_z, c.min_particles,
+                                                           c.max_particles)
         self._injected = None if rand is None else rand[:keep]
-        self.particles = np.ascontiguousarray(cand[:keep])
+        cand = cand[:keep]
+        if not self.converged and (c.global_roughening_xy > 0.0 or c.global_roughening_a > 0.0):
+            # roughening (Gordon et al. 1993): the duplicates of a resampled pose spread out again
+            cand = cand + self.rng.standard_normal(cand.shape) * np.array(
+                [c.global_roughening_xy, c.global_roughening_xy, c.global_roughening_a])
+            cand[:, 2] = wrap_angle(cand[:, 2])
+        self.particles = np.ascontiguousarray(cand)
         self.weights = np.full(keep, 1.0 / keep)
         was_converged = self.converged
         self.converged = self._is_converged()
@@ -283,6 +319,21 @@ class AmclFilter:
             # the long-term average starts from the converged filter's likelihood, not the initial cloud's
             self.recovery.reset()
         return True
+
+    def _random_poses(self, k, beams, laser_pose):
+        """(k, 3) poses to inject: uniform over free space, or with recovery_candidates > 0 drawn from that
+        many uniform free-space poses in proportion to their unconverged-regime weight for this scan
+        (sensor resetting, Lenser & Veloso 2000)."""
+        n = self.config.recovery_candidates
+        if n <= 0:
+            return self.free_space.sample(k, self.rng)
+        cand = self.free_space.sample(max(n, k), self.rng)
+        log_w, _ = self._score(cand, beams, laser_pose, converged=False)
+        m = log_w.max()
+        if not np.isfinite(m):
+            return cand[:k]
+        w = np.exp(log_w - m)
+        return cand[systematic_resample(w / w.sum(), k, self.rng)]
 
     def _is_converged(self):
         mean = self.particles[:, :2].mean(axis=0)

@@ -29,7 +29,7 @@ class SlamConfig:
     kernelSize: int = 2                  # the distance to a wall is capped at (kernelSize + 1) * delta [cells -> m]
     lstep: float = 0.05                  # [m] initial translation step
     astep: float = 0.05                  # [rad] initial rotation step
-    iterations: int = 5                  # step halvings before the search stops
+    iterations: int = 4                  # step halvings before the search stops (then 2 Gauss-Newton steps)
     lsigma: float = 0.075                # [m] std of the endpoint distance in the particle likelihood
     ogain: float = 3.0                   # the log likelihood is divided by this (smooths the weights)
     minimumScore: float = 0.0            # a match scoring below this (mean per beam, 0..1) keeps the odometry pose

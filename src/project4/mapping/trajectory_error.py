@@ -70,7 +70,7 @@ def relative_error(est, ref, segment):
     if not segment > 0:
         raise ValueError(f'segment length must be > 0 m, got {segment!r}')
     s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(ref[:, :2], axis=0).T))])
-    j = np.searchsorted(s, s + segment, side='left')
+    j = np.searchsorted(s, s + segment - 1e-9, side="left")
     i = np.flatnonzero(j < len(s))
     j = j[i]
     e = relative(relative(ref[i], ref[j]), relative(est[i], est[j]))

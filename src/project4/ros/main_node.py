@@ -23,7 +23,7 @@ from nav_msgs.msg import Path
 from std_msgs.msg import ColorRGBA, String
 from visualization_msgs.msg import Marker, MarkerArray
 
-from project4.control.mission import LapMission, MainConfig, PoseExtrapolator, State
+from project4.control.mission import Drive, LapMission, MainConfig, PoseExtrapolator, State
 from project4.maps import MapError, load_map
 from project4.planning.map_rotation import RotatedMap
 from project4.ros.conversions import array_to_pose, pose_to_array, transform_to_array
@@ -202,7 +202,6 @@ class MainNode:
                 self.warn(f'control step failed ({e}): stop')
                 drive = None
             if drive is None:
-                from project4.control.mission import Drive
                 drive = Drive(0.0, 0.0, self.config.a_decel)
             self.send(drive)
             self.publish_state()

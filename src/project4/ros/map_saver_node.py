@@ -1,0 +1,62 @@
+"""map_saver: save the `map` topic (nav_msgs/OccupancyGrid) as PGM + YAML, as map_server's map_saver.
+
+  rosrun project4 map_saver [-f basename] [--occ 65] [--free 19.6] [--timeout 0]
+
+Writes basename.pgm and basename.yaml (default basename `map`) with project4.maps.save_map (temporary
+files renamed into place, so an interrupted save never leaves a broken map), trinary: cells >= occ percent
+black (0), cells <= free percent white (254), unknown grey (205); the YAML carries occupied_thresh
+occ/100 and free_thresh free/100. Exits 0 after one map, 1 if none came within --timeout s (0 = wait).
+"""
+import argparse
+import sys
+import threading
+
+import rospy
+from nav_msgs.msg import OccupancyGrid
+
+from project4.maps import save_map
+from project4.ros.conversions import msg_to_occupancy_map
+
+
+def parse_args(argv):
+    p = argparse.ArgumentParser(prog='map_saver', description='save /map as PGM + YAML')
+    p.add_argument('-f', dest='basename', default='map', help='output basename (default: map)')
+    p.add_argument('--occ', type=float, default=65.0, help='occupied threshold [percent] (default 65)')
+    p.add_argument('--free', type=float, default=19.6, help='free threshold [percent] (default 19.6)')
+    p.add_argument('--timeout', type=float, default=0.0, help='seconds to wait for a map (0: forever)')
+    args = p.parse_args(argv)
+    if not 0 <= args.free < args.occ <= 100:
+        p.error(f'need 0 <= free < occ <= 100, got free {args.free}, occ {args.occ}')
+    return args
+
+
+def main(argv=None):
+    argv = rospy.myargv(sys.argv)[1:] if argv is None else argv
+    args = parse_args(argv)
+    rospy.init_node('map_saver', anonymous=True)
+    done = threading.Event()
+    result = {}
+
+    def on_map(msg):
+        if done.is_set():
+            return
+        try:
+            occupancy = msg_to_occupancy_map(msg)
+        except ValueError as e:
+            rospy.logwarn(f'map_saver: bad map ignored: {e}')
+            return
+        path = save_map(occupancy, args.basename, args.occ / 100.0, args.free / 100.0)
+        rospy.loginfo(f'map_saver: {occupancy.width} x {occupancy.height} map at {occupancy.resolution} m/pix '
+                      f'saved to {path}')
+        result['path'] = path
+        done.set()
+
+    rospy.Subscriber('map', OccupancyGrid, on_map, queue_size=1)
+    rospy.loginfo(f'map_saver: waiting for the map on {rospy.resolve_name("map")}')
+    deadline = None if args.timeout <= 0 else rospy.get_time() + args.timeout
+    while not done.is_set() and not rospy.is_shutdown():
+        if deadline is not None and rospy.get_time() > deadline:
+            rospy.logerr(f'map_saver: no map within {args.timeout} s')
+            sys.exit(1)
+        done.wait(0.1)
+    sys.exit(0 if 'path' in result else 1)

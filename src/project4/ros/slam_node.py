@@ -1,0 +1,152 @@
+"""slam: particle-filter SLAM (project4.mapping.slam) with slam_gmapping's interface.
+
+Subscribes
+  scan (sensor_msgs/LaserScan); tf ~odom_frame -> ~base_frame at the scan's time, ~base_frame -> scan frame.
+Publishes
+  map (nav_msgs/OccupancyGrid, latched) and map_metadata (nav_msgs/MapMetaData, latched), at most every
+  ~map_update_interval seconds after the filter updated; tf ~map_frame -> ~odom_frame every
+  ~transform_publish_period; ~trajectory (nav_msgs/Path: the best particle's pose at each update, in
+  ~map_frame) with each map; ~entropy-like diagnostics are not published.
+Services
+  dynamic_map (nav_msgs/GetMap): the current map.
+Parameters: project4.mapping.slam_config.SlamConfig, slam_gmapping's names (`~str` included), plus
+  ~save_on_shutdown (map basename written with project4.maps.save_map when the node stops; '' = none).
+"""
+import threading
+import time
+
+import numpy as np
+import rospy
+import tf2_ros
+from geometry_msgs.msg import PoseStamped
+from nav_msgs.msg import MapMetaData, OccupancyGrid, Path
+from nav_msgs.srv import GetMap, GetMapResponse
+from sensor_msgs.msg import LaserScan
+
+from project4.maps import save_map
+from project4.mapping.slam import ParticleSlam, SlamInputError
+from project4.mapping.slam_config import SLAM_PARAM_ALIASES, SlamConfig
+from project4.ros.conversions import array_to_pose, array_to_transform, map_metadata, occupancy_map_to_msg, \
+    scan_to_data, transform_to_array
+from project4.ros.params import load_config_or_exit
+
+WARN_PERIOD = 5.0   # [s] between repeats of one warning
+TF_TIMEOUT = 0.1    # [s] to wait for odom -> base at a scan's time
+
+
+class SlamNode:
+    """Wires scans and tf to a ParticleSlam and publishes map, map -> odom and the trajectory."""
+
+    def __init__(self, config):
+        self.config = config
+        seed = None if config.random_seed < 0 else config.random_seed
+        self.rng = np.random.default_rng(seed)
+        self.slam = None                   # built at the first scan, when the laser offset is known
+        self.lock = threading.Lock()
+        self.scan_count = 0
+        self.last_map_time = None
+        self.map_msg = None
+        self.map_to_odom = np.zeros(3)
+        self.tf_buffer = tf2_ros.Buffer(cache_time=rospy.Duration(30.0))
+        self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
+        self.tf_broadcaster = tf2_ros.TransformBroadcaster()
+        self.map_pub = rospy.Publisher('map', OccupancyGrid, queue_size=1, latch=True)
+        self.meta_pub = rospy.Publisher('map_metadata', MapMetaData, queue_size=1, latch=True)
+        self.path_pub = rospy.Publisher('~trajectory', Path, queue_size=1, latch=True)
+        self.service = rospy.Service('dynamic_map', GetMap, self.on_get_map)
+        self.scan_sub = rospy.Subscriber('scan', LaserScan, self.on_scan, queue_size=1, buff_size=2 ** 22)
+        self.tf_timer = (rospy.Timer(rospy.Duration(config.transform_publish_period), self.publish_tf)
+                         if config.transform_publish_period > 0 else None)
+
+    def lookup(self, target, source, stamp):
+        try:
+            t = self.tf_buffer.lookup_transform(target, source, stamp, rospy.Duration(TF_TIMEOUT))
+        except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException,
+                tf2_ros.TransformException) as e:
+            rospy.logwarn_throttle(WARN_PERIOD, f'slam: no tf {target} -> {source}: {e}')
+            return None
+        return transform_to_array(t)
+
+    def on_scan(self, msg):
+        c = self.config
+        self.scan_count += 1
+        if (self.scan_count - 1) % c.throttle_scans:
+            return
+        scan = scan_to_data(msg)
+        if scan.ranges.size == 0:
+            rospy.logwarn_throttle(WARN_PERIOD, 'slam: empty scan ignored')
+            return
+        if self.slam is None:
+            laser = self.lookup(c.base_frame, scan.frame_id, rospy.Time(0))
+            if laser is None:
+                return
+            self.slam = ParticleSlam(c, laser, self.rng)
+            rospy.loginfo(f'slam: laser at {np.round(laser, 3).tolist()} in {c.base_frame}; {c.particles} particles')
+        odom = self.lookup(c.odom_frame, c.base_frame, msg.header.stamp)
+        if odom is None:
+            return
+        with self.lock:
+            try:
+                updated = self.slam.process_scan(odom, scan.ranges, scan.angles, scan.range_min, scan.range_max,
+                                                 scan.stamp)
+            except SlamInputError as e:
+                rospy.logwarn_throttle(WARN_PERIOD, f'slam: scan ignored: {e}')
+                return
+            self.map_to_odom = self.slam.map_to_odom()
+        if updated:
+            self.publish_tf()
+            now = time.monotonic()
+            if self.last_map_time is None or now - self.last_map_time >= c.map_update_interval:
+                self.last_map_time = now
+                self.publish_map(msg.header.stamp)
+
+    def publish_map(self, stamp):
+        with self.lock:
+            occupancy = self.slam.occupancy_map()
+            stamps, poses = self.slam.trajectory()
+        msg = occupancy_map_to_msg(occupancy, self.config.map_frame, stamp)
+        self.map_msg = msg
+        self.map_pub.publish(msg)
+        self.meta_pub.publish(map_metadata(occupancy, stamp))
+        path = Path()
+        path.header.frame_id = self.config.map_frame
+        path.header.stamp = stamp
+        for t, p in zip(stamps, poses):
+            ps = PoseStamped()
+            ps.header.frame_id = self.config.map_frame
+            ps.header.stamp = rospy.Time.from_sec(t)
+            ps.pose = array_to_pose(p)
+            path.poses.append(ps)
+        self.path_pub.publish(path)
+
+    def publish_tf(self, _event=None):
+        if self.slam is None:
+            return
+        c = self.config
+        stamp = rospy.Time.now() + rospy.Duration(c.transform_publish_period)
+        self.tf_broadcaster.sendTransform(array_to_transform(self.map_to_odom, c.map_frame, c.odom_frame, stamp))
+
+    def on_get_map(self, _req):
+        if self.slam is None:
+            rospy.logwarn_throttle(WARN_PERIOD, 'slam: dynamic_map requested before the first scan')
+            return GetMapResponse()
+        with self.lock:
+            occupancy = self.slam.occupancy_map()
+        return GetMapResponse(occupancy_map_to_msg(occupancy, self.config.map_frame, rospy.Time.now()))
+
+    def save(self):
+        """Write the map to ~save_on_shutdown (if set)."""
+        if not self.config.save_on_shutdown or self.slam is None:
+            return
+        with self.lock:
+            occupancy = self.slam.occupancy_map()
+        path = save_map(occupancy, self.config.save_on_shutdown)
+        rospy.loginfo(f'slam: map saved to {path}')
+
+
+def main():
+    rospy.init_node('slam')
+    config = load_config_or_exit(SlamConfig, aliases=SLAM_PARAM_ALIASES)
+    node = SlamNode(config)
+    rospy.on_shutdown(node.save)
+    rospy.spin()

@@ -1,0 +1,49 @@
+"""CARMEN corrected-log reader on a slice of the real Intel log, plus malformed input."""
+import gzip
+import os
+
+import numpy as np
+import pytest
+
+from project4.datasets.carmen import beam_angles, load_carmen
+from project4.datasets.errors import DatasetError
+from project4.geometry import relative
+
+DATA = os.path.join(os.path.dirname(__file__), '..', '..', '..', 'shared', 'data', 'logs', 'carmen',
+                    'intel-corrected.log.gz')
+needs_data = pytest.mark.skipif(not os.path.isfile(DATA), reason='shared CARMEN data not present')
+
+
+@needs_data
+def test_intel_slice_shapes_poses_and_odometry():
+    c = load_carmen(DATA, max_scans=50)
+    log = c.log
+    assert len(log) == 50 and log.beam_count == 180
+    assert log.angle_increment == pytest.approx(np.pi / 180) and log.angle_min == pytest.approx(-np.pi / 2 + np.pi / 360)
+    np.testing.assert_allclose(c.reference[0], [0.600266, -0.0320327, -0.354665])   # first FLASER pose
+    assert log.times[0] == pytest.approx(32.9068)
+    np.testing.assert_allclose(log.odom_poses[0], c.reference[0])
+    # the 2nd scan's odometry increment: last ODOM before it relative to the first FLASER pose
+    inc = relative(log.odom_poses[0], log.odom_poses[1])
+    np.testing.assert_allclose(inc, relative(c.reference[0], [0.60258, -0.034798, -0.920053]), atol=1e-9)
+    assert np.all(np.diff(log.times) >= 0) and np.nanmax(log.ranges) <= 81.91
+
+
+def test_malformed_lines_name_the_file_and_line(tmp_path):
+    bad = tmp_path / 'bad.log'
+    bad.write_text('# comment\nODOM 0 0 0 0 0 0 1.0 host 1.0\nFLASER 3 1.0 2.0\n')
+    with pytest.raises(DatasetError, match='bad.log:3'):
+        load_carmen(bad)
+    empty = tmp_path / 'empty.log.gz'
+    with gzip.open(empty, 'wt') as f:
+        f.write('ODOM 0 0 0 0 0 0 1.0 host 1.0\n')
+    with pytest.raises(DatasetError, match='no FLASER'):
+        load_carmen(empty)
+    with pytest.raises(DatasetError, match='cannot read'):
+        load_carmen(tmp_path / 'missing.log')
+
+
+def test_beam_angles_for_odd_and_even_counts():
+    assert beam_angles(181) == pytest.approx((-np.pi / 2, np.pi / 180))
+    a0, inc = beam_angles(360)
+    assert a0 + 359 * inc == pytest.approx(np.pi / 2 - np.pi / 720)

@@ -1,0 +1,130 @@
+"""Particle-filter SLAM: correlation field, local search, the filter on a short simulated drive, bad input."""
+import numpy as np
+import pytest
+
+from project4.geometry import compose
+from project4.mapping import scan_correlation as sc
+from project4.mapping.log_odds_grid import LogOddsGrid
+from project4.mapping.simulated_lap import simulate_lap
+from project4.mapping.slam import ParticleSlam, SlamInputError
+from project4.mapping.slam_config import SlamConfig
+
+
+@pytest.fixture(scope='module')
+def lap():
+    # a fifth of a lap (top straight and the first corner), odometry with a 5 % scale error
+    return simulate_lap(np.random.default_rng(3), laps=0.2, scale_error=0.05, turn_error=0.03)
+
+
+def _room_grid():
+    """A 4 m x 3 m room's walls seen from its centre, built into a grid."""
+    g = LogOddsGrid(0.05, (-3, -3, 3, 3))
+    a = np.linspace(-np.pi, np.pi, 720, endpoint=False)
+    c, s = np.cos(a), np.sin(a)
+    r = np.minimum(np.where(c != 0, 2.0 / np.abs(c + 1e-12), np.inf), np.where(s != 0, 1.5 / np.abs(s + 1e-12), np.inf))
+    pts = np.stack([r * c, r * s], axis=1)
+    for _ in range(3):
+        g.integrate((0.0, 0.0), pts, np.ones(len(pts), bool))
+    return g, pts
+
+
+def test_distance_field_is_small_on_walls_and_capped_away():
+    g, pts = _room_grid()
+    f = sc.DistanceField(g, cap=0.15)
+    assert np.all(f.distance(pts) < 0.04)
+    assert np.allclose(f.distance(np.array([[0.0, 0.0], [1.0, 0.5], [50.0, 0.0]])), 0.15)
+    normals = sc.scan_normals(pts)
+    along = f.distance(pts, normals)[np.isfinite(normals[:, 0])]                  # point to line
+    assert np.median(along) < 1e-6 and np.percentile(along, 95) < 0.01
+
+
+def test_hill_climb_and_gauss_newton_recover_an_offset_pose():
+    g, pts = _room_grid()
+    f = sc.DistanceField(g, cap=0.15)
+    scan = pts[::4]
+    normals = sc.scan_normals(pts)[::4]
+    start = np.array([[0.04, -0.03, 0.03], [-0.05, 0.02, -0.02]])
+    # the scan was taken at the origin: matching from the offset poses must come back to it
+    climbed, _ = sc.hill_climb(f, start, scan, 0.05, 0.05, 0.05, 6, normals=normals)
+    refined = sc.gauss_newton(f, climbed, scan, 0.05, normals)
+    assert np.abs(refined[:, :2]).max() < 0.005 and np.abs(refined[:, 2]).max() < 0.003
+    assert sc.score(f, np.zeros((1, 3)), scan, 0.05)[0] > sc.score(f, start[:1], scan, 0.05)[0]
+
+
+def test_normal_space_sampling_keeps_rare_directions():
+    normals = np.zeros((1000, 2))
+    normals[:, 1] = 1.0             # 990 points on a wall along x ...
+    normals[990:] = [1.0, 0.0]      # ... and 10 on a face across it
+    pick = sc.normal_space_sample(normals, 100)
+    assert np.count_nonzero(pick >= 990) == 10 and len(pick) < 120
+
+
+def test_slam_follows_the_true_path_better_than_odometry(lap):
+    log, truth = lap
+    slam = ParticleSlam(SlamConfig(particles=10), log.laser_pose, np.random.default_rng(0), initial_pose=truth[0])
+    for k in range(len(log)):
+        slam.process_scan(log.odom_poses[k], log.ranges[k], log.angles, log.range_min, log.range_max, log.times[k])
+    stamps, poses = slam.trajectory()
+    idx = np.searchsorted(log.times, stamps)
+    assert np.array_equal(log.times[idx], stamps)
+    err = np.hypot(*(poses[:, :2] - truth[idx, :2]).T)
+    odom_in_map = compose(compose(truth[0], -0.0 * truth[0]), log.odom_poses[idx])  # odom starts at truth[0]
+    odom_err = np.hypot(*(odom_in_map[:, :2] - truth[idx, :2]).T)
+    assert odom_err.max() > 0.3                      # the odometry drifted ...
+    assert np.sqrt(np.mean(err ** 2)) < 0.05 and err.max() < min(0.12, odom_err.max() / 3)   # ... SLAM much less
+    # fewer updates than scans (linearUpdate), and the map holds the top wall (y = 13.3) where it is
+    assert 0.3 * len(log) < slam.updates < 0.7 * len(log)
+    m = slam.occupancy_map()
+    xs = np.concatenate([np.linspace(-3, -0.5, 10), np.linspace(1.0, 2.5, 10)])   # the top box hides 0.2 +- 0.5
+    i, j = m.world_to_cell(xs, np.full(20, 13.31))
+    assert m.occupied[j, i].mean() > 0.9
+    # tf consistency: map -> odom composed with the odometry pose gives the best pose
+    np.testing.assert_allclose(compose(slam.map_to_odom(), log.odom_poses[-1]), slam.best_pose_at(log.odom_poses[-1]),
+                               atol=1e-9)
+
+
+def test_resampling_happens_when_n_eff_drops(lap):
+    log, truth = lap
+    slam = ParticleSlam(SlamConfig(particles=20, resampleThreshold=1.0), log.laser_pose, np.random.default_rng(1))
+    for k in range(60):
+        slam.process_scan(log.odom_poses[k], log.ranges[k], log.angles, log.range_min, log.range_max, log.times[k])
+    assert slam.resamples > 0 and slam.last_neff <= 20
+    slam2 = ParticleSlam(SlamConfig(particles=20, resampleThreshold=0.0), log.laser_pose, np.random.default_rng(1))
+    for k in range(60):
+        slam2.process_scan(log.odom_poses[k], log.ranges[k], log.angles, log.range_min, log.range_max, log.times[k])
+    assert slam2.resamples == 0
+
+
+def test_same_seed_same_result(lap):
+    log, _ = lap
+    runs = []
+    for _ in range(2):
+        slam = ParticleSlam(SlamConfig(particles=5), log.laser_pose, np.random.default_rng(7))
+        for k in range(40):
+            slam.process_scan(log.odom_poses[k], log.ranges[k], log.angles, log.range_min, log.range_max, log.times[k])
+        runs.append(slam.trajectory()[1])
+    np.testing.assert_array_equal(runs[0], runs[1])
+
+
+def test_bad_input_raises_clear_errors(lap):
+    log, _ = lap
+    slam = ParticleSlam(SlamConfig(particles=3), log.laser_pose, np.random.default_rng(0))
+    args = (log.angles, log.range_min, log.range_max)
+    assert slam.process_scan(log.odom_poses[0], log.ranges[0], *args, 10.0)
+    assert not slam.process_scan(log.odom_poses[0], log.ranges[0], *args, 10.1)    # did not move: skipped
+    with pytest.raises(SlamInputError, match='backwards'):
+        slam.process_scan(log.odom_poses[1], log.ranges[1], *args, 9.0)
+    with pytest.raises(SlamInputError, match='not finite'):
+        slam.process_scan([np.nan, 0, 0], log.ranges[1], *args, 11.0)
+    with pytest.raises(SlamInputError, match='ranges'):
+        slam.process_scan(log.odom_poses[1], log.ranges[1][:-3], *args, 11.0)
+    nan_scan = np.full(log.beam_count, np.nan)
+    slam.process_scan(log.odom_poses[20], nan_scan, *args, 12.0)                 # no usable beam: odometry only
+
+
+@pytest.mark.parametrize('field,value', [('particles', 0), ('delta', 0.0), ('resampleThreshold', 1.5),
+                                         ('str_', -0.1), ('occ_thresh', 1.0), ('xmax', -20.0)])
+def test_config_validate_names_the_parameter(field, value):
+    name = SlamConfig.param_name(field)
+    with pytest.raises(ValueError, match=name):
+        SlamConfig(**{field: value}).validate()
