@@ -18,8 +18,8 @@ sys.path.insert(0, os.path.join(ROOT, 'src'))
 
 from project4.datasets.cmu_wean import read_wean_log, read_wean_map  # noqa: E402
 from project4.datasets.rosbag2_scans import read_rosbag2_laser_log  # noqa: E402
-from project4.evaluation.replay import (TURTLEBOT4_INITIAL_STD, TURTLEBOT4_PARAMS,  # noqa: E402
-                                        WEAN_LASER_OPTIONS, WEAN_PARAMS, make_config, replay_log, summarize)
+from project4.evaluation.replay import (TURTLEBOT4_INITIAL_STD, TURTLEBOT4_PARAMS, WEAN_PARAMS,  # noqa: E402
+                                        make_config, replay_log, summarize)
 from project4.maps import distance_to_obstacles, load_map  # noqa: E402
 
 DATA = os.path.normpath(os.path.join(ROOT, '..', 'shared', 'data', 'logs'))
@@ -39,8 +39,7 @@ def main():
     config = make_config(WEAN_PARAMS)
     for n in ((1,) if args.quick else (1, 2, 3, 4)):
         log = read_wean_log(os.path.join(DATA, 'cmu_wean', f'robotdata{n}.log.gz'))
-        r = replay_log(log, occ, config, np.random.default_rng(args.seed), initial='global',
-                        laser_options=WEAN_LASER_OPTIONS)
+        r = replay_log(log, occ, config, np.random.default_rng(args.seed), initial='global')
         s = summarize(r, log, occ, dist, global_start=True)
         print(f'{"wean robotdata%d global" % n:28s} {s["convergence_time_s"]:7.1f} {s["convergence_distance_m"]:7.1f} '
               f'{s["near_wall_share"]:6.3f} {s["updates_per_s"]:6.1f} {s["wall_time_s"]:7.1f} {s["log_time_s"]:6.1f} '

@@ -70,9 +70,10 @@ def test_global_localization_converges_in_the_room(room, scan_sim):
         rng = np.random.default_rng(3 + seed)
         true = _drive(120)
         odom = _odometry(true, rng)
-        amcl = AmclFilter(room, _config(max_particles=20000, min_particles=500), rng=np.random.default_rng(seed))
+        amcl = AmclFilter(room, _config(max_particles=2000, min_particles=500, global_particles=20000,
+                                        global_lost_particles=3000), rng=np.random.default_rng(seed))
         amcl.global_localization()
-        assert amcl.n_particles == 20000 and not amcl.converged
+        assert amcl.n_particles == 20000 and not amcl.converged and amcl.lost
         assert amcl._in_free_space(amcl.particles).all()
         err = _run(amcl, scan_sim, true, odom, rng)
         ok += err[-10:, 0].max() < 0.1 and err[-10:, 1].max() < 0.05
@@ -149,3 +150,43 @@ def test_map_to_odom_composes_to_estimate(room):
     odom = np.array([3.0, -1.0, 2.0])
     assert compose(amcl.map_to_odom(odom), odom) == pytest.approx(amcl.estimate.pose, abs=1e-9)
     assert amcl.estimate.pose == pytest.approx([2.0, 1.0, 0.5], abs=1e-3)
+
+
+def test_sensor_resetting_draws_poses_that_fit_the_scan(room, scan_sim):
+    """Injected poses come from recovery_candidates free-space poses weighted by the scan (Lenser & Veloso)."""
+    from project4.localization.beams import select_beams
+    true = np.array([3.2, -0.4, 0.0])
+    scan = scan_sim.scan(true, np.random.default_rng(0))
+    beams = select_beams(scan, scan_sim.angle_min, scan_sim.angle_increment, 0.05, scan_sim.range_max, 60)
+
+    def near_fraction(candidates):
+        amcl = AmclFilter(room, _config(recovery_candidates=candidates, global_likelihood_power=0.1),
+                          rng=np.random.default_rng(1))
+        p = amcl._random_poses(500, beams, scan_sim.laser_pose)
+        assert p.shape == (500, 3) and amcl._in_free_space(p).all()
+        return np.mean((np.hypot(*(p[:, :2] - true[:2]).T) < 0.5) & (abs(wrap_angle(p[:, 2] - true[2])) < 0.3))
+
+    uniform, resetting = near_fraction(0), near_fraction(20000)
+    assert uniform < 0.05
+    assert resetting > 0.15 and resetting > 10 * uniform
+
+
+def test_lost_regime_keeps_particles_until_converged(room, scan_sim):
+    """After global_localization the filter is lost: global_lost_particles kept, KLD only once converged."""
+    rng = np.random.default_rng(5)
+    true = _drive(100)
+    odom = _odometry(true, rng)
+    amcl = AmclFilter(room, _config(max_particles=1500, min_particles=300, global_particles=20000,
+                                    global_lost_particles=3000), rng=np.random.default_rng(0))
+    amcl.global_localization()
+    counts, lost = [], []
+    for k in range(len(true)):
+        scan_sim.update(amcl, odom[k], true[k], rng)
+        counts.append(amcl.n_particles)
+        lost.append(amcl.lost)
+    counts, lost = np.array(counts), np.array(lost)
+    assert lost[0] and not lost[-1] and amcl.converged
+    assert (counts[lost] == 3000).all()
+    assert counts[-1] < 1500                 # KLD shrinks the converged cloud
+    est = amcl.estimate.pose
+    assert np.hypot(*(est[:2] - true[-1, :2])) < 0.1

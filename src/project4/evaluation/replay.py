@@ -24,15 +24,10 @@ from project4.maps import distance_to_obstacles
 COMMON_PARAMS = dict(odom_model_type='diff-corrected', odom_alpha1=0.05, odom_alpha2=0.05, odom_alpha3=0.05,
                      odom_alpha4=0.05, laser_max_beams=60, update_min_d=0.1, update_min_a=0.2,
                      resample_interval=1)
-# Wean Hall: the corridor repeats itself every few metres (doors): with 20000 particles one seed in six
-# settled 6 m off along it on robotdata1 (and kept a near-wall share of 0.83); with 40000, six of six
-# agree (in 28-33 s with odometry noise 0.1). Recovery keeps amcl's defaults: on robotdata2 (seed 0) the
-# filter loses track at a corner two thirds in; recovery brings it back (share 0.87; 0.74 without).
-WEAN_PARAMS = dict(COMMON_PARAMS, max_particles=40000, min_particles=500, laser_max_range=20.0,
+# Wean Hall: 20000 particles over ~480 m^2 of free space. On robotdata1's first 80 s, seeds 0-5 all
+# converge (in 12-20 s) and agree on the final pose to 0.02 m. Odometry noise 0.1.
+WEAN_PARAMS = dict(COMMON_PARAMS, max_particles=20000, min_particles=500, laser_max_range=20.0,
                    odom_alpha1=0.1, odom_alpha2=0.1, odom_alpha3=0.1, odom_alpha4=0.1)
-# The likelihood field over the whole occupied area, as amcl: with the library's default surface-only
-# field, robotdata1's global localization (seeds 0 and 1) settled 24 m off, at (15.9, 41.8).
-WEAN_LASER_OPTIONS = dict(surface_only=False)
 TURTLEBOT4_PARAMS = dict(COMMON_PARAMS, max_particles=2000, min_particles=500)
 # TurtleBot4 bag: the rough initial pose is the first odometry pose taken as a map pose (map->odom =
 # identity), about 0.55 m and 2 degrees off the pose a brute-force scan-to-map search finds

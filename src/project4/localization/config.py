@@ -66,9 +66,10 @@ class AmclConfig:
     tf_broadcast: bool = True           # publish map->odom
     random_seed: int = -1               # seed of the filter's generator (-1: from entropy)
     # ours, not ROS amcl's: the unconverged regime and sensor-resetting recovery (particle_filter.py)
-    global_particles: int = 20000       # poses global_localization spreads over free space (first update
+    global_particles: int = 50000       # poses global_localization spreads over free space (first update
     #                                     weighs them all, its resampling keeps <= max_particles)
-    global_likelihood_power: float = 0.1  # while unconverged: weight = (prod_k pz_k)^power (0: laser model)
+    global_lost_particles: int = 5000   # particles kept while lost (max with max_particles; KLD off)
+    global_likelihood_power: float = 0.02 # while unconverged: weight = (prod_k pz_k)^power (0: laser model)
     global_roughening_xy: float = 0.02  # [m] std of the jitter added to x, y after resampling while unconverged
     global_roughening_a: float = 0.01   # [rad] std of the yaw jitter after resampling while unconverged
     recovery_candidates: int = 10000    # sensor resetting: free-space poses scored per injection (0: uniform)
@@ -115,6 +116,8 @@ class AmclConfig:
         for name in ('odom_alpha1', 'odom_alpha2', 'odom_alpha3', 'odom_alpha4', 'odom_alpha5'):
             _check(getattr(self, name) >= 0.0 and math.isfinite(getattr(self, name)), name,
                    getattr(self, name), 'must be >= 0')
+        _check(self.global_lost_particles >= 0, 'global_lost_particles', self.global_lost_particles,
+               'must be >= 0')
         _check(self.global_particles >= 0, 'global_particles', self.global_particles, 'must be >= 0')
         for name in ('global_likelihood_power', 'global_roughening_xy', 'global_roughening_a'):
             _check(getattr(self, name) >= 0.0 and math.isfinite(getattr(self, name)), name,

@@ -42,6 +42,26 @@ solid block (the course's central island is drawn filled) sees "walls everywhere
 true pose, and global localization or a kidnapped filter settles there; and the likelihood field
 counts only the surface of obstacles (likelihood_field.py, `surface_only`). Both likelihood-field models
 take `bilinear=True` for interpolation between cell centres (pass the model as `laser_model=`).
+
+Global localization and recovery (ours, issue #3; parameters global_* and recovery_candidates in
+config.py). The course's map is a long rectangle that is nearly symmetric under a 180 deg turn, and
+amcl's 1 + sum pz^3 weighting with 2000 particles collapsed onto the wrong mode or 0.5 m off along
+the straights (2 of 10 global runs, 0 of 5 kidnaps):
+- global_localization spreads global_particles (50000) poses; the first update weighs them all.
+- The filter is *lost* from global_localization, or from a resampling that injected poses, until it
+  is converged (every particle within 0.5 m of the mean). While lost: weights are the tempered product
+  of the beams, (prod_k pz_k)^global_likelihood_power (0.02), which keeps rival modes alive until the
+  drive separates them (the untempered product commits within a few scans, amcl's weighting never);
+  resampling keeps max(global_lost_particles, max_particles) (5000) particles, KLD-sampling is off
+  (on a cloud of a few compact modes it dropped to min_particles and starved the true one); and the
+  resampled poses are roughened (Gordon et al. 1993) by N(0, global_roughening_xy / _a), because the
+  course's odometry noise (alpha 0.01) cannot move duplicates onto the true pose.
+- Recovery signal: w_avg is the weighted mean of exp(mean_k log pz_k), the per-beam geometric-mean
+  likelihood, not amcl's total p (1 + sum pz^3 is dominated by the constant and hardly drops when the
+  car is kidnapped); injection probability max(0, 1 - w_fast / w_slow) as Prob. Rob. Table 8.3.
+- Injected poses: sensor resetting (Lenser & Veloso 2000): recovery_candidates uniform free-space
+  poses are scored against the current scan and the injected ones drawn in proportion to their lost-
+  regime weight (recovery_candidates 0: amcl's uniform poses).
 """
 from typing import NamedTuple, Optional
 
@@ -152,6 +172,7 @@ class AmclFilter:
         """
         n = max(self.config.global_particles, self.config.max_particles)
         self._set_particles(self.free_space.sample(n, self.rng))
+        self.lost = not self.converged
 
     def _set_particles(self, particles):
         self.particles = np.ascontiguousarray(particles, dtype=np.float64)
@@ -161,6 +182,7 @@ class AmclFilter:
         self._resample_count = 0
         self.recovery.reset()
         self.converged = self._is_converged()
+        self.lost = False   # the lost regime: after global_localization or an injection, until converged
         self._estimate = self._compute_estimate()
 
     def request_nomotion_update(self):
@@ -217,7 +239,7 @@ class AmclFilter:
         n_beams = beams.n_valid
         if n_beams == 0:
             return UpdateResult(True, False, self._refresh_estimate() if first else None, self.n_particles, 0)
-        log_p, fit = self._score(self.particles, beams, laser_pose, self.converged)
+        log_p, fit = self._score(self.particles, beams, laser_pose, self.converged, self.lost)
         self._weigh(log_p, fit)
         resampled = False
         self._resample_count += 1
@@ -233,11 +255,11 @@ class AmclFilter:
         free[inside] = self.map.free[j[inside], i[inside]]
         return free
 
-    def _score(self, particles, beams, laser_pose, converged):
+    def _score(self, particles, beams, laser_pose, converged, lost):
         """(log weight factor (N,), fit (N,)) of particles (N, 3) for one scan.
 
-        fit: mean per-beam log pz (the recovery signal); log weight: the laser model's log p when
-        converged, else global_likelihood_power * sum_k log pz_k (tempered product of the beams).
+        fit: mean per-beam log pz (the recovery signal); log weight: the laser model's log p, or in the
+        lost regime global_likelihood_power * sum_k log pz_k (tempered product of the beams).
         Particles off free space (free_space_only) get -inf in both.
         """
         model = self.laser_model
@@ -247,7 +269,7 @@ class AmclFilter:
             log_p = model.log_likelihood(particles, beams, laser_pose, converged)
             fit = log_p / max(1, beams.n_valid)
         power = self.config.global_likelihood_power
-        if not converged and power > 0.0:
+        if lost and power > 0.0:
             log_p = power * beams.n_valid * fit
         if self.free_space_only:
             free = self._in_free_space(particles)
@@ -288,7 +310,7 @@ class AmclFilter:
         n = self.n_particles
         if c.selective_resampling and effective_sample_size(self.weights) > 0.5 * n:
             return False
-        m = c.max_particles
+        m = max(c.max_particles, c.global_lost_particles) if self.lost else c.max_particles
         idx = systematic_resample(self.weights, m, self.rng)
         cand = self.particles[self.rng.permutation(idx)]
         w_diff = self.recovery.random_fraction
@@ -298,15 +320,16 @@ class AmclFilter:
             k = int(np.count_nonzero(rand))
             if k:
                 cand[rand] = self._random_poses(k, beams, laser_pose)
+                self.lost = True
             if self.recovery.reset_after_injection:
                 self.recovery.reset()
         # while unconverged the cloud keeps max_particles: KLD on a multi-modal cloud whose modes are
         # compact drops to a few hundred particles and starves the true mode before the scans decide
-        keep = m if not self.converged else adaptive_count(cand, c.kld_err, c.kld_z, c.min_particles,
+        keep = m if self.lost else adaptive_count(cand, c.kld_err, c.kld_z, c.min_particles,
                                                            c.max_particles)
         self._injected = None if rand is None else rand[:keep]
         cand = cand[:keep]
-        if not self.converged and (c.global_roughening_xy > 0.0 or c.global_roughening_a > 0.0):
+        if self.lost and (c.global_roughening_xy > 0.0 or c.global_roughening_a > 0.0):
             # roughening (Gordon et al. 1993): the duplicates of a resampled pose spread out again
             cand = cand + self.rng.standard_normal(cand.shape) * np.array(
                 [c.global_roughening_xy, c.global_roughening_xy, c.global_roughening_a])
@@ -315,6 +338,8 @@ class AmclFilter:
         self.weights = np.full(keep, 1.0 / keep)
         was_converged = self.converged
         self.converged = self._is_converged()
+        if self.converged:
+            self.lost = False
         if self.converged and not was_converged:
             # the long-term average starts from the converged filter's likelihood, not the initial cloud's
             self.recovery.reset()
@@ -328,7 +353,7 @@ class AmclFilter:
         if n <= 0:
             return self.free_space.sample(k, self.rng)
         cand = self.free_space.sample(max(n, k), self.rng)
-        log_w, _ = self._score(cand, beams, laser_pose, converged=False)
+        log_w, _ = self._score(cand, beams, laser_pose, converged=False, lost=True)
         m = log_w.max()
         if not np.isfinite(m):
             return cand[:k]

@@ -24,9 +24,8 @@ class DistanceField:
 
     For every cell, `nearest` (H, W) holds the flat index of the nearest wall cell (log-odds > lo_wall)
     within reach of the cap, else -1 (from scipy's Euclidean distance transform, recomputed per touched
-    window). Each cell also keeps a local wall line fitted through the hits of its 3 x 3 neighbourhood
-    (mean point and normal, from the grid's hit moments). A point's distance is to that line when the
-    hits are spread along one direction (a wall), else to the cell's mean hit point (a corner, a post),
+    window), and `mean_xy` (H, W, 2) caches that wall cell's (range-weighted) mean hit point. A point's
+    distance is to that mean point, or along the scan's normal there when one is given (point to line),
     so it is measured to the surface, not to cell centres. Beyond `cap` [m] (or with no wall) it is cap.
     """
 

@@ -31,7 +31,7 @@ from project4.ros.conversions import array_to_pose, array_to_transform, map_meta
 from project4.ros.params import load_config_or_exit
 
 WARN_PERIOD = 5.0   # [s] between repeats of one warning
-TF_TIMEOUT = 0.1    # [s] to wait for odom -> base at a scan's time
+TF_TIMEOUT = 0.3    # [s] to wait for odom -> base at a scan's time
 
 
 class SlamNode:
@@ -47,6 +47,7 @@ class SlamNode:
         self.last_map_time = None
         self.map_msg = None
         self.map_to_odom = np.zeros(3)
+        self.last_tf_stamp = None
         self.tf_buffer = tf2_ros.Buffer(cache_time=rospy.Duration(30.0))
         self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
         self.tf_broadcaster = tf2_ros.TransformBroadcaster()
@@ -124,6 +125,9 @@ class SlamNode:
             return
         c = self.config
         stamp = rospy.Time.now() + rospy.Duration(c.transform_publish_period)
+        if self.last_tf_stamp is not None and stamp <= self.last_tf_stamp:
+            return                         # (sim) time has not moved: tf2 would drop a repeated stamp
+        self.last_tf_stamp = stamp
         self.tf_broadcaster.sendTransform(array_to_transform(self.map_to_odom, c.map_frame, c.odom_frame, stamp))
 
     def on_get_map(self, _req):

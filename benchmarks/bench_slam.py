@@ -1,0 +1,39 @@
+#!/usr/bin/env python3
+"""bench_slam: particle-filter SLAM throughput on the simulated course lap (2 m/s, 40 Hz, 1081 beams).
+
+Prints, per particle count: scans/s, CPU ms per filter update, the real-time factor (lap time / CPU time)
+and the trajectory RMSE against ground truth. Run: tools/in_workspace python benchmarks/bench_slam.py [--laps 0.5]
+"""
+import argparse
+import time
+
+import numpy as np
+
+from project4.mapping.simulated_lap import simulate_lap
+from project4.mapping.slam import ParticleSlam
+from project4.mapping.slam_config import SlamConfig
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument('--laps', type=float, default=0.5)
+    p.add_argument('--particles', type=int, nargs='+', default=[1, 10, 30, 60])
+    args = p.parse_args()
+    lap = simulate_lap(np.random.default_rng(1), laps=args.laps)
+    log = lap.log
+    print(f'simulated course lap: {len(log)} scans of {log.beam_count} beams, {log.duration:.1f} s at 2 m/s')
+    for n in args.particles:
+        slam = ParticleSlam(SlamConfig(particles=n), log.laser_pose, np.random.default_rng(1), initial_pose=lap.truth[0])
+        t0 = time.process_time()
+        for k in range(len(log)):
+            slam.process_scan(log.odom_poses[k], log.ranges[k], log.angles, log.range_min, log.range_max, log.times[k])
+        cpu = time.process_time() - t0
+        stamps, poses = slam.trajectory()
+        idx = np.searchsorted(log.times, stamps)
+        rmse = np.sqrt(np.mean(np.sum((poses[:, :2] - lap.truth[idx, :2]) ** 2, axis=1)))
+        print(f'particles {n:3d}: {len(log) / cpu:7.1f} scans/s, {1000 * cpu / slam.updates:6.1f} ms/update, '
+              f'{log.duration / cpu:5.2f} x real time, RMSE {rmse:.3f} m')
+
+
+if __name__ == '__main__':
+    main()

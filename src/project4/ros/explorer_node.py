@@ -1,0 +1,66 @@
+"""explorer: drive the loop by itself with follow-the-gap (project4.control.follow_the_gap) while SLAM maps it.
+
+Subscribes scan (sensor_msgs/LaserScan); tf ~odom_frame -> ~base_frame (to count laps, no ground truth).
+Publishes ~drive_topic (ackermann_msgs/AckermannDriveStamped, default the course's nav_0 input).
+After ~laps laps (0: never) it stops the car and shuts down (mark it required in a launch file to end the
+run, so the slam node's ~save_on_shutdown writes the map). Parameters: FollowTheGapConfig.
+"""
+import rospy
+import tf2_ros
+from ackermann_msgs.msg import AckermannDriveStamped
+from sensor_msgs.msg import LaserScan
+
+from project4.control.follow_the_gap import FollowTheGapConfig, LapCounter, follow_the_gap
+from project4.ros.conversions import scan_to_data, transform_to_array
+from project4.ros.params import load_config_or_exit
+
+WARN_PERIOD = 5.0
+
+
+class ExplorerNode:
+    def __init__(self, config):
+        self.config = config
+        self.laps = LapCounter(config.lap_min_distance, config.lap_radius)
+        self.done = False
+        self.tf_buffer = tf2_ros.Buffer()
+        self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
+        self.pub = rospy.Publisher(config.drive_topic, AckermannDriveStamped, queue_size=1)
+        self.sub = rospy.Subscriber('scan', LaserScan, self.on_scan, queue_size=1, buff_size=2 ** 22)
+
+    def drive(self, steering, speed):
+        msg = AckermannDriveStamped()
+        msg.header.stamp = rospy.Time.now()
+        msg.header.frame_id = self.config.base_frame
+        msg.drive.steering_angle = float(steering)
+        msg.drive.speed = float(speed)
+        self.pub.publish(msg)
+
+    def on_scan(self, msg):
+        if self.done:
+            self.drive(0.0, 0.0)
+            return
+        scan = scan_to_data(msg)
+        try:
+            steering, speed = follow_the_gap(scan.ranges, scan.angles, self.config)
+        except ValueError as e:
+            rospy.logwarn_throttle(WARN_PERIOD, f'explorer: scan ignored: {e}')
+            self.drive(0.0, 0.0)
+            return
+        self.drive(steering, speed)
+        try:
+            t = self.tf_buffer.lookup_transform(self.config.odom_frame, self.config.base_frame, rospy.Time(0))
+        except tf2_ros.TransformException as e:
+            rospy.logwarn_throttle(WARN_PERIOD, f'explorer: no odometry tf yet: {e}')
+            return
+        if self.laps.update(transform_to_array(t)):
+            rospy.loginfo(f'explorer: lap {self.laps.laps} done')
+            if self.config.laps and self.laps.laps >= self.config.laps:
+                self.done = True
+                self.drive(0.0, 0.0)
+                rospy.signal_shutdown('laps done')
+
+
+def main():
+    rospy.init_node('explorer')
+    ExplorerNode(load_config_or_exit(FollowTheGapConfig))
+    rospy.spin()
