@@ -6,8 +6,11 @@ catkin_python_setup()
 
 # Puts the project's virtual environment first on PATH in every shell that sources the workspace,
 # so `#!/usr/bin/env python3` in scripts/ resolves to it (see README, "Set-up").
-set(PROJECT4_VENV "${CMAKE_CURRENT_SOURCE_DIR}/.venv")
-catkin_add_env_hooks(50.project4_venv SHELLS sh DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/env-hooks)
+# The workspace reaches this file through a link: resolve it to find the repository (and its .venv).
+get_filename_component(PROJECT4_ROOT "${CMAKE_CURRENT_LIST_FILE}" REALPATH)
+get_filename_component(PROJECT4_ROOT "${PROJECT4_ROOT}" DIRECTORY)
+set(PROJECT4_VENV "${PROJECT4_ROOT}/.venv")
+catkin_add_env_hooks(50.project4_venv SHELLS sh DIRECTORY ${PROJECT4_ROOT}/env-hooks)
 
 catkin_package()
 

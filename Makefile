@@ -19,6 +19,16 @@ REPORT ?= $(ROOT)/out/report.json
 .DEFAULT_GOAL := demo
 
 setup: $(STAMP)/apt $(STAMP)/venv $(STAMP)/catkin
+	@$(LINK_PACKAGE)
+
+# The workspace's src/project4 is a folder of links to the repository's top-level entries (hidden ones
+# left out), so tools that walk the package (rosrun's `find -L`) never meet .venv or the workspace itself.
+define LINK_PACKAGE
+[ ! -L $(WS)/src/project4 ] || rm $(WS)/src/project4; \
+mkdir -p $(WS)/src/project4; \
+for f in $(ROOT)/*; do ln -sfn "$$f" $(WS)/src/project4/; done; \
+find $(WS)/src/project4 -maxdepth 1 -xtype l -delete
+endef
 
 $(STAMP)/apt: debian-packages.txt
 	@mkdir -p $(STAMP)
@@ -44,11 +54,11 @@ CATKIN_INPUTS := CMakeLists.txt package.xml setup.py env-hooks/50.project4_venv.
 
 $(STAMP)/catkin: $(CATKIN_INPUTS) $(STAMP)/apt
 	@mkdir -p $(WS)/src $(STAMP)
-	@ln -sfn $(ROOT) $(WS)/src/project4
+	@$(LINK_PACKAGE)
 	@ln -sfn $(ROOT)/msgs/ackermann_msgs $(WS)/src/ackermann_msgs
 	@echo "setup: building the catkin workspace in $(WS)"
 	@cd $(WS) && env -i HOME=$$HOME PATH=$(SYSPATH) bash -c \
-	  'catkin_make -DPYTHON_EXECUTABLE=/usr/bin/python3 -DCATKIN_ENABLE_TESTING=OFF > build.log 2>&1' \
+	  'catkin_make -DPYTHON_EXECUTABLE=$(VENV)/bin/python3 -DCATKIN_ENABLE_TESTING=OFF > build.log 2>&1' \
 	  || { tail -30 $(WS)/build.log; exit 1; }
 	@touch $@
 
