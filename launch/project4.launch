@@ -3,7 +3,8 @@
        (map -> odom, /amcl_pose) and the main node slam_main (plans around the circuit, drives `laps` laps).
        Headless by default. localization:=fake replaces AMCL by test/rostest/nodes/fake_localization.py
        (ROS fake_localization's idea: /amcl_pose from the simulator's ground truth) for wiring tests only. -->
-  <arg name="map" default="$(find project4)/maps/mymap.yaml" doc="map_server YAML: walls, /map, planning"/>
+  <arg name="map" default="$(find project4)/maps/mymap.yaml" doc="map_server YAML: /map (AMCL), planning"/>
+  <arg name="world" default="$(arg map)" doc="map YAML of the simulator's walls (e.g. the true map under a SLAM map)"/>
   <arg name="x" default="-3.5" doc="start x [m], map frame"/>
   <arg name="y" default="12.0" doc="start y [m]"/>
   <arg name="yaw" default="0.0" doc="start heading [rad]"/>
@@ -14,13 +15,18 @@
   <arg name="localization" default="amcl" doc="amcl | fake (test stand-in from ground truth)"/>
 
   <include file="$(find project4)/launch/simulator.launch">
-    <arg name="map" value="$(arg map)"/>
+    <arg name="map" value="$(arg world)"/>
+    <arg name="map_server" value="false"/>
     <arg name="x" value="$(arg x)"/>
     <arg name="y" value="$(arg y)"/>
     <arg name="yaw" value="$(arg yaw)"/>
     <arg name="real_time_factor" value="$(arg real_time_factor)"/>
     <arg name="gui" value="$(arg gui)"/>
     <arg name="random_seed" value="$(arg random_seed)"/>
+  </include>
+
+  <include file="$(find project4)/launch/map_server.launch">
+    <arg name="map" value="$(arg map)"/>
   </include>
 
   <include file="$(find project4)/launch/laser_scan_matcher.launch"/>

@@ -11,10 +11,11 @@
   <arg name="gui" default="false" doc="start rviz"/>
   <arg name="publish_odom_tf" default="false" doc="ideal tf odom -> base_link (when no odometry node runs)"/>
   <arg name="random_seed" default="-1" doc="-1 = from entropy"/>
+  <arg name="map_server" default="true" doc="also serve $(arg map) as /map (false: the caller serves /map)"/>
 
   <param name="/use_sim_time" value="true"/>
 
-  <include file="$(find project4)/launch/map_server.launch">
+  <include if="$(arg map_server)" file="$(find project4)/launch/map_server.launch">
     <arg name="map" value="$(arg map)"/>
   </include>
 

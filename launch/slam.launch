@@ -1,8 +1,11 @@
 <launch>
   <!-- Build a map of the track: simulator + odometry source + slam + the follow-the-gap explorer.
        The explorer drives ~laps laps and then ends the run (required); the slam node saves the map to
-       $(arg save_as).pgm/.yaml on shutdown (project4.maps.save_map, atomic). The simulator's own
-       map_server (the true map, for its walls) is moved to /sim/map so /map is the SLAM map. -->
+       $(arg save_as).pgm/.yaml on shutdown (project4.maps.save_map, atomic). The simulator runs without its
+       map_server (it reads the true map's walls itself), so /map is the SLAM map. align:=true (default): the
+       odom frame starts at the start pose (x, y, yaw) of the map frame, so the SLAM map lines up with the
+       world's map and a saved map serves launch/project4.launch as is; align:=false keeps slam_gmapping's
+       convention (map frame = odom frame at the first scan). -->
   <arg name="map" default="$(find project4)/maps/mymap.yaml" doc="world the simulator drives in"/>
   <arg name="x" default="-3.5"/>
   <arg name="y" default="12.0"/>
@@ -14,21 +17,18 @@
   <arg name="speed" default="2.0" doc="explorer top speed [m/s]"/>
   <arg name="save_as" default="$(env HOME)/slam_map" doc="map basename saved at the end ('' = none)"/>
   <arg name="random_seed" default="-1"/>
+  <arg name="align" default="true" doc="SLAM map frame = the frame of the start pose x, y, yaw"/>
 
-  <group>
-    <remap from="map" to="/sim/map"/>
-    <remap from="map_metadata" to="/sim/map_metadata"/>
-    <remap from="static_map" to="/sim/static_map"/>
-    <include file="$(find project4)/launch/simulator.launch">
-      <arg name="map" value="$(arg map)"/>
-      <arg name="x" value="$(arg x)"/>
-      <arg name="y" value="$(arg y)"/>
-      <arg name="yaw" value="$(arg yaw)"/>
-      <arg name="real_time_factor" value="$(arg real_time_factor)"/>
-      <arg name="gui" value="$(arg gui)"/>
-      <arg name="random_seed" value="$(arg random_seed)"/>
-    </include>
-  </group>
+  <include file="$(find project4)/launch/simulator.launch">
+    <arg name="map" value="$(arg map)"/>
+    <arg name="map_server" value="false"/>
+    <arg name="x" value="$(arg x)"/>
+    <arg name="y" value="$(arg y)"/>
+    <arg name="yaw" value="$(arg yaw)"/>
+    <arg name="real_time_factor" value="$(arg real_time_factor)"/>
+    <arg name="gui" value="$(arg gui)"/>
+    <arg name="random_seed" value="$(arg random_seed)"/>
+  </include>
 
   <include if="$(eval odom == 'scan_matcher')" file="$(find project4)/launch/laser_scan_matcher.launch"/>
   <include if="$(eval odom == 'wheel')" file="$(find project4)/launch/odometry.launch"/>
@@ -37,12 +37,17 @@
     <rosparam command="load" file="$(find project4)/config/slam.yaml"/>
     <param name="save_on_shutdown" value="$(arg save_as)"/>
     <param name="random_seed" value="$(arg random_seed)"/>
+    <param name="use_initial_pose" value="$(arg align)"/>
+    <param name="initial_pose_x" value="$(arg x)"/>
+    <param name="initial_pose_y" value="$(arg y)"/>
+    <param name="initial_pose_a" value="$(arg yaw)"/>
     <remap from="scan" to="/scan"/>
   </node>
 
   <node pkg="project4" type="explorer" name="explorer" output="screen" required="true">
     <param name="laps" value="$(arg laps)"/>
     <param name="max_speed" value="$(arg speed)"/>
+    <param name="wait_for_frame" value="map"/>
     <remap from="scan" to="/scan"/>
   </node>
 </launch>

@@ -190,3 +190,27 @@ def test_lost_regime_keeps_particles_until_converged(room, scan_sim):
     assert counts[-1] < 1500                 # KLD shrinks the converged cloud
     est = amcl.estimate.pose
     assert np.hypot(*(est[:2] - true[-1, :2])) < 0.1
+
+
+def test_standing_still_keeps_the_cloud_diverse(room, scan_sim):
+    """Updates on every scan of a standing car: without roughening the cloud collapses onto a few duplicates."""
+    true = PATH_START
+    odom = np.array([5.0, -3.0, 1.0])
+
+    def stand(**kw):
+        rng = np.random.default_rng(2)
+        cfg = _config(initial_pose_x=true[0], initial_pose_y=true[1], initial_pose_a=true[2], max_particles=1000,
+                      min_particles=1000, initial_cov_xx=0.1 ** 2, initial_cov_yy=0.1 ** 2,
+                      initial_cov_aa=0.05 ** 2, **kw)
+        amcl = AmclFilter(room, cfg, rng=np.random.default_rng(3))
+        for _ in range(120):
+            scan_sim.update(amcl, odom, true, rng)
+        return amcl
+
+    collapsed = stand(standstill_roughening_xy=0.0, standstill_roughening_a=0.0)
+    rough = stand()
+    assert len(np.unique(collapsed.particles, axis=0)) < 50
+    assert len(np.unique(rough.particles, axis=0)) > 500
+    spread = rough.particles[:, :2].std(axis=0)
+    assert (spread > 0.003).all() and (spread < 0.05).all()
+    assert np.hypot(*(rough.estimate.pose[:2] - true[:2])) < 0.03

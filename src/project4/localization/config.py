@@ -73,6 +73,9 @@ class AmclConfig:
     global_roughening_xy: float = 0.02  # [m] std of the jitter added to x, y after resampling while unconverged
     global_roughening_a: float = 0.01   # [rad] std of the yaw jitter after resampling while unconverged
     recovery_candidates: int = 10000    # sensor resetting: free-space poses scored per injection (0: uniform)
+    standstill_roughening_xy: float = 0.005  # [m] std of the x, y jitter after a resampling the odometry moved
+    #                                          less than this for (no motion noise: duplicates stay stacked)
+    standstill_roughening_a: float = 0.005   # [rad] yaw jitter, and the rotation below which the car stands
 
     def validate(self):
         """Raise ValueError naming the first parameter whose value is impossible."""
@@ -119,7 +122,8 @@ class AmclConfig:
         _check(self.global_lost_particles >= 0, 'global_lost_particles', self.global_lost_particles,
                'must be >= 0')
         _check(self.global_particles >= 0, 'global_particles', self.global_particles, 'must be >= 0')
-        for name in ('global_likelihood_power', 'global_roughening_xy', 'global_roughening_a'):
+        for name in ('global_likelihood_power', 'global_roughening_xy', 'global_roughening_a',
+                     'standstill_roughening_xy', 'standstill_roughening_a'):
             _check(getattr(self, name) >= 0.0 and math.isfinite(getattr(self, name)), name,
                    getattr(self, name), 'must be finite and >= 0')
         _check(self.recovery_candidates >= 0, 'recovery_candidates', self.recovery_candidates, 'must be >= 0')

@@ -59,6 +59,12 @@ the straights (2 of 10 global runs, 0 of 5 kidnaps):
 - Recovery signal: w_avg is the weighted mean of exp(mean_k log pz_k), the per-beam geometric-mean
   likelihood, not amcl's total p (1 + sum pz^3 is dominated by the constant and hardly drops when the
   car is kidnapped); injection probability max(0, 1 - w_fast / w_slow) as Prob. Rob. Table 8.3.
+- Standing still (ours): with update_min_d < 0 (the course's: an update on every scan) a standing car
+  resamples 40 times a second with no motion noise, so the cloud collapses by chance onto a few
+  duplicates (sample impoverishment, Prob. Rob. 4.3.4) 5-10 cm off within seconds, and stays there
+  until the car drives. When the odometry moved less than standstill_roughening_xy and _a since the
+  previous update, the resampled poses are roughened by N(0, standstill_roughening_xy / _a): the
+  repeated weigh-resample-jitter steps then walk the cloud to the likelihood's peak instead.
 - Injected poses: sensor resetting (Lenser & Veloso 2000): recovery_candidates uniform free-space
   poses are scored against the current scan and the injected ones drawn in proportion to their lost-
   regime weight (recovery_candidates 0: amcl's uniform poses).
@@ -135,6 +141,7 @@ class AmclFilter:
         self.laser_model = None
         self._laser_model_override = laser_model
         self._force_update = False
+        self._standing = False   # the odometry moved less than the standstill roughening since the last update
         self.set_map(occupancy_map)
 
     # -- set-up -----------------------------------------------------------------------------------
@@ -226,6 +233,7 @@ class AmclFilter:
         if laser_pose.shape != (3,) or not np.all(np.isfinite(laser_pose)):
             raise ValueError(f'laser pose must be 3 finite numbers, got {laser_pose!r}')
         first = self._odom is None
+        self._standing = False
         if not first:
             delta = odom - self._odom
             delta[2] = wrap_angle(delta[2])
@@ -233,6 +241,8 @@ class AmclFilter:
                      or abs(delta[2]) > self.config.update_min_a)
             if not (moved or self._force_update):
                 return UpdateResult(False, False, None, self.n_particles, 0)
+            self._standing = (np.hypot(delta[0], delta[1]) < self.config.standstill_roughening_xy
+                              and abs(delta[2]) < self.config.standstill_roughening_a)
             self.particles = self.odom_model.sample(self.particles, self._odom, odom, self.rng)
         self._force_update = False
         self._odom = odom
@@ -333,6 +343,10 @@ class AmclFilter:
             # roughening (Gordon et al. 1993): the duplicates of a resampled pose spread out again
             cand = cand + self.rng.standard_normal(cand.shape) * np.array(
                 [c.global_roughening_xy, c.global_roughening_xy, c.global_roughening_a])
+            cand[:, 2] = wrap_angle(cand[:, 2])
+        elif self._standing:
+            cand = cand + self.rng.standard_normal(cand.shape) * np.array(
+                [c.standstill_roughening_xy, c.standstill_roughening_xy, c.standstill_roughening_a])
             cand[:, 2] = wrap_angle(cand[:, 2])
         self.particles = np.ascontiguousarray(cand)
         self.weights = np.full(keep, 1.0 / keep)

@@ -45,6 +45,8 @@ class DistanceField:
         self.resolution = g.resolution
         self.nearest = np.full(self.shape, -1, dtype=np.int64)
         self.mean_xy = np.zeros(self.shape + (2,))   # mean hit point of each cell's nearest wall [m]
+        self.wall_normal = np.full(self.shape + (2,), np.nan)  # that wall's surface normal (NaN: not straight)
+        self.wall_point = np.zeros(self.shape + (2,))  # a point of that wall's fitted line [m]
         self._recompute((0, 0, self.shape[1], self.shape[0]))
 
     def refresh(self, window):
@@ -79,6 +81,26 @@ class DistanceField:
         wsum = np.maximum(g.hit_w.reshape(-1)[k], 1e-12)
         self.mean_xy[rj0:rj1, ri0:ri1, 0] = g.hit_x.reshape(-1)[k] / wsum
         self.mean_xy[rj0:rj1, ri0:ri1, 1] = g.hit_y.reshape(-1)[k] / wsum
+        # each wall cell's normal: the least-spread direction of the mean hit points of the walls around it
+        nrm, ctr = wall_normals(sub, g.hit_x[sj0:sj1, si0:si1], g.hit_y[sj0:sj1, si0:si1], g.hit_w[sj0:sj1, si0:si1])
+        lj = np.clip(jj[rj0 - sj0:rj1 - sj0, ri0 - si0:ri1 - si0], 0, sj1 - sj0 - 1)
+        li = np.clip(ii[rj0 - sj0:rj1 - sj0, ri0 - si0:ri1 - si0], 0, si1 - si0 - 1)
+        self.wall_normal[rj0:rj1, ri0:ri1] = nrm[lj, li]
+        self.wall_point[rj0:rj1, ri0:ri1] = ctr[lj, li]
+
+    def nearest_normals(self, xy):
+        """(unit normal (..., 2), line point (..., 2) [m]) of the line fitted to the walls around the nearest wall
+        cell of points xy (..., 2) [m] (map frame); the normal is NaN where that wall is not locally straight,
+        or there is none within the cap."""
+        xy = np.asarray(xy, dtype=float)
+        h, w = self.shape
+        i = np.floor((xy[..., 0] - self.origin[0]) / self.resolution).astype(np.int64)
+        j = np.floor((xy[..., 1] - self.origin[1]) / self.resolution).astype(np.int64)
+        inside = (i >= 0) & (j >= 0) & (i < w) & (j < h)
+        lin = np.where(inside, j * w + i, 0)
+        found = inside & (self.nearest.reshape(-1)[lin] >= 0)
+        return (np.where(found[..., None], self.wall_normal.reshape(-1, 2)[lin], np.nan),
+                self.wall_point.reshape(-1, 2)[lin])
 
     def nearest_points(self, xy):
         """(mean hit point (..., 2) [m] of the nearest wall cell, found (...,) bool) for points xy (..., 2) [m]."""
@@ -107,6 +129,45 @@ class DistanceField:
             along = np.abs(normals[..., 0] * dx + normals[..., 1] * dy)
             d = np.where(np.isnan(along), np.sqrt(dx * dx + dy * dy), along)
         return np.where(found, np.minimum(d, self.cap), self.cap)
+
+
+WALL_NORMAL_SIZE = 5          # [cells] side of the neighbourhood whose mean hit points give a wall's normal
+WALL_NORMAL_FLATNESS = 0.1    # a neighbourhood is straight when its small spread is below this fraction of its large
+
+
+def wall_normals(wall, hit_x, hit_y, hit_w):
+    """(normals (H, W, 2), line points (H, W, 2) [m]) of the wall cells wall (H, W) bool, from the grid's hit sums.
+
+    The mean hit points of the wall cells in a WALL_NORMAL_SIZE square around each wall cell are fitted
+    with a line (principal axis of their spread): its normal is the cell's normal, if the spread across is
+    at most WALL_NORMAL_FLATNESS of the spread along (else, a corner or clutter, NaN); the line passes
+    through their centroid (the line point). Averaged over every scan that hit those cells, such lines are
+    far less noisy than one noisy scan's, and they do not step where range noise spreads a wall's hits over
+    two rows of cells (each row's own mean lies off the surface by about the noise).
+    """
+    has = wall & (hit_w > 0)
+    wsum = np.where(has, hit_w, 1.0)
+    mx = np.where(has, hit_x / wsum, 0.0)
+    my = np.where(has, hit_y / wsum, 0.0)
+    ox, oy = (float(mx[has].mean()), float(my[has].mean())) if has.any() else (0.0, 0.0)
+    mx = np.where(has, mx - ox, 0.0)
+    my = np.where(has, my - oy, 0.0)
+    box = lambda a: ndimage.uniform_filter(a, size=WALL_NORMAL_SIZE, mode='constant')  # noqa: E731
+    n = box(has.astype(float))
+    safe = np.maximum(n, 1e-12)
+    ex, ey = box(mx) / safe, box(my) / safe
+    cxx = box(mx * mx) / safe - ex * ex
+    cyy = box(my * my) / safe - ey * ey
+    cxy = box(mx * my) / safe - ex * ey
+    half = 0.5 * (cxx - cyy)
+    root = np.sqrt(half * half + cxy * cxy)
+    mid = 0.5 * (cxx + cyy)
+    flat = (mid - root) <= WALL_NORMAL_FLATNESS * (mid + root)
+    along = 0.5 * np.arctan2(2 * cxy, cxx - cyy)               # direction of the large spread
+    ok = has & flat & (n * WALL_NORMAL_SIZE ** 2 > 2.5)          # at least 3 wall cells
+    out = np.stack([-np.sin(along), np.cos(along)], axis=-1)
+    out[~ok] = np.nan
+    return out, np.stack([ex + ox, ey + oy], axis=-1)
 
 
 def scan_normals(points, max_gap=0.3, max_offset=0.02, k=1):
@@ -259,14 +320,19 @@ def hill_climb(field, poses, points, sigma, lstep, astep, iterations, predicted=
     return cur, best
 
 
-def gauss_newton(field, poses, points, sigma, normals=None, predicted=None, std=None, iterations=2):
+def gauss_newton(field, poses, points, sigma, normals=None, predicted=None, std=None, iterations=2, huber=None,
+                 tol=1e-4, map_normals=False):
     """Refine poses (N, 3) by Gauss-Newton steps on the point-to-line residuals (plus the motion prior).
 
     Residual of endpoint b: r_b = n_b . (p_b - m_b), n_b the scan normal in the map frame (or the unit
     vector from m_b to p_b where the scan has none), m_b the nearest wall's mean hit point; endpoints
     farther than the cap from any wall are left out. With `predicted` and `std`, the prior residuals
     (forward, lateral, theta offsets from the prediction, divided by std) join the system. One 3 x 3
-    solve per pose and step, all poses at once. Returns the refined poses (N, 3).
+    solve per pose and step, all poses at once. huber [m]: residuals beyond it are down-weighted by
+    huber / |r| (iteratively reweighted least squares, so a few endpoints on unmapped or moved surfaces
+    do not drag a pose fitted with a small sigma). map_normals: use the map's wall normals
+    (DistanceField.nearest_normals, averaged over many scans) where the wall is straight, before the scan's. The steps stop early once no pose moves more than
+    tol (translation [m], rotation [rad]). Returns the refined poses (N, 3).
     """
     cur = np.array(poses, dtype=float).reshape(-1, 3)
     if points.shape[0] == 0:
@@ -283,13 +349,21 @@ def gauss_newton(field, poses, points, sigma, normals=None, predicted=None, std=
             nw = np.where(np.isnan(nw), radial, nw)
         else:
             nw = radial
+        if map_normals:
+            mn, mp = field.nearest_normals(wp)
+            line = ~np.isnan(mn[..., 0])
+            nw = np.where(line[..., None], mn, nw)
+            diff = np.where(line[..., None], wp - mp, diff)
         r = (nw * diff).sum(axis=-1)
         inlier = (found & (dist < field.cap)).astype(float)
+        if huber is not None:
+            inlier = inlier * np.minimum(1.0, huber / np.maximum(np.abs(r), 1e-12))
         ox = wp[..., 0] - cur[:, 0:1]
         oy = wp[..., 1] - cur[:, 1:2]
-        jac = np.stack([nw[..., 0], nw[..., 1], -nw[..., 0] * oy + nw[..., 1] * ox], axis=-1) * inlier[..., None]
-        hess = np.einsum('nbi,nbj->nij', jac, jac) / sigma ** 2
-        grad = np.einsum('nbi,nb->ni', jac, r * inlier) / sigma ** 2
+        jac = np.stack([nw[..., 0], nw[..., 1], -nw[..., 0] * oy + nw[..., 1] * ox], axis=-1)
+        wjac = jac * inlier[..., None]
+        hess = np.einsum('nbi,nbj->nij', wjac, jac) / sigma ** 2
+        grad = np.einsum('nbi,nb->ni', wjac, r) / sigma ** 2
         if predicted is not None:
             c = np.cos(predicted[:, 2])
             s = np.sin(predicted[:, 2])
@@ -305,5 +379,7 @@ def gauss_newton(field, poses, points, sigma, normals=None, predicted=None, std=
         hess = hess + 1e-9 * np.eye(3)
         step = -np.linalg.solve(hess, grad[..., None])[..., 0]
         cur = cur + step
+        if np.abs(step).max() < tol:
+            break
     cur[:, 2] = (cur[:, 2] + np.pi) % (2 * np.pi) - np.pi
     return cur

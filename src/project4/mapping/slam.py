@@ -42,7 +42,7 @@ class SlamInputError(ValueError):
 
 MATCH_RANGE_MARGIN = 1.0   # [m] match only endpoints this much closer than maxUrange
 NORMAL_SPAN = 0.0087       # [rad] half the angular span of the chord that gives a scan point's normal (~0.5 deg)
-GN_ITERATIONS = 2          # Gauss-Newton steps after the hill climbing (sub-step precision)
+
 MIN_STD = np.array([0.002, 0.002, 0.002])  # [m, m, rad] floor of the motion noise (no zero-width prior)
 
 
@@ -175,7 +175,8 @@ class ParticleSlam:
         pick = near[normal_space_sample(normals[near], int(np.ceil(near.size / (c.lskip + 1))))]
         match = hit_pts[pick]
         match_normals = normals[pick]
-        return pts, hit_v, match, match_normals
+        fine = near[::c.refine_skip + 1]
+        return pts, hit_v, match, match_normals, hit_pts[fine], normals[fine]
 
     def _integrate(self, pose, pts, hit):
         sensor = compose(pose, self.laser_pose)[:2]
@@ -205,7 +206,7 @@ class ParticleSlam:
         stamp = float(stamp)
         if self.last_scan_stamp is not None and stamp < self.last_scan_stamp:
             raise SlamInputError(f'time went backwards: scan at {stamp:.3f} s after one at {self.last_scan_stamp:.3f} s')
-        pts, hit, match, normals = self.scan_points(ranges, angles, range_min, range_max)
+        pts, hit, match, normals, fine, fine_normals = self.scan_points(ranges, angles, range_min, range_max)
         self.last_scan_stamp = stamp
 
         if not self.initialized:
@@ -230,7 +231,9 @@ class ParticleSlam:
             std = np.tile(motion_std(delta, c), (c.particles, 1))
             matched, objective = hill_climb(self.field, sampled, match, c.sigma, c.lstep, c.astep, c.iterations,
                                             predicted, std, normals)
-            matched = gauss_newton(self.field, matched, match, c.sigma, normals, predicted, std, GN_ITERATIONS)
+            if c.refine_iterations > 0 and c.refine_all:
+                matched = gauss_newton(self.field, matched, fine, c.refine_sigma, fine_normals, predicted, std,
+                                       c.refine_iterations, c.refine_huber, map_normals=c.refine_map_normals)
             good = score(self.field, matched, match, c.sigma, normals) >= c.minimumScore
             self.particles = np.where(good[:, None], matched, sampled)
             self.particles[:, 2] = wrap_angle(self.particles[:, 2])
@@ -241,6 +244,10 @@ class ParticleSlam:
         else:
             self.particles = sampled
         self.best = int(np.argmax(self.log_weights))
+        if match.shape[0] > 0 and c.refine_iterations > 0 and not c.refine_all:
+            b = self.best
+            self.particles[b] = gauss_newton(self.field, self.particles[b:b + 1], fine, c.refine_sigma, fine_normals,
+                                             predicted[b:b + 1], std[b:b + 1], c.refine_iterations, c.refine_huber, map_normals=c.refine_map_normals)[0]
         self._integrate(self.particles[self.best], pts, hit)
         self._record(stamp)
         self.last_odom = odom_pose

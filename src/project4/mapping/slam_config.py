@@ -33,6 +33,13 @@ class SlamConfig:
     lsigma: float = 0.075                # [m] std of the endpoint distance in the particle likelihood
     ogain: float = 3.0                   # the log likelihood is divided by this (smooths the weights)
     minimumScore: float = 0.0            # a match scoring below this (mean per beam, 0..1) keeps the odometry pose
+    # final refinement (not in gmapping): Gauss-Newton on point-to-line distances to the map's mean hit points
+    refine_sigma: float = 0.01           # [m] std of an endpoint's distance in the refinement (range noise + map)
+    refine_huber: float = 0.03           # [m] residuals beyond this are down-weighted (Huber)
+    refine_iterations: int = 8           # at most this many steps (stops when a step moves < 0.1 mm / rad)
+    refine_skip: int = 1                 # refine with one hit in (refine_skip + 1)
+    refine_all: bool = True              # refine every particle (False: the best one only)
+    refine_map_normals: bool = True      # point-to-line along the map's wall normals (else the scan's)
     # motion model noise (std of a sampled increment, as gmapping's srr/srt/str/stt)
     srr: float = 0.1                     # [m/m] translation error from translation
     srt: float = 0.2                     # [m/rad] translation error from rotation
@@ -62,12 +69,14 @@ class SlamConfig:
 
     def validate(self):
         """Raise ValueError naming the first parameter out of range."""
-        positive = ('maxUrange', 'sigma', 'lstep', 'astep', 'lsigma', 'ogain', 'delta')
+        positive = ('maxUrange', 'sigma', 'lstep', 'astep', 'lsigma', 'ogain', 'delta', 'refine_sigma',
+                    'refine_huber')
         for name in positive:
             if not getattr(self, name) > 0:
                 raise ValueError(f'{name} must be > 0, got {getattr(self, name)!r}')
         non_negative = ('srr', 'srt', 'str_', 'stt', 'linearUpdate', 'angularUpdate', 'lskip',
-                        'kernelSize', 'iterations', 'map_update_interval', 'transform_publish_period')
+                        'kernelSize', 'iterations', 'map_update_interval', 'transform_publish_period',
+                        'refine_iterations', 'refine_skip')
         for name in non_negative:
             if not getattr(self, name) >= 0:
                 raise ValueError(f'{SlamConfig.param_name(name)} must be >= 0, got {getattr(self, name)!r}')

@@ -9,7 +9,7 @@ Publishes
   tf ~global_frame_id -> ~odom_frame_id, stamped scan time + ~transform_tolerance (~tf_broadcast).
 Services
   global_localization (std_srvs/Empty), request_nomotion_update (std_srvs/Empty), set_map (nav_msgs/SetMap).
-Needs tf ~odom_frame_id -> ~base_frame_id at each scan's stamp (waits up to 0.1 s) and ~base_frame_id ->
+Needs tf ~odom_frame_id -> ~base_frame_id at each scan's stamp (waits up to 0.3 s) and ~base_frame_id ->
 the scan's frame. Parameters: project4.localization.AmclConfig (ROS amcl's names and defaults); an
 unknown model type or an impossible value stops the node at start with one clear line.
 
@@ -35,7 +35,9 @@ from project4.ros.conversions import (array_to_pose, array_to_transform, covaria
 from project4.ros.params import load_config_or_exit
 
 WARN_PERIOD = 5.0       # [s] between repeats of one warning
-TF_TIMEOUT = 0.1        # [s] wait for the odom tf at a scan's stamp
+TF_TIMEOUT = 0.3        # [s] (ROS time) wait for the odom tf at a scan's stamp: the scan matcher's tf for
+#                         a scan comes after its match, 0.1 s and more behind on a loaded machine (amcl's
+#                         tf MessageFilter waits too); waiting less dropped ~5 % of the scans
 BACKWARDS_SLACK = 0.5   # [s] a scan this much older than the previous one means time went backwards
 
 

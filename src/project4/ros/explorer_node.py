@@ -3,8 +3,13 @@
 Subscribes scan (sensor_msgs/LaserScan); tf ~odom_frame -> ~base_frame (to count laps, no ground truth).
 Publishes ~drive_topic (ackermann_msgs/AckermannDriveStamped, default the course's nav_0 input).
 After ~laps laps (0: never) it stops the car and shuts down (mark it required in a launch file to end the
-run, so the slam node's ~save_on_shutdown writes the map). Parameters: FollowTheGapConfig.
+run, so the slam node's ~save_on_shutdown writes the map). Parameters: FollowTheGapConfig, and the node's
+ExplorerStartConfig: ~wait_for_frame (when set, the car stays still until tf wait_for_frame -> ~base_frame
+exists, e.g. `map` so that mapping runs before the car moves; '' = drive at once).
 """
+from dataclasses import dataclass
+
+import numpy as np
 import rospy
 import tf2_ros
 from ackermann_msgs.msg import AckermannDriveStamped
@@ -17,9 +22,31 @@ from project4.ros.params import load_config_or_exit
 WARN_PERIOD = 5.0
 
 
+@dataclass(frozen=True)
+class ExplorerStartConfig:
+    """When the explorer may start driving (node only)."""
+    wait_for_frame: str = ''   # drive once tf wait_for_frame -> base_frame exists ('' = at once)
+
+    def validate(self):
+        """Raise ValueError on a frame name with a space."""
+        if ' ' in self.wait_for_frame:
+            raise ValueError(f'wait_for_frame must be a frame id, got {self.wait_for_frame!r}')
+        return self
+
+
+def float32_safe(value, limit):
+    """value clipped to +-limit so that it stays within the limit after the float32 of a message."""
+    lim = np.float32(limit)
+    if float(lim) > limit:
+        lim = np.nextafter(lim, np.float32(0))
+    return float(np.clip(value, -float(lim), float(lim)))
+
+
 class ExplorerNode:
-    def __init__(self, config):
+    def __init__(self, config, start=None):
         self.config = config
+        self.wait_for_frame = (start or ExplorerStartConfig()).wait_for_frame
+        self.started = not self.wait_for_frame
         self.laps = LapCounter(config.lap_min_distance, config.lap_radius)
         self.done = False
         self.tf_buffer = tf2_ros.Buffer()
@@ -31,7 +58,7 @@ class ExplorerNode:
         msg = AckermannDriveStamped()
         msg.header.stamp = rospy.Time.now()
         msg.header.frame_id = self.config.base_frame
-        msg.drive.steering_angle = float(steering)
+        msg.drive.steering_angle = float32_safe(steering, self.config.max_steering)
         msg.drive.speed = float(speed)
         self.pub.publish(msg)
 
@@ -39,6 +66,14 @@ class ExplorerNode:
         if self.done:
             self.drive(0.0, 0.0)
             return
+        if not self.started:
+            self.started = self.tf_buffer.can_transform(self.wait_for_frame, self.config.base_frame, rospy.Time(0))
+            if not self.started:
+                rospy.loginfo_throttle(WARN_PERIOD, f'explorer: waiting for tf {self.wait_for_frame} -> '
+                                                    f'{self.config.base_frame} before driving')
+                self.drive(0.0, 0.0)
+                return
+            rospy.loginfo(f'explorer: tf {self.wait_for_frame} -> {self.config.base_frame} is up, driving')
         scan = scan_to_data(msg)
         try:
             steering, speed = follow_the_gap(scan.ranges, scan.angles, self.config)
@@ -62,5 +97,5 @@ class ExplorerNode:
 
 def main():
     rospy.init_node('explorer')
-    ExplorerNode(load_config_or_exit(FollowTheGapConfig))
+    ExplorerNode(load_config_or_exit(FollowTheGapConfig), load_config_or_exit(ExplorerStartConfig))
     rospy.spin()

@@ -5,11 +5,12 @@
 Writes basename.pgm and basename.yaml (default basename `map`) with project4.maps.save_map (temporary
 files renamed into place, so an interrupted save never leaves a broken map), trinary: cells >= occ percent
 black (0), cells <= free percent white (254), unknown grey (205); the YAML carries occupied_thresh
-occ/100 and free_thresh free/100. Exits 0 after one map, 1 if none came within --timeout s (0 = wait).
+occ/100 and free_thresh free/100. Exits 0 after one map, 1 if none came within --timeout s of wall time (0 = wait).
 """
 import argparse
 import sys
 import threading
+import time
 
 import rospy
 from nav_msgs.msg import OccupancyGrid
@@ -53,9 +54,9 @@ def main(argv=None):
 
     rospy.Subscriber('map', OccupancyGrid, on_map, queue_size=1)
     rospy.loginfo(f'map_saver: waiting for the map on {rospy.resolve_name("map")}')
-    deadline = None if args.timeout <= 0 else rospy.get_time() + args.timeout
+    deadline = None if args.timeout <= 0 else time.monotonic() + args.timeout   # wall time: /clock may lag
     while not done.is_set() and not rospy.is_shutdown():
-        if deadline is not None and rospy.get_time() > deadline:
+        if deadline is not None and time.monotonic() > deadline:
             rospy.logerr(f'map_saver: no map within {args.timeout} s')
             sys.exit(1)
         done.wait(0.1)

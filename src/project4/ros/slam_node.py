@@ -10,10 +10,15 @@ Publishes
 Services
   dynamic_map (nav_msgs/GetMap): the current map.
 Parameters: project4.mapping.slam_config.SlamConfig, slam_gmapping's names (`~str` included), plus
-  ~save_on_shutdown (map basename written with project4.maps.save_map when the node stops; '' = none).
+  ~save_on_shutdown (map basename written with project4.maps.save_map when the node stops; '' = none),
+  and the node's SlamStartConfig: ~use_initial_pose, ~initial_pose_x/y/a (the pose [m, m, rad] of the odom
+  frame in the map frame, i.e. where the car was when odometry started; default off: slam_gmapping's map
+  frame = the odom frame at the first scan).
 """
+import math
 import threading
 import time
+from dataclasses import dataclass
 
 import numpy as np
 import rospy
@@ -23,6 +28,7 @@ from nav_msgs.msg import MapMetaData, OccupancyGrid, Path
 from nav_msgs.srv import GetMap, GetMapResponse
 from sensor_msgs.msg import LaserScan
 
+from project4.geometry import compose
 from project4.maps import save_map
 from project4.mapping.slam import ParticleSlam, SlamInputError
 from project4.mapping.slam_config import SLAM_PARAM_ALIASES, SlamConfig
@@ -34,11 +40,34 @@ WARN_PERIOD = 5.0   # [s] between repeats of one warning
 TF_TIMEOUT = 0.3    # [s] to wait for odom -> base at a scan's time
 
 
+@dataclass(frozen=True)
+class SlamStartConfig:
+    """Where the map frame is (node only, names as amcl's): the odom frame's pose in it, when used."""
+    use_initial_pose: bool = False   # False: the map frame is the odom frame at the first scan (gmapping)
+    initial_pose_x: float = 0.0      # [m] odom frame origin in the map frame
+    initial_pose_y: float = 0.0      # [m]
+    initial_pose_a: float = 0.0      # [rad]
+
+    def validate(self):
+        """Raise ValueError naming the first non-finite value."""
+        for name in ('initial_pose_x', 'initial_pose_y', 'initial_pose_a'):
+            if not math.isfinite(getattr(self, name)):
+                raise ValueError(f'{name} must be finite, got {getattr(self, name)!r}')
+        return self
+
+    def odom_in_map(self):
+        """Pose (3,) of the odom frame in the map frame, or None (the map frame is the first scan's odom frame)."""
+        if not self.use_initial_pose:
+            return None
+        return np.array([self.initial_pose_x, self.initial_pose_y, self.initial_pose_a])
+
+
 class SlamNode:
     """Wires scans and tf to a ParticleSlam and publishes map, map -> odom and the trajectory."""
 
-    def __init__(self, config):
+    def __init__(self, config, start=None):
         self.config = config
+        self.odom_in_map = (start or SlamStartConfig()).odom_in_map()
         seed = None if config.random_seed < 0 else config.random_seed
         self.rng = np.random.default_rng(seed)
         self.slam = None                   # built at the first scan, when the laser offset is known
@@ -81,11 +110,14 @@ class SlamNode:
             laser = self.lookup(c.base_frame, scan.frame_id, rospy.Time(0))
             if laser is None:
                 return
-            self.slam = ParticleSlam(c, laser, self.rng)
-            rospy.loginfo(f'slam: laser at {np.round(laser, 3).tolist()} in {c.base_frame}; {c.particles} particles')
         odom = self.lookup(c.odom_frame, c.base_frame, msg.header.stamp)
         if odom is None:
             return
+        if self.slam is None:
+            initial = None if self.odom_in_map is None else compose(self.odom_in_map, odom)
+            self.slam = ParticleSlam(c, laser, self.rng, initial_pose=initial)
+            rospy.loginfo(f'slam: laser at {np.round(laser, 3).tolist()} in {c.base_frame}; {c.particles} '
+                          f'particles; first pose {np.round(initial, 3).tolist() if initial is not None else "odom"}')
         with self.lock:
             try:
                 updated = self.slam.process_scan(odom, scan.ranges, scan.angles, scan.range_min, scan.range_max,
@@ -144,13 +176,18 @@ class SlamNode:
             return
         with self.lock:
             occupancy = self.slam.occupancy_map()
-        path = save_map(occupancy, self.config.save_on_shutdown)
-        rospy.loginfo(f'slam: map saved to {path}')
+            updates = getattr(self.slam, 'updates', None)
+        try:
+            path = save_map(occupancy, self.config.save_on_shutdown)
+        except OSError as e:
+            rospy.logerr(f'slam: cannot save the map to {self.config.save_on_shutdown}: {e}')
+            return
+        rospy.loginfo(f'slam: {occupancy.width} x {occupancy.height} map ({updates} updates) saved to {path}')
 
 
 def main():
     rospy.init_node('slam')
     config = load_config_or_exit(SlamConfig, aliases=SLAM_PARAM_ALIASES)
-    node = SlamNode(config)
+    node = SlamNode(config, load_config_or_exit(SlamStartConfig))
     rospy.on_shutdown(node.save)
     rospy.spin()

@@ -67,10 +67,14 @@ class SimulatorCheck(unittest.TestCase):
         encoders = Collector('/wheel_encoders', JointState)
         imu = Collector('/imu', Imu)
         clock = rospy.wait_for_message('/clock', Clock, timeout=30.0)
-        got = scans.wait_for(81)[:81]
+        # Scans stamped before that clock message may still be in flight: count from the first after it.
+        got = scans.wait_for(90)
+        self.assertLessEqual(got[0].header.stamp.to_sec(), clock.clock.to_sec() + 0.1)
+        got = [m for m in got if m.header.stamp >= clock.clock][:81]
+        if len(got) < 81:
+            got = [m for m in scans.wait_for(len(got) + 90) if m.header.stamp >= clock.clock][:81]
         span = (got[-1].header.stamp - got[0].header.stamp).to_sec()
         self.assertAlmostEqual(80.0 / span, 40.0, delta=0.5)  # 40 Hz of simulated time
-        self.assertGreaterEqual(got[0].header.stamp, clock.clock)
         self.assertEqual(got[0].header.stamp.nsecs % 5000000, 0)  # stamps on the 200 Hz physics grid
         for msg in got:
             self.assertEqual(len(msg.ranges), 1081)
