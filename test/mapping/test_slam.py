@@ -51,6 +51,33 @@ def test_hill_climb_and_gauss_newton_recover_an_offset_pose():
     assert sc.score(f, np.zeros((1, 3)), scan, 0.05)[0] > sc.score(f, start[:1], scan, 0.05)[0]
 
 
+def test_map_lines_refine_a_noisy_scan_without_bias():
+    # a room mapped from 20 scans with 1 cm range noise: its hits spread over two rows of cells per wall
+    rng = np.random.default_rng(4)
+    g = LogOddsGrid(0.05, (-3, -3, 3, 3))
+    a = np.linspace(-np.pi, np.pi, 1440, endpoint=False)
+    c, s = np.cos(a), np.sin(a)
+    r = np.minimum(np.abs(2.0 / (c + 1e-12)), np.abs(1.5 / (s + 1e-12)))
+
+    def noisy():
+        rr = r + rng.normal(0.0, 0.01, r.size)
+        return np.stack([rr * c, rr * s], axis=1)
+    for _ in range(20):
+        g.integrate((0.0, 0.0), noisy(), np.ones(a.size, bool))
+    f = sc.DistanceField(g, cap=0.15)
+    # the fitted wall normals are the walls' own (x on the side walls, y on the end walls)
+    nrm, pt = f.nearest_normals(np.array([[1.99, 0.3], [-0.4, 1.49]]))
+    np.testing.assert_allclose(np.abs(nrm), [[1, 0], [0, 1]], atol=0.02)
+    np.testing.assert_allclose([pt[0, 0], pt[1, 1]], [2.0, 1.5], atol=0.003)
+    # a new noisy scan from the origin, refined from offset poses along the map's lines, comes back to it
+    scan = noisy()
+    start = np.array([[0.02, -0.015, 0.01], [-0.02, 0.01, -0.01]])
+    refined = sc.gauss_newton(f, start, scan, 0.01, huber=0.03, iterations=10, map_normals=True)
+    assert np.abs(refined[:, :2]).max() < 0.002 and np.abs(refined[:, 2]).max() < np.radians(0.05)
+    walls = sc.wall_normals(g.logodds > 0, g.hit_x, g.hit_y, g.hit_w)[0]
+    assert np.isnan(walls[g.logodds <= 0]).all()                                   # NaN off the walls
+
+
 def test_normal_space_sampling_keeps_rare_directions():
     normals = np.zeros((1000, 2))
     normals[:, 1] = 1.0             # 990 points on a wall along x ...

@@ -73,6 +73,7 @@ class AmclConfig:
     global_roughening_xy: float = 0.02  # [m] std of the jitter added to x, y after resampling while unconverged
     global_roughening_a: float = 0.01   # [rad] std of the yaw jitter after resampling while unconverged
     recovery_candidates: int = 10000    # sensor resetting: free-space poses scored per injection (0: uniform)
+    laser_field_subdivide: int = 4      # likelihood field on cells 1/4 of the map's (likelihood_field.py)
     standstill_roughening_xy: float = 0.005  # [m] std of the x, y jitter after a resampling the odometry moved
     #                                          less than this for (no motion noise: duplicates stay stacked)
     standstill_roughening_a: float = 0.005   # [rad] yaw jitter, and the rotation below which the car stands
@@ -121,6 +122,7 @@ class AmclConfig:
                    getattr(self, name), 'must be >= 0')
         _check(self.global_lost_particles >= 0, 'global_lost_particles', self.global_lost_particles,
                'must be >= 0')
+        _check(self.laser_field_subdivide >= 1, 'laser_field_subdivide', self.laser_field_subdivide, 'must be >= 1')
         _check(self.global_particles >= 0, 'global_particles', self.global_particles, 'must be >= 0')
         for name in ('global_likelihood_power', 'global_roughening_xy', 'global_roughening_a',
                      'standstill_roughening_xy', 'standstill_roughening_a'):

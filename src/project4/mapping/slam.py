@@ -6,17 +6,27 @@ Each update (after linearUpdate / angularUpdate of odometry travel, or temporalU
    in rotation; Thrun et al., Probabilistic Robotics, sample_motion_model_odometry, Table 5.6);
 2. scan matching: every particle climbs the correlation of the (subsampled) scan endpoints with the
    map, times the motion prior around its odometry prediction, from its sampled pose
-   (scan_correlation.hill_climb, GMapping's ScanMatcher::optimize and its improved proposal), then
-   polished by Gauss-Newton on the point-to-line residuals (scan_correlation.gauss_newton);
+   (scan_correlation.hill_climb, GMapping's ScanMatcher::optimize and its improved proposal) with
+   coarse steps (lstep, astep, `iterations` halvings: about a cell);
 3. weights: w_i *= exp((log likelihood_i + log prior_i) / ogain), normalized;
-4. map: the scan is added to the log-odds grid (every beam) from the best particle's pose;
-5. resampling: when N_eff = 1 / sum(w^2) < resampleThreshold * N, systematic resampling
+4. refinement: the best particle (every particle with refine_all) is refined by Gauss-Newton to
+   convergence (scan_correlation.gauss_newton, at most refine_iterations steps) on the point-to-line
+   distances of one in (refine_skip + 1) hits to the lines fitted to the map's mean hit points around
+   the nearest wall cell (DistanceField.nearest_normals), with a small sigma (refine_sigma, about the
+   range noise), Huber weights (refine_huber) and the motion prior (which still holds the pose along a
+   featureless corridor). Lines from the map, not normals of the noisy scan and not each cell's own
+   mean: with 1 cm range noise a wall's hits fall into two rows of cells whose means sit off the
+   surface, which made a staircase distance that biased the heading ~0.3 deg per 10 m;
+5. map: the scan is added to the log-odds grid (every beam) from the best particle's refined pose;
+6. resampling: when N_eff = 1 / sum(w^2) < resampleThreshold * N, systematic resampling
    (project4.localization.resampling), weights reset to uniform.
 
 Shared map, not one map per particle (a Rao-Blackwellized filter): each particle's scan-matched pose
 already sits on the ridge of the map correlation, so the particles mostly disagree by less than a cell,
 and keeping 30 maps (copying one per resampled particle) would cost 30x the memory and map updates on
-the 40 Hz racecar for little gain. What the shared map gives up is recovering from a wrong turn through
+the 40 Hz racecar for little gain. Since the map comes from one pose per update, that pose is the one
+refined to sub-centimetre precision: a map built from well-localised scans keeps its walls one cell
+thick (on the simulated lap, 99 % of the true walls within a cell of a SLAM wall and 97 % the other way). What the shared map gives up is recovering from a wrong turn through
 an alternative map history at loop closure: on the course loop and the office-size logs here, the
 scan-to-map matching keeps drift small enough that the first revisit matches the existing walls.
 The particles still carry the multi-hypothesis pose (ambiguous matches in long corridors) and the
@@ -42,7 +52,6 @@ class SlamInputError(ValueError):
 
 MATCH_RANGE_MARGIN = 1.0   # [m] match only endpoints this much closer than maxUrange
 NORMAL_SPAN = 0.0087       # [rad] half the angular span of the chord that gives a scan point's normal (~0.5 deg)
-
 MIN_STD = np.array([0.002, 0.002, 0.002])  # [m, m, rad] floor of the motion noise (no zero-width prior)
 
 
@@ -247,7 +256,8 @@ class ParticleSlam:
         if match.shape[0] > 0 and c.refine_iterations > 0 and not c.refine_all:
             b = self.best
             self.particles[b] = gauss_newton(self.field, self.particles[b:b + 1], fine, c.refine_sigma, fine_normals,
-                                             predicted[b:b + 1], std[b:b + 1], c.refine_iterations, c.refine_huber, map_normals=c.refine_map_normals)[0]
+                                             predicted[b:b + 1], std[b:b + 1], c.refine_iterations, c.refine_huber,
+                                             map_normals=c.refine_map_normals)[0]
         self._integrate(self.particles[self.best], pts, hit)
         self._record(stamp)
         self.last_odom = odom_pose

@@ -29,7 +29,7 @@ class SlamConfig:
     kernelSize: int = 2                  # the distance to a wall is capped at (kernelSize + 1) * delta [cells -> m]
     lstep: float = 0.05                  # [m] initial translation step
     astep: float = 0.05                  # [rad] initial rotation step
-    iterations: int = 4                  # step halvings before the search stops (then 2 Gauss-Newton steps)
+    iterations: int = 2                  # step halvings before the search stops (then the refinement below)
     lsigma: float = 0.075                # [m] std of the endpoint distance in the particle likelihood
     ogain: float = 3.0                   # the log likelihood is divided by this (smooths the weights)
     minimumScore: float = 0.0            # a match scoring below this (mean per beam, 0..1) keeps the odometry pose
@@ -37,8 +37,8 @@ class SlamConfig:
     refine_sigma: float = 0.01           # [m] std of an endpoint's distance in the refinement (range noise + map)
     refine_huber: float = 0.03           # [m] residuals beyond this are down-weighted (Huber)
     refine_iterations: int = 8           # at most this many steps (stops when a step moves < 0.1 mm / rad)
-    refine_skip: int = 1                 # refine with one hit in (refine_skip + 1)
-    refine_all: bool = True              # refine every particle (False: the best one only)
+    refine_skip: int = 3                 # refine with one hit in (refine_skip + 1)
+    refine_all: bool = False             # refine every particle (False: the best one only, 2x faster)
     refine_map_normals: bool = True      # point-to-line along the map's wall normals (else the scan's)
     # motion model noise (std of a sampled increment, as gmapping's srr/srt/str/stt)
     srr: float = 0.1                     # [m/m] translation error from translation

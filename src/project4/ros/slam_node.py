@@ -37,7 +37,7 @@ from project4.ros.conversions import array_to_pose, array_to_transform, map_meta
 from project4.ros.params import load_config_or_exit
 
 WARN_PERIOD = 5.0   # [s] between repeats of one warning
-TF_TIMEOUT = 0.3    # [s] to wait for odom -> base at a scan's time
+TF_TIMEOUT = 1.0    # [s] to wait for odom -> base at a scan's time (the odometry may lag under load)
 
 
 @dataclass(frozen=True)

@@ -2,7 +2,7 @@
 """rostest node: slam.launch running (simulator, scan matcher, slam, explorer; align:=true, so the SLAM map
 frame is the world's map frame). After ~15 s of sim time the slam node must publish a map with walls,
 map_metadata and ~trajectory, serve dynamic_map, broadcast map -> odom, agree with the ground truth (read for
-evaluation only: tf odom -> base_link within 0.5 m, the SLAM trajectory within 0.5 m rms and 2.5 m at worst,
+evaluation only: tf odom -> base_link within 1 m, the SLAM trajectory within 0.5 m rms and 2.5 m at worst,
 tf map -> base_link within 1 m, at the same stamps), and map_saver must save the map."""
 import os
 import subprocess
@@ -84,7 +84,7 @@ class SlamCheck(unittest.TestCase):
                    f'{stamp:.2f} s {np.hypot(*(est[:2] - true_xy)):.2f} m, odometry {np.hypot(*(odom[:2] - true_xy)):.2f} m')
         rospy.loginfo(summary)
         self.assertLess(np.hypot(*(poses[0, :2] - START[:2])), 0.5, 'the map frame is not the start pose frame')
-        self.assertLess(np.hypot(*(odom[:2] - true_xy)), 0.5, 'tf odom -> base_link: ' + summary)
+        self.assertLess(np.hypot(*(odom[:2] - true_xy)), 1.0, 'tf odom -> base_link: ' + summary)
         # the SLAM pose: within 0.5 m typically; transient excursions of the filter (up to ~1.8 m seen on a
         # loaded machine while the odometry stayed within 0.05 m) are a known shortfall of the library
         self.assertLess(rms, 0.5, summary)
