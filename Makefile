@@ -15,7 +15,7 @@ START  ?=
 LAPS   ?= 1
 REPORT ?= $(ROOT)/out/report.json
 
-.PHONY: setup demo test unit-test rostest bench evaluate clean
+.PHONY: setup demo test unit-test rostest e2e bench evaluate clean
 .DEFAULT_GOAL := demo
 
 setup: $(STAMP)/apt $(STAMP)/venv $(STAMP)/catkin
@@ -72,6 +72,10 @@ unit-test: setup
 
 rostest: setup
 	@$(RUN) bash tools/run_rostests
+
+# Longer end-to-end run (about 2 min): map the course with slam.launch, then lap it on the saved map.
+e2e: setup
+	@PROJECT4_E2E=1 $(RUN) python -m pytest -q -s test/e2e
 
 bench: setup
 	@$(RUN) python benchmarks/run_all.py

@@ -26,8 +26,8 @@ already sits on the ridge of the map correlation, so the particles mostly disagr
 and keeping 30 maps (copying one per resampled particle) would cost 30x the memory and map updates on
 the 40 Hz racecar for little gain. Since the map comes from one pose per update, that pose is the one
 refined to sub-centimetre precision: a map built from well-localised scans keeps its walls one cell
-thick (on the simulated lap, 99 % of the true walls within a cell of a SLAM wall and 97 % the other way). What the shared map gives up is recovering from a wrong turn through
-an alternative map history at loop closure: on the course loop and the office-size logs here, the
+thick (on the simulated lap, 99 % of the true walls within a cell of a SLAM wall and 97 % the other
+way). What the shared map gives up is recovering from a wrong turn through an alternative map history at loop closure: on the course loop and the office-size logs here, the
 scan-to-map matching keeps drift small enough that the first revisit matches the existing walls.
 The particles still carry the multi-hypothesis pose (ambiguous matches in long corridors) and the
 best particle's ancestry gives the trajectory.
