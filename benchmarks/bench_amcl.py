@@ -21,7 +21,7 @@ sys.path.insert(0, os.path.join(ROOT, 'src'))
 
 from project4.localization import AmclConfig, AmclFilter  # noqa: E402
 from project4.localization.beams import select_beams  # noqa: E402
-from project4.localization.raycast import RayCaster  # noqa: E402
+from project4.localization.raycast import GridRayCaster  # noqa: E402
 from project4.maps import load_map  # noqa: E402
 
 PARTICLES = (500, 1000, 2000, 5000, 10000, 20000)
@@ -49,7 +49,7 @@ def main(argv=None):
     args = ap.parse_args(argv)
     min_time = 0.1 if args.quick else 0.5
     occ = load_map(args.map)
-    caster = RayCaster(occ)
+    caster = GridRayCaster(occ)
     angle_min, inc, n_scan = -2.356194, 4.712389 / 1080, 1081
     angles = angle_min + inc * np.arange(n_scan)
     lp = POSE[:2] + 0.265 * np.array([np.cos(POSE[2]), np.sin(POSE[2])])

@@ -1,15 +1,12 @@
 # laser_scan_matcher (PL-ICP laser odometry); every default lives in
 # project4.scan_matching.config.LaserScanMatcherConfig, this file only overrides. Names as ros-perception's
 # laser_scan_matcher, so its YAML files load too (unused ones are accepted and logged).
+# launch/laser_scan_matcher.launch sets use_imu, use_odom, use_vel, publish_tf and odom_topic from its args
+# (use_imu, use_odom, use_vel, publish_tf, wheel_odom_topic), so they are not set here.
 fixed_frame: odom
 base_frame: base_link
-use_imu: true              # yaw increment from imu/data (remapped to the simulator's /imu in the launch file)
-use_odom: false            # wheel odometry on odom_topic (e.g. the odometry node remapped to /wheel_odom)
-odom_topic: wheel_odom
-use_vel: true              # constant-velocity prediction from the last matched motion
 kf_dist_linear: 0.10       # [m]
 kf_dist_angular: 0.175     # [rad]
-publish_tf: true
 publish_pose: true
 publish_odom: true
 max_iterations: 10

@@ -1,11 +1,5 @@
-# odometry node (wheel-encoder + IMU dead reckoning); defaults in project4.mapping.dead_reckoning.OdometryConfig.
-wheel_radius: 0.05          # [m] course car
-wheel_separation: 0.2       # [m] rear track
-slip_factor: 1.0            # c: dtheta = (ds_r - ds_l) / (c * wheel_separation); calibrate with tools/calibrate_odometry
-use_imu: false              # true: heading from the gyro yaw rate, distance from the wheels
-odom_frame: odom
-base_frame: base_link
-publish_tf: true
-left_wheel_joint: rear_left_wheel
-right_wheel_joint: rear_right_wheel
-integration: end            # end | midpoint | arc
+# odometry node (wheel-encoder + IMU dead reckoning): every default lives in
+# project4.mapping.dead_reckoning.OdometryConfig; this file holds only overrides of them (none at present;
+# tools/calibrate_odometry prints wheel_separation / slip_factor lines to add here).
+# launch/odometry.launch sets use_imu, publish_tf and slip_factor from its args (so they are not set here);
+# launch/localization.launch (odom:=wheel) loads this file alone, so there they keep their defaults.

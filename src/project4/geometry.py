@@ -7,6 +7,12 @@ def wrap_angle(a):
     return (np.asarray(a) + np.pi) % (2.0 * np.pi) - np.pi
 
 
+def yaw_from_quaternion(x, y, z, w):
+    """Yaw [rad] (rotation about z, in [-pi, pi]) of the unit quaternion (x, y, z, w); scalars or arrays."""
+    x, y, z, w = (np.asarray(v, dtype=float) for v in (x, y, z, w))
+    return np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+
+
 def compose(a, b):
     """a (+) b: pose b, given in the frame of pose a, expressed in a's parent frame. Shapes (..., 3)."""
     a = np.asarray(a, dtype=float)

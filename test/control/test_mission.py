@@ -51,7 +51,7 @@ def test_one_lap_on_the_course_map():
 
 
 def test_no_loop_finishes_with_an_error():
-    mission = LapMission(MainConfig(start_x=0.0, start_y=0.0))
+    mission = LapMission(MainConfig(start_x=0.0, start_y=0.0), np.random.default_rng(0))
     rot = RotatedMap.from_occupancy(load_map(os.path.join(COURSE, 'room', 'room.yaml')))
     assert not mission.plan(rot)
     assert mission.state == State.FINISH

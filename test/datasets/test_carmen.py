@@ -5,7 +5,7 @@ import os
 import numpy as np
 import pytest
 
-from project4.datasets.carmen import beam_angles, load_carmen
+from project4.datasets.carmen import beam_angles, load_carmen, no_return_value
 from project4.datasets.errors import DatasetError
 from project4.geometry import relative
 
@@ -26,7 +26,8 @@ def test_intel_slice_shapes_poses_and_odometry():
     # the 2nd scan's odometry increment: last ODOM before it relative to the first FLASER pose
     inc = relative(log.odom_poses[0], log.odom_poses[1])
     np.testing.assert_allclose(inc, relative(c.reference[0], [0.60258, -0.034798, -0.920053]), atol=1e-9)
-    assert np.all(np.diff(log.times) >= 0) and np.nanmax(log.ranges) <= 81.91
+    assert np.all(np.diff(log.times) >= 0) and np.max(log.ranges[np.isfinite(log.ranges)]) < 81.83
+    assert np.any(np.isinf(log.ranges))                     # the SICK's 81.83 m "no return" readings
 
 
 def test_malformed_lines_name_the_file_and_line(tmp_path):
@@ -47,3 +48,26 @@ def test_beam_angles_for_odd_and_even_counts():
     assert beam_angles(181) == pytest.approx((-np.pi / 2, np.pi / 180))
     a0, inc = beam_angles(360)
     assert a0 + 359 * inc == pytest.approx(np.pi / 2 - np.pi / 720)
+
+
+def _write_log(path, scans):
+    lines = []
+    for k, r in enumerate(scans):
+        lines.append(f'FLASER {len(r)} ' + ' '.join(f'{v:g}' for v in r) + f' {k} 0 0 {k} 0 0 {k} h {k}')
+    path.write_text('\n'.join(lines) + '\n')
+    return path
+
+
+def test_no_return_readings_are_invalid_not_walls(tmp_path):
+    # a logger that clipped "no return" at 50 m (as aces), and one with the SICK's 81.83 / 81.91 codes
+    clipped = load_carmen(_write_log(tmp_path / 'clip.log', [[3.0, 50.0, 43.8], [50.0, 4.0, 5.0]])).log
+    assert np.isinf(clipped.ranges[0, 1]) and np.isinf(clipped.ranges[1, 0])
+    assert clipped.ranges[0, 2] == 43.8 and clipped.ranges[0, 0] == 3.0
+    sick = load_carmen(_write_log(tmp_path / 'sick.log', [[81.91, 2.0, 50.0], [81.83, 4.0, 5.0]])).log
+    np.testing.assert_array_equal(sick.ranges, [[np.inf, 2.0, 50.0], [np.inf, 4.0, 5.0]])
+    # short logs without a clip value keep every reading; an explicit value overrides the detection
+    plain = load_carmen(_write_log(tmp_path / 'plain.log', [[2.0, 2.0, 1.0]])).log
+    np.testing.assert_array_equal(plain.ranges, [[2.0, 2.0, 1.0]])
+    assert no_return_value([[30.0, 30.0, 1.0]]) == 30.0 and no_return_value([[30.0, 29.0]]) == np.inf
+    forced = load_carmen(tmp_path / 'plain.log', no_return=1.5).log
+    np.testing.assert_array_equal(forced.ranges, [[np.inf, np.inf, 1.0]])

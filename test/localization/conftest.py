@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from project4.maps import OccupancyMap
-from project4.localization.raycast import RayCaster
+from project4.localization.raycast import GridRayCaster
 
 
 def room_map(res=0.05):
@@ -26,7 +26,7 @@ class ScanSim:
     """Scans of `beams` beams over +-135 deg, 10 m, laser at `laser_pose` in base, Gaussian noise."""
 
     def __init__(self, occ, beams=181, noise=0.01, laser_pose=(0.2, 0.0, 0.0)):
-        self.caster = RayCaster(occ)
+        self.caster = GridRayCaster(occ)
         self.angle_min = -np.deg2rad(135.0)
         self.angle_increment = np.deg2rad(270.0) / (beams - 1)
         self.angles = self.angle_min + self.angle_increment * np.arange(beams)

@@ -3,7 +3,7 @@ import pytest
 
 from project4.localization.beam_model import BeamModel
 from project4.localization.beams import Beams
-from project4.localization.raycast import RayCaster
+from project4.localization.raycast import GridRayCaster
 from project4.maps import OccupancyMap
 
 
@@ -15,7 +15,7 @@ def _corridor():
 
 
 def test_raycast_distances_to_cell_faces():
-    c = RayCaster(_corridor())
+    c = GridRayCaster(_corridor())
     r = c.cast(0.8, 0.6, np.array([0.0, np.pi / 2, np.pi]), 10.0)
     assert r[0] == pytest.approx(3.2, abs=0.005)        # wall face at x = 4.0
     assert r[1] == pytest.approx(0.9, abs=0.005)        # unknown strip at y in [1.5, 1.55)
@@ -37,7 +37,7 @@ def test_beam_pz_terms_and_preference_for_true_pose():
     assert pz[3] == pytest.approx(pz[2])                               # NaN counts as max range
     true = np.array([1.0, 0.6, 0.0])
     angles = np.linspace(-1.2, 1.2, 15)
-    ranges = RayCaster(occ).cast(true[0], true[1], angles, rmax)
+    ranges = GridRayCaster(occ).cast(true[0], true[1], angles, rmax)
     beams = Beams(ranges, angles, rmax)
     cand = np.array([true, true + [0.2, 0, 0], true + [0, 0.1, 0], true + [0, 0, 0.1]])
     ll = m.log_likelihood(cand, beams, np.zeros(3))

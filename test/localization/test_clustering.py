@@ -1,6 +1,7 @@
 import numpy as np
 import pytest
 
+from project4.geometry import wrap_angle
 from project4.localization.clustering import cluster_labels, clusters
 
 
@@ -9,7 +10,7 @@ def test_cluster_mean_with_yaw_near_pi():
     n = 4000
     yaw = np.pi + 0.05 * rng.standard_normal(n)           # straddles +-pi
     p = np.column_stack([1.0 + 0.05 * rng.standard_normal(n), -2.0 + 0.05 * rng.standard_normal(n),
-                         (yaw + np.pi) % (2 * np.pi) - np.pi])
+                         wrap_angle(yaw)])
     cl = clusters(p, np.ones(n))
     assert len(cl) == 1                                      # bins across +-pi are neighbours
     c = cl[0]
@@ -52,7 +53,7 @@ def test_dense_and_graph_labelling_agree():
     centres = rng.uniform(-5, 5, (30, 3))
     centres[:, 2] = rng.uniform(-np.pi, np.pi, 30)
     p = np.repeat(centres, 40, axis=0) + rng.normal(0, [0.3, 0.3, 0.2], (1200, 3))
-    p[:, 2] = (p[:, 2] + np.pi) % (2 * np.pi) - np.pi
+    p[:, 2] = wrap_angle(p[:, 2])
     la, na = cluster_labels(p)
     from project4.localization.kld import bin_keys
     lb, nb = _labels_graph(bin_keys(p), BIN_SIZE)

@@ -1,10 +1,11 @@
-"""Evaluation helpers: the lap trajectory, relative pose errors, the CARMEN reader."""
+"""Evaluation helpers: the lap trajectory, relative pose errors, CARMEN odometry increments as the tool takes them."""
 import gzip
 
 import numpy as np
 
-from project4.geometry import compose
-from project4.scan_matching.evaluation import loop_trajectory, read_carmen_corrected, relative_pose_error
+from project4.datasets.carmen import load_carmen
+from project4.geometry import compose, relative
+from project4.scan_matching.evaluation import loop_trajectory, relative_pose_error
 
 
 def test_loop_trajectory_constant_speed_and_tangent_heading():
@@ -40,8 +41,9 @@ def test_carmen_reader_odometry_increments(tmp_path):
     path = tmp_path / 'tiny.log.gz'
     with gzip.open(path, 'wt') as f:
         f.write('\n'.join(lines) + '\n')
-    log = read_carmen_corrected(str(path))
+    c = load_carmen(str(path))
+    log = c.log
     assert log.times.tolist() == [1.0, 2.0]
-    np.testing.assert_allclose(log.odom_delta[1], [0.5, 0.1, 0.1])
-    np.testing.assert_allclose(log.poses[1], [1.4, 2.0, 0.1])
-    assert len(log.scans[0].ranges) == 180 and abs(log.scans[0].angles[0] + np.pi / 2) < 1e-12
+    np.testing.assert_allclose(relative(log.odom_poses[0], log.odom_poses[1]), [0.5, 0.1, 0.1], atol=1e-12)
+    np.testing.assert_allclose(c.reference[1], [1.4, 2.0, 0.1])
+    assert log.beam_count == 180 and abs(log.angles[0] + np.pi / 2 - np.pi / 360) < 1e-12   # centred 1 deg beams

@@ -19,7 +19,7 @@ from project4.control.speed_profile import SpeedProfileConfig
 from project4.geometry import compose, inverse
 from project4.planning.circuit import plan_circuit
 from project4.planning.rrt import PlanningError, RRTConfig, RRTTree, densify
-from project4.planning.smoothing import SmoothingConfig
+from project4.planning.smoothing import PATH_CLEARANCE, SmoothingConfig
 from project4.planning.waypoints import WaypointConfig, WaypointError
 
 
@@ -58,7 +58,7 @@ class MainConfig:
     lookahead_gain: float = 0.35    # [s]
     lookahead_max: float = 2.5      # [m]
     max_steering: float = 0.34      # [rad] steering command limit
-    path_clearance: float = 0.4     # [m] clearance of the smoothed path (at most what the track allows)
+    path_clearance: float = PATH_CLEARANCE  # [m] clearance of the smoothed path (at most what the track allows)
     kappa_max: float = 0.55         # [1/m] curvature limit of the smoothed path
     replan_distance: float = 0.8    # [m] farther from the path than this: plan a detour
     rejoin_distance: float = 3.0    # [m] the detour rejoins the path this far ahead (or 2x, 3x)
@@ -149,9 +149,10 @@ class Drive:
 class LapMission:
     """The state machine; call plan() once, then tick(t, pose) at `rate`."""
 
-    def __init__(self, config: MainConfig, rng=None):
+    def __init__(self, config: MainConfig, rng):
+        """rng: np.random.Generator for the RRT (seed it for a reproducible plan)."""
         self.config = config.validate()
-        self.rng = np.random.default_rng() if rng is None else rng
+        self.rng = rng
         self.state = State.INIT
         self.circuit = None
         self.pursuit = None
@@ -177,7 +178,7 @@ class LapMission:
         cfg = self.config
         try:
             self.circuit = plan_circuit(rot, cfg.start, cfg.waypoint_config(), cfg.rrt_config(),
-                                        cfg.smoothing_config(), self.rng)
+                                        cfg.smoothing_config(), rng=self.rng)
         except (WaypointError, PlanningError) as e:
             self.error = str(e)
             self.state = State.FINISH

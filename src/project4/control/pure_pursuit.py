@@ -134,7 +134,7 @@ class PurePursuit:
         progress = self.laps * self.length + s_near if self.closed else s_near
         v_ref = max(float(speed_now), 0.0)
         ld = float(np.clip(cfg.ld_min + cfg.ld_gain * v_ref, cfg.ld_min, cfg.ld_max))
-        target = self.point_at(s_near + max(ld - 0.0, 0.1))
+        target = self.point_at(s_near + max(ld, 0.1))
         dx, dy = target - pose[:2]
         c, s_ = np.cos(pose[2]), np.sin(pose[2])
         tx, ty = c * dx + s_ * dy, -s_ * dx + c * dy

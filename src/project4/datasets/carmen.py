@@ -12,6 +12,10 @@ The corrected poses are GMapping's trajectory: a reference to compare with, not 
 The front laser (SICK) spans 180 deg with n beams: beam i at -pi/2 + i * pi / (n - 1) for n = 181,
 or pi / n spacing centred for n = 180 / 360 (as CARMEN's laser config); it sits at the base origin
 (robot_frontlaser_offset 0 in these logs).
+
+"No return" readings: the SICK writes them as error codes 81.83 / 81.91 m (intel, csail, freiburg), while
+some loggers clipped them at their own maximum instead (aces: exactly 50 m). load_carmen sets readings at
+or beyond the log's no-return value (no_return_value) to inf: invalid ("no return"), never a wall.
 """
 import gzip
 from typing import NamedTuple
@@ -24,6 +28,9 @@ from project4.geometry import compose, relative
 
 SICK_RANGE_MAX = 80.0   # [m] (readings at or beyond this: no return)
 SICK_RANGE_MIN = 0.0
+SICK_NO_RETURN = 81.83  # [m] the smallest of the SICK's error readings (81.83, 81.91)
+CLIP_MIN = 20.0         # [m] a log's largest reading counts as a logger's clip value only from this range on
+CLIP_MIN_COUNT = 2      # ... and only if it occurs at least this many times exactly
 
 
 class CarmenLog(NamedTuple):
@@ -46,10 +53,29 @@ def beam_angles(n):
     return -np.pi / 2 + inc / 2, inc
 
 
-def load_carmen(path, max_scans=None, laser_offset=0.0):
+def no_return_value(ranges):
+    """The "no return" reading [m] of a log's ranges (any shape): readings >= it carry no return.
+
+    SICK_NO_RETURN if any reading reaches it; else the largest reading if it is a logger's clip value
+    (>= CLIP_MIN and occurring at least CLIP_MIN_COUNT times exactly, as aces' 50 m); else inf (none).
+    """
+    r = np.asarray(ranges, dtype=float)
+    r = r[np.isfinite(r)]
+    if r.size == 0:
+        return np.inf
+    top = float(r.max())
+    if top >= SICK_NO_RETURN:
+        return SICK_NO_RETURN
+    if top >= CLIP_MIN and np.count_nonzero(r == top) >= CLIP_MIN_COUNT:
+        return top
+    return np.inf
+
+
+def load_carmen(path, max_scans=None, laser_offset=0.0, no_return=None):
     """Read a CARMEN log with FLASER + ODOM lines -> CarmenLog (see the module docstring).
 
-    max_scans: keep only the first this many scans. Raises DatasetError (file, line, field) on bad input.
+    max_scans: keep only the first this many scans. no_return [m]: readings at or beyond it become inf
+    (None: no_return_value of the scans read). Raises DatasetError (file, line, field) on bad input.
     """
     poses, times, scans, odom_before = [], [], [], []
     last_odom = None
@@ -94,13 +120,15 @@ def load_carmen(path, max_scans=None, laser_offset=0.0):
     # raw odometry: chain the increments (pose_{k-1} -> odometry just before scan k)
     odom = np.empty_like(reference)
     odom[0] = reference[0]
-    inc = relative(reference[:-1], np.array(odom_before[1:]))
+    inc = relative(reference[:-1], np.array(odom_before[1:]).reshape(-1, 3))
     for k in range(1, len(reference)):  # chaining is sequential by nature
         odom[k] = compose(odom[k - 1], inc[k - 1])
     times = np.array(times)
     times = np.maximum.accumulate(times)  # logger clocks jitter by a few ms
     angle_min, angle_inc = beam_angles(n_beams)
     ranges = np.array(scans)
+    limit = no_return_value(ranges) if no_return is None else float(no_return)
+    ranges[ranges >= limit] = np.inf
     log = LaserLog(times, odom, ranges, angle_min, angle_inc, SICK_RANGE_MIN, SICK_RANGE_MAX,
                    np.array([laser_offset, 0.0, 0.0]), str(path))
     return CarmenLog(log, reference)

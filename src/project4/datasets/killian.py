@@ -21,7 +21,7 @@ import numpy as np
 
 from project4.datasets.errors import DatasetError
 from project4.datasets.laser_log import LaserLog
-from project4.geometry import compose
+from project4.geometry import compose, wrap_angle
 
 MEMBER = 'killian.g2o'
 
@@ -142,7 +142,7 @@ def load_killian(path, max_scans=None):
     odom[0] = reference[0]
     for k in range(1, ids.size):  # chaining is sequential by nature
         odom[k] = compose(odom[k - 1], edges[int(ids[k - 1])])
-    odom[:, 2] = (odom[:, 2] + np.pi) % (2 * np.pi) - np.pi
+    odom[:, 2] = wrap_angle(odom[:, 2])
     times = np.array(stamps)
     if np.any(np.diff(times) < 0):
         bad = int(np.argmax(np.diff(times) < 0))

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from project4.datasets.laser_log import LaserLog, LogFormatError
-from project4.geometry import compose, wrap_angle
+from project4.geometry import compose, wrap_angle, yaw_from_quaternion
 
 DEFAULT_SCAN_TOPIC = '/scan'
 DEFAULT_ODOM_TOPIC = '/odom'
@@ -22,7 +22,7 @@ DEFAULT_BASE_FRAME = 'base_link'
 
 
 def _quaternion_yaw(q):
-    return float(np.arctan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z)))
+    return float(yaw_from_quaternion(q.x, q.y, q.z, q.w))
 
 
 def _stamp(header):

@@ -12,7 +12,7 @@ Returns log p (N,). Costs one ray cast per particle x beam: slower than the like
 """
 import numpy as np
 
-from project4.localization.raycast import RayCaster
+from project4.localization.raycast import GridRayCaster
 
 
 class BeamModel:
@@ -25,7 +25,7 @@ class BeamModel:
         self.z_hit, self.z_short, self.z_max, self.z_rand = map(float, (z_hit, z_short, z_max, z_rand))
         self.sigma_hit = float(sigma_hit)
         self.lambda_short = float(lambda_short)
-        self.caster = RayCaster(occupancy_map, unknown_blocks=True)
+        self.caster = GridRayCaster(occupancy_map, unknown_blocks=True)
 
     @classmethod
     def from_config(cls, occupancy_map, config, **options):

@@ -159,10 +159,6 @@ class LikelihoodFieldModel:
         j += i
         return j
 
-    def endpoint_cells(self, particles, ranges, bearings, laser_pose):
-        """Flat indices (N, B) into the padded table of the endpoints of beams (B,) from particles (N, 3)."""
-        return self.cells(*self.endpoint_coords(particles, ranges, bearings, laser_pose))
-
     def lookup(self, table, u, v):
         """Table values (N, B) at (u, v): the holding cell's (nearest) or bilinear between cell centres."""
         if not self.bilinear:

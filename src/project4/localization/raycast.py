@@ -10,7 +10,7 @@ from scipy import ndimage
 from project4.geometry import compose, inverse
 
 
-class RayCaster:
+class GridRayCaster:
     """Cast rays from (x, y) [m] at angles [rad] (world frame) up to max_range [m] against a map."""
 
     def __init__(self, occupancy_map, unknown_blocks=True):

@@ -16,6 +16,8 @@ jump when KLD-sampling changes that count.
 """
 import numpy as np
 
+from project4.geometry import wrap_angle
+
 
 class RecoveryAverages:
     """w_slow / w_fast of Augmented MCL, in log space."""
@@ -81,4 +83,4 @@ class FreeSpaceSampler:
         v = self._j[k] + rng.random(n)
         x, y = self.map.map_to_world(u, v)
         yaw = self.map.origin[2] + rng.uniform(-np.pi, np.pi, size=n)
-        return np.stack([x, y, (yaw + np.pi) % (2 * np.pi) - np.pi], axis=-1)
+        return np.stack([x, y, wrap_angle(yaw)], axis=-1)

@@ -38,11 +38,11 @@ class Circuit:
 
 
 def plan_circuit(rot: RotatedMap, start, waypoint_config=WaypointConfig(), rrt_config=RRTConfig(),
-                 smoothing_config=SmoothingConfig(), rng=None, smooth=True):
-    """Plan the closed path around the circuit through `start` (x, y, theta). Raises WaypointError or
+                 smoothing_config=SmoothingConfig(), *, rng, smooth=True):
+    """Plan the closed path around the circuit through `start` (x, y, theta); rng: np.random.Generator for the
+    RRT (seed it for a reproducible plan). Raises WaypointError or
     PlanningError (from set_waypoints / plan_through) with a clear message when that is impossible."""
     t0 = time.perf_counter()
-    rng = np.random.default_rng() if rng is None else rng
     wps = set_waypoints(rot, start, waypoint_config)
     collision = rot.dilated(rrt_config.margin)
     traj, times, tree = plan_through(collision, rot.res, rot.map_origin_x, rot.map_origin_y, wps.points,

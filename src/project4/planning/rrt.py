@@ -247,8 +247,8 @@ def densify(trajectory, wheelbase, ds=0.05):
     return np.vstack(out)
 
 
-def plan_through(collision, res, map_origin_x, map_origin_y, waypoints, config=RRTConfig(), rng=None,
-                 bounds=None, guide=None):
+def plan_through(collision, res, map_origin_x, map_origin_y, waypoints, config, rng, bounds=None,
+                 guide=None):
     """Plan from each waypoint to the next and join the segments.
 
     waypoints: (N, 2) positions or (N, 3) poses (a goal's heading must then be met within
@@ -258,9 +258,9 @@ def plan_through(collision, res, map_origin_x, map_origin_y, waypoints, config=R
     then PlanningError. Returns (trajectory (n, 5), per-segment planning times
     [s], last segment's tree). guide: optional closed route (M, 2) [m] through the waypoints (e.g. the loop
     set_waypoints found); each segment samples near the part of it between its two waypoints.
+    config: RRTConfig; rng: np.random.Generator (seed it for a reproducible plan).
     """
     import time
-    rng = np.random.default_rng() if rng is None else rng
     waypoints = np.asarray(waypoints, dtype=float).copy()
     if waypoints.shape[1] > 2:
         waypoints[-1, 2] = np.nan

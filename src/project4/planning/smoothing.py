@@ -16,6 +16,21 @@ from scipy import ndimage
 
 from project4.planning.polyline import closed_curvature, resample_closed
 
+PATH_CLEARANCE = 0.4  # [m] the car's smoothed-path clearance: the one default of MainConfig.path_clearance,
+#                       WaypointConfig.path_clearance and SmoothingConfig.clearance
+
+
+def bilinear(field, u, v):
+    """Sample (nx, ny) `field` at fractional indices (u, v), clamped to the grid."""
+    nx, ny = field.shape
+    u = np.clip(u, 0, nx - 1.001)
+    v = np.clip(v, 0, ny - 1.001)
+    i0 = np.floor(u).astype(int)
+    j0 = np.floor(v).astype(int)
+    fu, fv = u - i0, v - j0
+    return (field[i0, j0] * (1 - fu) * (1 - fv) + field[i0 + 1, j0] * fu * (1 - fv)
+            + field[i0, j0 + 1] * (1 - fu) * fv + field[i0 + 1, j0 + 1] * fu * fv)
+
 
 @dataclass(frozen=True)
 class SmoothingConfig:
@@ -25,7 +40,7 @@ class SmoothingConfig:
     iterations: int = 800
     shorten: float = 0.005     # weight of curve shortening per iteration (<= 0.5)
     bend: float = 0.06         # weight of the curvature term per iteration (<= 1/16)
-    clearance: float = 0.35    # [m] required distance from obstacles
+    clearance: float = PATH_CLEARANCE  # [m] required distance from obstacles
     kappa_max: float = 0.55    # [1/m] curvature limit (tan(max_alpha) / L = 0.62 for the course car)
     resample_every: int = 25
 
@@ -51,22 +66,12 @@ class ClearanceField:
         smooth = ndimage.gaussian_filter(self.dist, 1.0)
         self.gx, self.gy = np.gradient(smooth, self.res)
 
-    def _sample(self, field, u, v):
-        nx, ny = field.shape
-        u = np.clip(u, 0, nx - 1.001)
-        v = np.clip(v, 0, ny - 1.001)
-        i0 = np.floor(u).astype(int)
-        j0 = np.floor(v).astype(int)
-        fu, fv = u - i0, v - j0
-        return (field[i0, j0] * (1 - fu) * (1 - fv) + field[i0 + 1, j0] * fu * (1 - fv)
-                + field[i0, j0 + 1] * (1 - fu) * fv + field[i0 + 1, j0 + 1] * fu * fv)
-
     def __call__(self, points):
         """points (M, 2) [m] -> (clearance (M,) [m], unit gradient (M, 2))."""
         u = points[:, 0] / self.res + self.origin[0]
         v = points[:, 1] / self.res + self.origin[1]
-        d = self._sample(self.dist, u, v)
-        g = np.column_stack([self._sample(self.gx, u, v), self._sample(self.gy, u, v)])
+        d = bilinear(self.dist, u, v)
+        g = np.column_stack([bilinear(self.gx, u, v), bilinear(self.gy, u, v)])
         g /= np.maximum(np.hypot(g[:, 0], g[:, 1]), 1e-9)[:, None]
         return d, g
 

@@ -31,7 +31,7 @@ from scipy.sparse.csgraph import dijkstra
 
 from project4.planning.map_rotation import RotatedMap
 from project4.planning.polyline import closed_curvature, resample_closed
-from project4.planning.smoothing import ClearanceField, SmoothingConfig, smooth_closed_path
+from project4.planning.smoothing import PATH_CLEARANCE, ClearanceField, SmoothingConfig, bilinear, smooth_closed_path
 
 
 class WaypointError(RuntimeError):
@@ -54,7 +54,7 @@ class WaypointConfig:
     turn_step: float = 1.0             # [rad] heading change between waypoints in curves
     smooth_window: float = 0.5         # moving-average window applied to the raw loop
     smooth: bool = True                # smooth the loop (clearance and curvature limits) before placing waypoints
-    path_clearance: float = 0.35       # clearance kept by the smoothed loop (at most what the raw loop has)
+    path_clearance: float = PATH_CLEARANCE  # [m] clearance kept by the smoothed loop (at most what the raw loop has)
     kappa_max: float = 0.55            # [1/m] curvature limit of the smoothed loop (car: tan(0.2) / 0.325 = 0.62)
 
     def validate(self):
@@ -97,18 +97,6 @@ def clearance_map(rot: RotatedMap, speckle_area=0.02):
     padded = np.pad(~obstacles, 1, constant_values=False)
     dist = ndimage.distance_transform_edt(padded)[1:-1, 1:-1] * rot.res
     return obstacles, dist
-
-
-def _bilinear(field, u, v):
-    """Sample (nx, ny) `field` at fractional indices (u, v), clamped to the grid."""
-    nx, ny = field.shape
-    u = np.clip(u, 0, nx - 1.001)
-    v = np.clip(v, 0, ny - 1.001)
-    i0 = np.floor(u).astype(int)
-    j0 = np.floor(v).astype(int)
-    fu, fv = u - i0, v - j0
-    return (field[i0, j0] * (1 - fu) * (1 - fv) + field[i0 + 1, j0] * fu * (1 - fv)
-            + field[i0, j0 + 1] * (1 - fu) * fv + field[i0 + 1, j0 + 1] * fu * fv)
 
 
 def find_loop(rot: RotatedMap, start, config=WaypointConfig(), saturation=None):
@@ -230,7 +218,7 @@ def find_loop(rot: RotatedMap, start, config=WaypointConfig(), saturation=None):
     loop = resample_closed(loop, rot.res * 2)
     loop = np.vstack([[x0, y0], loop[1:]])
     u, v = loop[:, 0] / rot.res + rot.map_origin_x, loop[:, 1] / rot.res + rot.map_origin_y
-    return loop, _bilinear(dist, u, v)
+    return loop, bilinear(dist, u, v)
 
 
 def _smooth_closed(points, window):

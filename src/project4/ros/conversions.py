@@ -5,6 +5,7 @@ import numpy as np
 from geometry_msgs.msg import Pose, Quaternion, TransformStamped
 from nav_msgs.msg import MapMetaData, OccupancyGrid
 
+from project4.geometry import yaw_from_quaternion
 from project4.maps import OccupancyMap
 
 
@@ -25,7 +26,7 @@ def yaw_to_quaternion(yaw):
 
 def quaternion_to_yaw(q):
     """geometry_msgs/Quaternion -> yaw [rad] (rotation about z)."""
-    return float(np.arctan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z)))
+    return float(yaw_from_quaternion(q.x, q.y, q.z, q.w))
 
 
 def pose_to_array(pose):
@@ -58,10 +59,15 @@ def array_to_transform(xyt, parent, child, stamp):
     return msg
 
 
-def covariance_3x3_to_6x6(cov):
-    """(x, y, theta) covariance (3, 3) -> the 36-element row-major list of a ROS pose covariance."""
+def covariance_3x3_to_6x6(cov, unobserved=0.0):
+    """(x, y, theta) covariance (3, 3) -> the 36-element row-major list of a ROS pose covariance.
+
+    Also packs a planar twist covariance (vx, vy, wz). unobserved: the z, roll, pitch variances
+    (e.g. 1e6 for "not estimated"); their other entries stay 0.
+    """
     cov = np.asarray(cov, dtype=float)
     out = np.zeros((6, 6))
+    out[2, 2] = out[3, 3] = out[4, 4] = unobserved
     idx = np.array([0, 1, 5])
     out[np.ix_(idx, idx)] = cov
     return out.ravel().tolist()

@@ -28,8 +28,10 @@ from project4.maps import MapError, load_map
 from project4.planning.map_rotation import RotatedMap
 from project4.ros.conversions import array_to_pose, pose_to_array, transform_to_array
 from project4.ros.params import load_config_or_exit
+from project4.ros.throttle import ThrottledLog
 
 DRIVE_TOPIC = '/vesc/high_level/ackermann_cmd_mux/input/nav_0'
+WARN_PERIOD = 2.0  # [s] between repeats of one kind of warning
 
 
 def path_msg(points, frame, stamp):
@@ -86,6 +88,7 @@ class MainNode:
 
     def __init__(self, config: MainConfig):
         self.config = config
+        self._warn = ThrottledLog('slam_main', WARN_PERIOD)
         seed = None if config.random_seed < 0 else config.random_seed
         self.mission = LapMission(config, np.random.default_rng(seed))
         self.extrapolator = PoseExtrapolator()
@@ -102,8 +105,9 @@ class MainNode:
         self._published_state = None
         self._result_sent = False
 
-    def warn(self, text):
-        rospy.logwarn_throttle(2.0, f'slam_main: {text}')
+    def warn(self, text, key):
+        """A warning, throttled to one per WARN_PERIOD [s] per key (the kind of message)."""
+        self._warn(text, key)
 
     def odom_pose(self, stamp):
         """odom -> base_link at stamp (rospy.Time(0): latest) as (3,), or None."""
@@ -116,16 +120,17 @@ class MainNode:
     def on_amcl(self, msg):
         pose = pose_to_array(msg.pose.pose)
         if not np.isfinite(pose).all():
-            self.warn('non-finite /amcl_pose: message dropped')
+            self.warn('non-finite /amcl_pose: message dropped', 'amcl_nan')
             return
         if msg.header.frame_id and msg.header.frame_id.lstrip('/') != self.config.map_frame:
-            self.warn(f'/amcl_pose in frame {msg.header.frame_id!r}, expected {self.config.map_frame!r}: dropped')
+            self.warn(f'/amcl_pose in frame {msg.header.frame_id!r}, expected {self.config.map_frame!r}: dropped',
+                      'amcl_frame')
             return
         odom = self.odom_pose(msg.header.stamp)
         if odom is None:
             odom = self.odom_pose(rospy.Time(0))
             if odom is not None:
-                self.warn('no odom -> base_link at the AMCL stamp: using the latest')
+                self.warn('no odom -> base_link at the AMCL stamp: using the latest', 'odom_latest')
         self.extrapolator.on_amcl(pose, odom)
         self.last_amcl = rospy.get_time()
 
@@ -195,11 +200,11 @@ class MainNode:
             if self.last_amcl is not None and t - self.last_amcl <= self.config.pose_timeout:
                 pose = self.extrapolator.current(self.odom_pose(rospy.Time(0)))
             elif self.mission.state == State.RUNNING and self.last_amcl is not None:
-                self.warn(f'no /amcl_pose for {t - self.last_amcl:.1f} s: stopped')
+                self.warn(f'no /amcl_pose for {t - self.last_amcl:.1f} s: stopped', 'amcl_timeout')
             try:
                 drive = self.mission.tick(t, pose)
             except (ValueError, FloatingPointError) as e:  # a bad pose: stop this tick, keep running
-                self.warn(f'control step failed ({e}): stop')
+                self.warn(f'control step failed ({e}): stop', 'control')
                 drive = None
             if drive is None:
                 drive = Drive(0.0, 0.0, self.config.a_decel)
@@ -210,7 +215,7 @@ class MainNode:
             try:
                 rate.sleep()
             except rospy.ROSTimeMovedBackwardsException:
-                self.warn('time moved backwards')
+                self.warn('time moved backwards', 'time_backwards')
             except rospy.ROSInterruptException:
                 break
 

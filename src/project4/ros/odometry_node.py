@@ -24,12 +24,14 @@ _WARNINGS = {
 }
 
 
+NOT_ESTIMATED = 1e6  # variance published for what the wheels do not measure (vy, z, roll, pitch)
+
+
 def twist_covariance_6x6(cov2):
     """(v, w) covariance (2, 2) -> the 36 values of a ROS twist covariance (vx, ..., wz); others large."""
-    out = np.diag([0.0, 1e6, 1e6, 1e6, 1e6, 0.0])
-    idx = np.array([0, 5])
-    out[np.ix_(idx, idx)] = cov2
-    return out.ravel().tolist()
+    cov3 = np.diag([0.0, NOT_ESTIMATED, 0.0])            # (vx, vy, wz): no lateral velocity measured
+    cov3[np.ix_([0, 2], [0, 2])] = cov2
+    return covariance_3x3_to_6x6(cov3, unobserved=NOT_ESTIMATED)
 
 
 class OdometryNode:
@@ -84,9 +86,7 @@ class OdometryNode:
         odom.child_frame_id = cfg.base_frame
         odom.pose.pose = array_to_pose(step.pose)
         cov = step.covariance + np.diag([1e-9, 1e-9, 1e-9])
-        full = np.asarray(covariance_3x3_to_6x6(cov)).reshape(6, 6)
-        full[2, 2] = full[3, 3] = full[4, 4] = 1e6          # z, roll, pitch: not estimated
-        odom.pose.covariance = full.ravel().tolist()
+        odom.pose.covariance = covariance_3x3_to_6x6(cov, unobserved=NOT_ESTIMATED)   # z, roll, pitch
         odom.twist.twist.linear.x = step.linear_velocity
         odom.twist.twist.angular.z = step.angular_velocity
         odom.twist.covariance = twist_covariance_6x6(self.reckoner.twist_covariance())

@@ -25,24 +25,21 @@ from nav_msgs.msg import Odometry
 from sensor_msgs.msg import Imu, LaserScan
 from std_msgs.msg import String
 
-from project4.ros.conversions import array_to_pose, array_to_transform, pose_to_array, scan_to_data, \
-    transform_to_array
+from project4.ros.conversions import array_to_pose, array_to_transform, covariance_3x3_to_6x6, pose_to_array, \
+    scan_to_data, transform_to_array
 from project4.ros.params import load_config_or_exit
 from project4.scan_matching.config import ACCEPTED_WITHOUT_EFFECT, LaserScanMatcherConfig
 from project4.scan_matching.keyframe_odometry import FALLBACK, REINITIALISED, RESET, SKIPPED, KeyframeOdometry
 from project4.scan_matching.prediction_inputs import PoseBuffer, YawRateBuffer
 
 WARN_PERIOD = 5.0  # [s] between repeats of one warning
+NOT_ESTIMATED = 1e6  # variance published for z, roll, pitch (and the cap of the twist variances)
 
 
 def pose_covariance_36(cov3, cfg):
     """(x, y, yaw) covariance (3, 3) + the configured floors -> 36 row-major values (z, roll, pitch 1e6)."""
-    full = np.zeros((6, 6))
-    idx = np.array([0, 1, 5])
-    full[np.ix_(idx, idx)] = cov3
-    full[np.diag_indices(6)] += np.concatenate([cfg.position_covariance, cfg.orientation_covariance])
-    full[2, 2] = full[3, 3] = full[4, 4] = 1e6
-    return full.ravel().tolist()
+    floors = np.diag([cfg.position_covariance[0], cfg.position_covariance[1], cfg.orientation_covariance[2]])
+    return covariance_3x3_to_6x6(np.asarray(cov3, dtype=float) + floors, unobserved=NOT_ESTIMATED)
 
 
 class ScanMatcherNode:
@@ -185,10 +182,8 @@ class ScanMatcherNode:
             v = update.velocity
             odom.twist.twist.linear.x, odom.twist.twist.linear.y = float(v[0]), float(v[1])
             odom.twist.twist.angular.z = float(v[2])
-            tw = np.diag([0.0, 0.0, 1e6, 1e6, 1e6, 0.0])
-            idx = np.array([0, 1, 5])
-            tw[np.ix_(idx, idx)] = np.minimum(update.twist_covariance, 1e6)
-            odom.twist.covariance = tw.ravel().tolist()
+            odom.twist.covariance = covariance_3x3_to_6x6(np.minimum(update.twist_covariance, NOT_ESTIMATED),
+                                                          unobserved=NOT_ESTIMATED)
             self.odom_pub.publish(odom)
 
     def publish_diagnostics(self, _event=None):

@@ -32,6 +32,7 @@ from std_srvs.srv import Empty, EmptyResponse
 from project4.maps import MapError, load_map
 from project4.ros.conversions import array_to_pose, array_to_transform
 from project4.ros.params import load_config_or_exit
+from project4.ros.throttle import ThrottledLog
 from project4.sim.config import SimulatorConfig
 from project4.sim.sensors import WHEEL_NAMES
 from project4.sim.simulator import Collision, EncoderReading, GroundTruth, ImuReading, Scan, Simulator
@@ -48,6 +49,7 @@ class SimulatorNode:
 
     def __init__(self, config: SimulatorConfig, occupancy_map, rng):
         self.config = config
+        self._warn = ThrottledLog('simulator', WARN_PERIOD)
         self.sim = Simulator(config, occupancy_map, rng)
         self.lock = threading.Lock()
         self.clock_pub = rospy.Publisher('/clock', Clock, queue_size=10)
@@ -70,8 +72,9 @@ class SimulatorNode:
                       f'lidar segments; start {tuple(self.sim.start_pose)}; real_time_factor '
                       f'{config.real_time_factor:g}')
 
-    def warn(self, text):
-        rospy.logwarn_throttle_identical(WARN_PERIOD, f'simulator: {text}')
+    def warn(self, text, key):
+        """A warning, throttled to one per WARN_PERIOD [s] per key (the kind of message: texts carry numbers)."""
+        self._warn(text, key)
 
     # ---- callbacks (any thread)
     def on_command(self, msg):
@@ -79,7 +82,7 @@ class SimulatorNode:
         with self.lock:
             result = self.sim.command(d.speed, d.steering_angle, d.acceleration, d.steering_angle_velocity)
         if result.warning:
-            self.warn(result.warning)
+            self.warn(result.warning, 'command_clamped' if result.accepted else 'command_dropped')
 
     def on_teleport(self, msg):
         with self.lock:
@@ -90,7 +93,7 @@ class SimulatorNode:
             rospy.loginfo(f'simulator: teleported to ({msg.x:.2f}, {msg.y:.2f}, {msg.theta:.2f})')
         else:
             self.warn(f'teleport to ({msg.x}, {msg.y}, {msg.theta}) refused: not finite or the car would '
-                      f'overlap a wall')
+                      f'overlap a wall', 'teleport')
 
     def on_reset(self, _request):
         with self.lock:
@@ -194,13 +197,13 @@ class SimulatorNode:
             except rospy.ROSException as err:  # shutting down mid-publish
                 if rospy.is_shutdown():
                     break
-                self.warn(f'publish failed: {err}')
+                self.warn(f'publish failed: {err}', 'publish')
             if rtf > 0:
                 delay = wall0 + (t - sim0) / rtf - time.monotonic()
                 if delay > 0:
                     time.sleep(delay)
                 elif delay < -0.5:
-                    self.warn(f'cannot keep real_time_factor {rtf:g}: running as fast as possible')
+                    self.warn(f'cannot keep real_time_factor {rtf:g}: running as fast as possible', 'real_time')
                     wall0, sim0 = time.monotonic(), t
 
 

@@ -171,55 +171,6 @@ def format_result(name, r):
             f'{r.scans_per_second:6.1f} scans/s | fallbacks {r.fallbacks} | degenerate {r.degenerate}')
 
 
-class CarmenLog(NamedTuple):
-    """FLASER scans of a CARMEN "corrected" log: times (K,) [s], corrected laser poses (K, 3) (SLAM-corrected:
-    the reference), scans (list of Scan, 180 beams over -90..90 deg), odom_delta (K, 3) wheel-odometry
-    motion since the previous scan (row 0 zero)."""
-    times: np.ndarray
-    poses: np.ndarray
-    scans: list
-    odom_delta: np.ndarray
-
-
-def read_carmen_corrected(path, range_max=40.0):
-    """Read a CARMEN corrected log (.log or .log.gz) into a CarmenLog (a minimal private reader).
-
-    In these logs each FLASER line carries the corrected pose, and the ODOM lines after a scan restart at
-    that pose and then move by odometry, so the last ODOM before scan k+1 gives the odometry motion since
-    scan k. Readings >= range_max [m] (the SICK's "no return" values 50 / 81.83) are invalid.
-    """
-    import gzip
-    opener = gzip.open if str(path).endswith('.gz') else open
-    times, poses, ranges, odom_before = [], [], [], []
-    last_odom = None
-    with opener(path, 'rt') as f:
-        for lineno, line in enumerate(f, 1):
-            parts = line.split()
-            if not parts:
-                continue
-            if parts[0] == 'ODOM' and len(parts) >= 4:
-                last_odom = np.array([float(v) for v in parts[1:4]])
-            elif parts[0] == 'FLASER':
-                n = int(parts[1])
-                if len(parts) < n + 9:
-                    raise ValueError(f'{path}:{lineno}: FLASER with {n} beams has only {len(parts)} fields')
-                ranges.append(np.array(parts[2:2 + n], dtype=float))
-                poses.append(np.array(parts[2 + n:5 + n], dtype=float))
-                times.append(float(parts[8 + n]))
-                odom_before.append(last_odom)
-    if not times:
-        raise ValueError(f'{path}: no FLASER line')
-    poses = np.array(poses)
-    odom = np.zeros((len(times), 3))
-    for k in range(1, len(times)):
-        if odom_before[k] is not None:
-            odom[k] = relative(poses[k - 1], odom_before[k])
-    n = len(ranges[0])
-    angles = np.linspace(-np.pi / 2, np.pi / 2, n) if n == 181 else -np.pi / 2 + np.arange(n) * np.pi / n
-    scans = [Scan(r, angles, 0.0, range_max) for r in ranges]
-    return CarmenLog(np.array(times), poses, scans, odom)
-
-
 def relative_pose_error(reference, estimate, segment=10.0):
     """Errors of the motion over every path segment of `segment` [m] (reference path length).
 

@@ -28,6 +28,7 @@ from typing import NamedTuple
 import numpy as np
 from scipy.special import erfinv
 
+from project4.geometry import wrap_angle
 from project4.scan_matching.correspondences import find_correspondences
 
 
@@ -130,7 +131,7 @@ def match(reference, points, guess, config, guess_std=None):
         if not np.all(np.isfinite(step)):
             return _failed(guess, 'diverged', it, len(qi))
         x = x + step
-        x[2] = (x[2] + np.pi) % (2.0 * np.pi) - np.pi
+        x[2] = wrap_angle(x[2])
         if np.hypot(step[0], step[1]) < config.epsilon_xy and abs(step[2]) < config.epsilon_theta:
             converged = True
             break

@@ -20,6 +20,7 @@ import math
 import Box2D
 import numpy as np
 
+from project4.geometry import wrap_angle
 from project4.sim.config import SimulatorConfig
 
 
@@ -68,7 +69,7 @@ class Car:
     def pose(self):
         """(3,) base_link pose (x [m], y [m], yaw [rad]) in the world frame."""
         p = self.body.position
-        return np.array([p[0], p[1], (self.body.angle + math.pi) % (2.0 * math.pi) - math.pi])
+        return np.array([p[0], p[1], float(wrap_angle(self.body.angle))])
 
     def base_velocity(self):
         """(vx, vy, wz): base_link velocity [m/s] in the body frame and yaw rate [rad/s]."""

@@ -23,6 +23,7 @@ from geometry_msgs.msg import Pose2D, PoseWithCovarianceStamped
 from nav_msgs.msg import Odometry
 from std_srvs.srv import Empty
 
+from project4.control.pure_pursuit import PurePursuit, PurePursuitConfig
 from project4.geometry import wrap_angle
 from project4.maps.course_track import centerline
 from project4.ros.conversions import pose_to_array
@@ -54,6 +55,9 @@ class AmclRecoveryCheck(unittest.TestCase):
         cls.lock = threading.Lock()
         cls.truth, cls.poses = [], []
         cls.line = centerline(SPACING)
+        cls.pursuit = PurePursuit(cls.line, PurePursuitConfig(wheelbase=WHEELBASE, ld_min=LOOKAHEAD, ld_gain=0.0,
+                                                              ld_max=LOOKAHEAD, max_steering=MAX_STEER))
+        cls.steered = None      # the last pose steered from (a jump beyond JUMP resets the pursuit)
         cls.events, cls.failure = {}, None
         rospy.Subscriber('/ground_truth/odom', Odometry, cls.on_truth, queue_size=100)
         rospy.Subscriber('/amcl_pose', PoseWithCovarianceStamped, cls.on_pose, queue_size=100)
@@ -92,12 +96,10 @@ class AmclRecoveryCheck(unittest.TestCase):
     @classmethod
     def steer(cls, pose):
         """Pure pursuit on the centre line from map pose (x, y, yaw): steering angle [rad]."""
-        d = np.hypot(cls.line[:, 0] - pose[0], cls.line[:, 1] - pose[1])
-        k = int(np.argmin(d))
-        goal = cls.line[(k + int(LOOKAHEAD / SPACING)) % len(cls.line)]
-        dx, dy = goal[0] - pose[0], goal[1] - pose[1]
-        alpha = wrap_angle(np.arctan2(dy, dx) - pose[2])
-        return float(np.clip(np.arctan2(2.0 * WHEELBASE * np.sin(alpha), np.hypot(dx, dy)), -MAX_STEER, MAX_STEER))
+        if cls.steered is not None and np.hypot(*(pose[:2] - cls.steered[:2])) > JUMP:
+            cls.pursuit.reset(pose)
+        cls.steered = pose
+        return cls.pursuit.command(pose, SPEED).steering
 
     @classmethod
     def drive_until(cls, done):
