@@ -213,6 +213,12 @@ class AmclNode:
         if n == 0:
             rospy.logwarn_throttle(WARN_PERIOD, 'amcl: empty scan ignored')
             return
+        if msg.angle_increment != 0.0:
+            spanned = int(round((msg.angle_max - msg.angle_min) / msg.angle_increment)) + 1
+            if abs(spanned - n) > 1:
+                rospy.logwarn_throttle(WARN_PERIOD, f'amcl: scan has {n} ranges but its angles span {spanned} '
+                                                    'beams; malformed scan ignored')
+                return
         if self.last_count is not None and n != self.last_count:
             rospy.logwarn_throttle(WARN_PERIOD, f'amcl: scan size changed from {self.last_count} to {n} ranges')
         self.last_count = n
