@@ -15,7 +15,9 @@ unknown model type or an impossible value stops the node at start with one clear
 
 Bad input never kills the node: NaN-only or empty scans, a changing number of ranges, a missing tf and
 time going backwards (a bag looping: the tf buffer is cleared and the odometry reference reset) each
-give a throttled warning, and the scan is skipped or used as far as it is valid.
+give a throttled warning, and the scan is skipped or used as far as it is valid. "Backwards" is judged
+against the latest scan whose odom tf was found, so one scan stamped in the future without tf does not
+reset the filter.
 """
 import threading
 
@@ -208,7 +210,7 @@ class AmclNode:
             self.filter.reset_odometry()
             self.latest_map_to_odom = None
             self.last_cloud_time = None
-        self.last_stamp = t
+            self.last_stamp = t     # the new timeline starts here, whether or not this scan can be used
         n = len(msg.ranges)
         if n == 0:
             rospy.logwarn_throttle(WARN_PERIOD, 'amcl: empty scan ignored')
@@ -232,6 +234,11 @@ class AmclNode:
         odom = self.lookup(c.odom_frame_id, c.base_frame_id, stamp, TF_TIMEOUT)
         if odom is None:
             return
+        # Only a scan that tf can place in time moves the clock on: a single scan stamped in the future
+        # (no tf for it) must not make the next good scans look like time going backwards, whose reset
+        # (tf buffer cleared, odometry reference taken again a scan or two later) loses the motion
+        # driven meanwhile (0.4 m at 0.8 m/s in test/rostest/extended/amcl_bad_input_accuracy.test).
+        self.last_stamp = t
         try:
             result = self.filter.update(odom, np.asarray(msg.ranges, dtype=np.float64), msg.angle_min,
                                         msg.angle_increment, msg.range_min, msg.range_max, laser)

@@ -22,7 +22,7 @@ from sensor_msgs.msg import LaserScan
 from std_srvs.srv import Empty
 
 from project4.geometry import compose, inverse
-from project4.localization.raycast import GridRayCaster
+from project4.sim.lidar import RayCaster
 from project4.maps import load_map
 from project4.ros.conversions import array_to_transform, pose_to_array
 
@@ -36,9 +36,8 @@ class AmclCheck(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
         rospy.init_node('amcl_check')
-        # Scans from AMCL's own grid view of the map. With the exact wall geometry (project4.sim.lidar) the
-        # filter ends 0.40 m off along the top straight after the bad-input phase (issue #3, open).
-        cls.caster = GridRayCaster(load_map(rospy.get_param('~map')))
+        # Scans from the exact wall geometry (the simulator's caster), not AMCL's own grid view.
+        cls.caster = RayCaster.from_map(load_map(rospy.get_param('~map')))
         cls.scan_pub = rospy.Publisher('/scan', LaserScan, queue_size=5)
         cls.tf = tf2_ros.TransformBroadcaster()
         cls.buffer = tf2_ros.Buffer()
@@ -64,7 +63,7 @@ class AmclCheck(unittest.TestCase):
         if ranges is None:
             lp = compose(pose, LASER)
             angles = ANGLE_MIN + msg.angle_increment * np.arange(N_BEAMS)
-            r = self.caster.cast(lp[0], lp[1], lp[2] + angles, 10.0) + 0.01 * self.rng.standard_normal(N_BEAMS)
+            r = self.caster.cast_rays(lp[:2], lp[2] + angles, 10.0) + 0.01 * self.rng.standard_normal(N_BEAMS)
             r[r >= 10.0] = np.inf
             ranges = r
         msg.ranges = [float(v) for v in ranges]
@@ -124,10 +123,7 @@ class AmclCheck(unittest.TestCase):
         with self.lock:
             n_after = len(self.poses)
         self.assertGreater(n_after, n_before + 10, 'amcl stopped publishing after bad input')
-        if rospy.get_param('~check_accuracy_after_bad_input', False):
-            # Fails today: after the time jump the pose stays ~0.4 m behind along the top straight
-            # (test/rostest/extended/amcl_bad_input_accuracy.test; issue #3).
-            self.assertLess(self.latest_error(), 0.2)
+        self.assertLess(self.latest_error(), 0.2)   # no motion lost to the time jumps
         for name in ('/request_nomotion_update', '/global_localization'):
             rospy.wait_for_service(name, timeout=5.0)
             rospy.ServiceProxy(name, Empty)()
