@@ -88,29 +88,27 @@ class DistanceField:
         self.wall_normal[rj0:rj1, ri0:ri1] = nrm[lj, li]
         self.wall_point[rj0:rj1, ri0:ri1] = ctr[lj, li]
 
-    def nearest_normals(self, xy):
-        """(unit normal (..., 2), line point (..., 2) [m]) of the line fitted to the walls around the nearest wall
-        cell of points xy (..., 2) [m] (map frame); the normal is NaN where that wall is not locally straight,
-        or there is none within the cap."""
+    def _nearest_cell(self, xy):
+        """(flat index (...,) of the cell under xy (..., 2) [m], 0 outside; found (...,): a wall cell is near)."""
         xy = np.asarray(xy, dtype=float)
         h, w = self.shape
         i = np.floor((xy[..., 0] - self.origin[0]) / self.resolution).astype(np.int64)
         j = np.floor((xy[..., 1] - self.origin[1]) / self.resolution).astype(np.int64)
         inside = (i >= 0) & (j >= 0) & (i < w) & (j < h)
         lin = np.where(inside, j * w + i, 0)
-        found = inside & (self.nearest.reshape(-1)[lin] >= 0)
+        return lin, inside & (self.nearest.reshape(-1)[lin] >= 0)
+
+    def nearest_normals(self, xy):
+        """(unit normal (..., 2), line point (..., 2) [m]) of the line fitted to the walls around the nearest wall
+        cell of points xy (..., 2) [m] (map frame); the normal is NaN where that wall is not locally straight,
+        or there is none within the cap."""
+        lin, found = self._nearest_cell(xy)
         return (np.where(found[..., None], self.wall_normal.reshape(-1, 2)[lin], np.nan),
                 self.wall_point.reshape(-1, 2)[lin])
 
     def nearest_points(self, xy):
         """(mean hit point (..., 2) [m] of the nearest wall cell, found (...,) bool) for points xy (..., 2) [m]."""
-        xy = np.asarray(xy, dtype=float)
-        h, w = self.shape
-        i = np.floor((xy[..., 0] - self.origin[0]) / self.resolution).astype(np.int64)
-        j = np.floor((xy[..., 1] - self.origin[1]) / self.resolution).astype(np.int64)
-        inside = (i >= 0) & (j >= 0) & (i < w) & (j < h)
-        lin = np.where(inside, j * w + i, 0)
-        found = inside & (self.nearest.reshape(-1)[lin] >= 0)
+        lin, found = self._nearest_cell(xy)
         return self.mean_xy.reshape(-1, 2)[lin], found
 
     def distance(self, xy, normals=None):

@@ -32,9 +32,9 @@ from std_srvs.srv import Empty, EmptyResponse
 
 from project4.localization import AmclConfig, AmclFilter
 from project4.ros.conversions import (array_to_pose, array_to_transform, covariance_3x3_to_6x6,
-                                      covariance_6x6_to_3x3, msg_to_occupancy_map, pose_to_array,
-                                      transform_to_array)
+                                      covariance_6x6_to_3x3, msg_to_occupancy_map, pose_to_array)
 from project4.ros.params import load_config_or_exit
+from project4.ros.tf_lookup import lookup_pose
 
 WARN_PERIOD = 5.0       # [s] between repeats of one warning
 TF_TIMEOUT = 0.3        # [s] (ROS time) wait for the odom tf at a scan's stamp: the scan matcher's tf for
@@ -183,13 +183,10 @@ class AmclNode:
 
     def lookup(self, target, source, stamp, timeout):
         """(3,) pose of `source` in `target` at stamp, or None (with a throttled warning)."""
-        try:
-            t = self.tf_buffer.lookup_transform(target, source, stamp, rospy.Duration(timeout))
-        except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException,
-                tf2_ros.TransformException) as e:
-            rospy.logwarn_throttle(WARN_PERIOD, f'amcl: no tf {target} -> {source}: {e}')
-            return None
-        return transform_to_array(t)
+        pose, error = lookup_pose(self.tf_buffer, target, source, stamp, timeout)
+        if pose is None:
+            rospy.logwarn_throttle(WARN_PERIOD, f'amcl: no tf {target} -> {source}: {error}')
+        return pose
 
     def on_scan(self, msg):
         self.last_scan_wall = rospy.get_time()

@@ -33,8 +33,9 @@ from project4.maps import save_map
 from project4.mapping.slam import ParticleSlam, SlamInputError
 from project4.mapping.slam_config import SLAM_PARAM_ALIASES, SlamConfig
 from project4.ros.conversions import array_to_pose, array_to_transform, map_metadata, occupancy_map_to_msg, \
-    scan_to_data, transform_to_array
+    scan_to_data
 from project4.ros.params import load_config_or_exit
+from project4.ros.tf_lookup import lookup_pose
 
 WARN_PERIOD = 5.0   # [s] between repeats of one warning
 TF_TIMEOUT = 1.0    # [s] to wait for odom -> base at a scan's time (the odometry may lag under load)
@@ -89,13 +90,10 @@ class SlamNode:
                          if config.transform_publish_period > 0 else None)
 
     def lookup(self, target, source, stamp):
-        try:
-            t = self.tf_buffer.lookup_transform(target, source, stamp, rospy.Duration(TF_TIMEOUT))
-        except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException,
-                tf2_ros.TransformException) as e:
-            rospy.logwarn_throttle(WARN_PERIOD, f'slam: no tf {target} -> {source}: {e}')
-            return None
-        return transform_to_array(t)
+        pose, error = lookup_pose(self.tf_buffer, target, source, stamp, TF_TIMEOUT)
+        if pose is None:
+            rospy.logwarn_throttle(WARN_PERIOD, f'slam: no tf {target} -> {source}: {error}')
+        return pose
 
     def on_scan(self, msg):
         c = self.config
