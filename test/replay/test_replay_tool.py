@@ -22,9 +22,9 @@ def test_param_parsing():
     tool = _load_tool()
     assert tool.parse_params(['max_particles=300', 'laser_sigma_hit=0.1', 'do_beamskip=true']) == \
         {'max_particles': 300, 'laser_sigma_hit': 0.1, 'do_beamskip': True}
-    with pytest.raises(SystemExit, match='expected name=value with name an amcl parameter'):
+    with pytest.raises(SystemExit, match='unknown AmclConfig parameter no_such_param'):
         tool.parse_params(['no_such_param=1'])
-    with pytest.raises(SystemExit, match='is not a valid int'):
+    with pytest.raises(SystemExit, match='max_particles: expected int'):
         tool.parse_params(['max_particles=many'])
 
 

@@ -10,6 +10,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from project4.config_values import config_from_values
 from project4.evaluation.metrics import (HOLD, JUMP_THRESHOLD, MIN_CLUSTER_WEIGHT, NEAR_WALL_TOLERANCE,
                                          STD_THRESHOLD, cloud_position_std, cluster_position_std,
                                          concentrated_spread, convergence, log_near_wall_share)
@@ -37,7 +38,7 @@ TURTLEBOT4_INITIAL_STD = (0.5, 0.5, 0.25)  # [m, m, rad]
 
 def make_config(base, **overrides):
     """AmclConfig from a parameter dict (WEAN_PARAMS, TURTLEBOT4_PARAMS) and overrides, validated."""
-    return AmclConfig(**dict(base, **overrides)).validate()
+    return config_from_values(AmclConfig, dict(base, **overrides))
 
 
 class ReplayResult(NamedTuple):
