@@ -8,6 +8,7 @@ import time
 
 import numpy as np
 
+from project4.control.mission import MainConfig
 from project4.control.speed_profile import SpeedProfileConfig, lap_time
 from project4.maps import load_map
 from project4.planning.circuit import plan_circuit
@@ -26,7 +27,7 @@ def maps():
         return
     import tempfile
     tmp = tempfile.mkdtemp()
-    for seed in (1, 2, 3):
+    for seed in range(1, 11):
         track = generate_track(np.random.default_rng(seed), TrackConfig())
         yield f'make_track seed {seed}', track.save(os.path.join(tmp, f't{seed}')), tuple(track.start_pose)
 
@@ -34,25 +35,28 @@ def maps():
 def main():
     car = SpeedProfileConfig(v_max=5.0, a_lat_max=0.9 * 9.81, a_accel=4.0, a_decel=6.0)
     drive = SpeedProfileConfig()  # slam_main's limits
+    limit = MainConfig().kappa_limit
     for name, path, start in maps():
         if not os.path.exists(path):
             print(f'{name}: missing, skipped')
             continue
         rot = RotatedMap.from_occupancy(load_map(path))
+        margin = MainConfig().margin * rot.res
         t0 = time.perf_counter()
         wp = set_waypoints(rot, start)
         t_wp = time.perf_counter() - t0
-        segs, totals = [], []
+        segs, totals, kmax, cmin = [], [], 0.0, np.inf
         for seed in range(5):
             c = plan_circuit(rot, start, rng=np.random.default_rng(seed))
             segs.extend(c.segment_times)
             totals.append(c.planning_time)
+            kmax, cmin = max(kmax, float(np.abs(c.kappa).max())), min(cmin, float(c.clearance.min()))
         planned, length = lap_time(c.path, drive)
         ref, ref_len = lap_time(centre_line(rot, start), car)
         print(f'{name}: {len(wp.points)} waypoints in {1000 * t_wp:.0f} ms; RRT segment median '
               f'{1000 * np.median(segs):.1f} ms, max {1000 * np.max(segs):.1f} ms ({len(segs)} segments); '
-              f'plan_circuit median {np.median(totals):.2f} s; path {length:.1f} m, max |kappa| '
-              f'{np.abs(c.kappa).max():.2f} 1/m, min clearance {c.clearance.min():.2f} m, smoothed {c.smoothed}; '
+              f'plan_circuit median {np.median(totals):.2f} s; path {length:.1f} m, max |kappa| {kmax:.3f} 1/m '
+              f'(limit {limit:.3f}), min clearance {cmin:.2f} m (margin {margin:.2f}), smoothed {c.smoothed}; '
               f'predicted lap {planned:.2f} s vs centre-line reference {ref:.2f} s ({ref_len:.1f} m)')
     return 0
 

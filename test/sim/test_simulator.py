@@ -7,7 +7,7 @@ import pytest
 
 from project4.maps import OCCUPIED, OccupancyMap, load_map
 from project4.sim.config import SimulatorConfig
-from project4.sim.simulator import Collision, EncoderReading, GroundTruth, ImuReading, Scan, Simulator
+from project4.sim.simulator import ClockSchedule, Collision, EncoderReading, GroundTruth, ImuReading, Scan, Simulator
 from project4.sim.vehicle import ackermann_angles
 
 COURSE_MAP = os.path.join(os.path.dirname(__file__), '..', '..', '..', 'shared', 'data', 'course', 'mymap.yaml')
@@ -211,3 +211,40 @@ def test_validate_rejects_bad_parameters():
         SimulatorConfig(max_steering_angle=2.0).validate()
     with pytest.raises(ValueError, match='wheelbase'):
         SimulatorConfig(wheelbase=float('nan')).validate()
+    with pytest.raises(ValueError, match='clock_rate'):
+        SimulatorConfig(clock_rate=400.0).validate()
+    with pytest.raises(ValueError, match='clock_rate'):
+        SimulatorConfig(clock_rate=0.0).validate()
+    with pytest.raises(ValueError, match='publish_queue_size'):
+        SimulatorConfig(publish_queue_size=-1).validate()
+    with pytest.raises(ValueError, match='sync_lead'):
+        SimulatorConfig(sync_lead=-0.1).validate()
+
+
+@pytest.mark.parametrize('clock_rate', [100.0, 120.0, 200.0, 33.0])
+def test_clock_schedule_rate_and_no_message_ahead_of_the_clock(clock_rate):
+    sim = make_sim()
+    clock = ClockSchedule(clock_rate, sim.config.physics_rate)
+    ticks, quiet_ticks, last_clock = [], 0, 0.0
+    for _ in range(int(sim.config.physics_rate)):  # 1 s
+        events = sim.step()
+        if clock.due(sim.step_count, bool(events)):
+            last_clock = sim.time
+            ticks.append(sim.time)
+            quiet_ticks += not events
+        for e in events:  # every message is stamped at or before the last clock
+            assert e.stamp <= last_clock + 1e-12
+    # at least clock_rate ticks a second, at most clock_rate plus the message steps
+    message_steps = len(ticks) - quiet_ticks
+    assert len(ticks) >= int(clock_rate)
+    assert len(ticks) <= int(clock_rate) + message_steps
+    gap = math.ceil(sim.config.physics_rate / clock_rate) / sim.config.physics_rate  # whole physics steps
+    assert np.diff(np.concatenate([[0.0], ticks])).max() <= gap + 1e-9
+
+
+def test_clock_schedule_alone_is_exactly_the_rate():
+    clock = ClockSchedule(100.0, 200.0)
+    steps = [k for k in range(1, 201) if clock.due(k)]
+    assert steps == list(range(2, 201, 2))
+    with pytest.raises(ValueError, match='clock_rate'):
+        ClockSchedule(300.0, 200.0)

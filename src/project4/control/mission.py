@@ -59,7 +59,7 @@ class MainConfig:
     lookahead_max: float = 2.5      # [m]
     max_steering: float = 0.34      # [rad] steering command limit
     path_clearance: float = PATH_CLEARANCE  # [m] clearance of the smoothed path (at most what the track allows)
-    kappa_max: float = 0.55         # [1/m] curvature limit of the smoothed path
+    kappa_max: float = 0.55         # [1/m] curvature target of the smoothed path (hard limit: kappa_limit)
     replan_distance: float = 0.8    # [m] farther from the path than this: plan a detour
     rejoin_distance: float = 3.0    # [m] the detour rejoins the path this far ahead (or 2x, 3x)
     finish_overshoot: float = 0.5   # [m] the car stops this far past the start after the last lap
@@ -86,6 +86,9 @@ class MainConfig:
             raise ValueError(f'finish_overshoot must be >= 0, got {self.finish_overshoot!r}')
         if not np.isfinite([self.start_x, self.start_y, self.start_yaw]).all():
             raise ValueError('start_x, start_y, start_yaw must be finite')
+        if self.max_steering < self.max_alpha:
+            raise ValueError(f'max_steering ({self.max_steering!r}) must be >= max_alpha ({self.max_alpha!r}): the '
+                             f'path may bend as sharply as the RRT arcs')
         self.speed_config().validate()
         self.pursuit_config().validate()
         self.rrt_config().validate()
@@ -104,7 +107,13 @@ class MainConfig:
                        kappa_max=self.kappa_max)
 
     def smoothing_config(self):
-        return replace(SmoothingConfig(), clearance=self.path_clearance, kappa_max=self.kappa_max)
+        return replace(SmoothingConfig(), clearance=self.path_clearance, kappa_max=self.kappa_max,
+                       kappa_limit=self.kappa_limit)
+
+    @property
+    def kappa_limit(self):
+        """[1/m] the hard curvature limit of the path: the RRT's sharpest arc, tan(max_alpha) / wheelbase."""
+        return float(np.tan(self.max_alpha) / self.wheelbase)
 
     def speed_config(self):
         return SpeedProfileConfig(v_max=self.v_max, v_min=self.v_min, a_lat_max=self.a_lat_max,

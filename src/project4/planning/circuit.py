@@ -1,11 +1,14 @@
 """The whole planning pipeline of the main node, as one library call: map -> waypoints -> RRT -> smoothed loop.
 
 plan_circuit(rot, start) runs set_waypoints, plans the car-like RRT from each waypoint to the next (guided by
-the waypoint loop), joins the segments, and smooths the joined path into a closed racing line that keeps the
-clearance and the curvature limit (smoothing.smooth_closed_path). The smoothed loop is checked against the
-margin-dilated map (with the clearance raised twice by 5 cm if needed); should it still fail (a corridor too
-narrow for the clearance), the joined RRT arcs are used,
-which respect alpha and the margin by construction.
+the waypoint loop), joins the segments, and smooths the joined path into a closed racing line
+(smoothing.smooth_closed_path, which repairs spots above the curvature limit). The smoothed loop is accepted
+only when it meets both limits: no point in the margin-dilated map (the RRT's own collision check) and
+max |kappa| <= smoothing_config.kappa_limit (tan(max_alpha) / L, the RRT's sharpest arc); otherwise the
+clearance is raised twice by 5 cm and the smoothing run again (the square dilation reaches margin * sqrt(2)
+at wall corners). Should every smoothed loop fail, the joined RRT arcs are used when they meet the curvature
+limit themselves (alpha <= max_alpha holds on every arc by construction, but the loop's closure at the start
+may kink); else PlanningError: the car is not sent along a path it cannot steer.
 """
 import time
 from dataclasses import dataclass, field, replace
@@ -13,8 +16,8 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from project4.planning.map_rotation import RotatedMap
-from project4.planning.polyline import closed_curvature
-from project4.planning.rrt import RRTConfig, RRTTree, densify, plan_through
+from project4.planning.polyline import closed_curvature, resample_closed
+from project4.planning.rrt import PlanningError, RRTConfig, RRTTree, densify, plan_through
 from project4.planning.smoothing import ClearanceField, SmoothingConfig, smooth_closed_path
 from project4.planning.waypoints import WaypointConfig, Waypoints, clearance_map, set_waypoints
 
@@ -50,15 +53,28 @@ def plan_circuit(rot: RotatedMap, start, waypoint_config=WaypointConfig(), rrt_c
     dense = densify(traj, rrt_config.wheelbase, ds=0.1)[:-1, :2]
     _, dist = clearance_map(rot, 0.0)
     fieldc = ClearanceField(dist, rot.res, rot.map_origin_x, rot.map_origin_y)
-    path, smoothed = dense, False
+    limit = smoothing_config.kappa_limit
+    path, smoothed, tried = None, False, []
     if smooth:
         # the square dilation reaches margin * sqrt(2) at wall corners: raise the clearance until it fits
         for extra in (0.0, 0.05, 0.1):
             cfg = replace(smoothing_config, clearance=smoothing_config.clearance + extra)
             candidate = smooth_closed_path(dense, fieldc, cfg)
-            if not tree.blocked(candidate).any():
+            kmax = float(np.abs(closed_curvature(candidate)[0]).max())
+            blocked = bool(tree.blocked(candidate).any())
+            tried.append(f'clearance {cfg.clearance:.2f} m: max |kappa| {kmax:.2f} 1/m'
+                         f'{", inside the margin" if blocked else ""}')
+            if not blocked and kmax <= limit:
                 path, smoothed = candidate, True
                 break
+    if path is None:
+        arcs = resample_closed(dense, 0.1)
+        kmax = float(np.abs(closed_curvature(arcs)[0]).max())
+        if kmax > limit:
+            raise PlanningError(f'no closed path meets the curvature limit {limit:.3f} 1/m and the margin: '
+                                f'smoothed ({"; ".join(tried) or "smoothing off"}), RRT arcs max |kappa| '
+                                f'{kmax:.2f} 1/m')
+        path = arcs
     kappa, _ = closed_curvature(path)
     clearance, _ = fieldc(path)
     return Circuit(wps, traj, path, kappa, clearance, times, smoothed, time.perf_counter() - t0, tree)

@@ -242,7 +242,8 @@ def set_waypoints(rot: RotatedMap, start, config=WaypointConfig()):
         _, dist = clearance_map(rot, 0.0)
         field = ClearanceField(dist, rot.res, rot.map_origin_x, rot.map_origin_y)
         limit = min(config.path_clearance, 0.95 * float(clearance.min()))
-        loop = smooth_closed_path(loop, field, SmoothingConfig(clearance=limit, kappa_max=config.kappa_max))
+        band = SmoothingConfig(clearance=limit, kappa_max=config.kappa_max, repair_rounds=0)  # waypoints only
+        loop = smooth_closed_path(loop, field, band)
         clearance, _ = field(loop)
     kappa, heading = closed_curvature(loop)
     kappa = _smooth_closed(np.column_stack([kappa, kappa]), 7)[:, 0]

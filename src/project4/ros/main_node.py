@@ -26,8 +26,9 @@ from visualization_msgs.msg import Marker, MarkerArray
 from project4.control.mission import Drive, LapMission, MainConfig, PoseExtrapolator, State
 from project4.maps import MapError, load_map
 from project4.planning.map_rotation import RotatedMap
-from project4.ros.conversions import array_to_pose, pose_to_array, transform_to_array
+from project4.ros.conversions import array_to_pose, pose_to_array
 from project4.ros.params import load_config_or_exit
+from project4.ros.tf_lookup import lookup_pose
 from project4.ros.throttle import ThrottledLog
 
 DRIVE_TOPIC = '/vesc/high_level/ackermann_cmd_mux/input/nav_0'
@@ -111,11 +112,8 @@ class MainNode:
 
     def odom_pose(self, stamp):
         """odom -> base_link at stamp (rospy.Time(0): latest) as (3,), or None."""
-        try:
-            tf = self.tf_buffer.lookup_transform(self.config.odom_frame, self.config.base_frame, stamp)
-        except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException):
-            return None
-        return transform_to_array(tf)
+        pose, _ = lookup_pose(self.tf_buffer, self.config.odom_frame, self.config.base_frame, stamp, 0.0)
+        return pose
 
     def on_amcl(self, msg):
         pose = pose_to_array(msg.pose.pose)
@@ -173,8 +171,8 @@ class MainNode:
         if cfg.publish_tree and c.tree is not None and len(c.tree.states) > 1:
             self.tree_pub.publish(tree_markers(c.tree.edges_world(), cfg.map_frame, stamp))
         rospy.loginfo(f'slam_main: {len(c.waypoints.points)} waypoints, path {self.mission.pursuit.length:.1f} m '
-                      f'(smoothed: {c.smoothed}, max curvature {np.abs(c.kappa).max():.2f} 1/m, min clearance '
-                      f'{c.clearance.min():.2f} m), planned in {c.planning_time:.2f} s (median RRT segment '
+                      f'(smoothed: {c.smoothed}, max curvature {np.abs(c.kappa).max():.3f} 1/m of '
+                      f'{cfg.kappa_limit:.3f}, min clearance {c.clearance.min():.2f} m), planned in {c.planning_time:.2f} s (median RRT segment '
                       f'{1000 * np.median(c.segment_times):.1f} ms)')
         return True
 

@@ -4,10 +4,27 @@ Loads the map itself from ~map_file (project4.maps.load_map; it does not wait fo
 project4.sim.simulator.Simulator at ~physics_rate, paced to ~real_time_factor of wall time (0 = as fast as
 possible). Parameters: project4.sim.config.SimulatorConfig (private namespace).
 
+Speed: every /clock message goes to every node of the system (each a rospy connection: a write here, a
+read and a callback there), so /clock is published at ~clock_rate (100 Hz of sim time by default; the 60 Hz
+main loop's rospy.Rate still keeps its rate on average) plus on every step that publishes a message, not on
+every physics step (project4.sim.simulator.ClockSchedule). With ~publish_queue_size 0 (default) the
+high-rate topics (/clock, /scan, /imu, /wheel_encoders, /ground_truth/odom) publish synchronously: publish()
+writes to each subscriber's socket itself instead of handing the bytes to a writer thread per connection
+(rospy's queue_size > 0: a thread switch per message and connection, which halved the achievable rate). A
+subscriber that stops reading then slows the simulator instead of losing messages. Messages are built once
+and only their changing fields are refilled (rospy serializes a message inside publish(), so reuse is safe).
+
+Lockstep (~sync_topic, off by default): faster than real time, a node that cannot keep up (the scan matcher
+on a loaded machine) falls behind, and everything downstream of it (tf odom -> base_link, AMCL, the driving)
+degrades. With ~sync_topic set (e.g. /odom: one message per scan the scan matcher processed, stamped with the
+scan's time) the simulator does not step more than ~sync_lead [s] of sim time past the newest stamp on it, so
+the simulation slows to its slowest consumer instead; it stops waiting after ~sync_timeout [s] of wall time
+(a warning), and waits only once that topic has delivered its first message.
+
 Subscribes: /vesc/high_level/ackermann_cmd_mux/input/nav_0 (ackermann_msgs/AckermannDriveStamped; the
 arrival time in sim time is the command's age reference), ~teleport (geometry_msgs/Pose2D, map frame).
 Service: ~reset (std_srvs/Empty): back to the start pose at rest.
-Publishes: /clock (every physics step), /scan (sensor_msgs/LaserScan, frame laser; +inf = no return),
+Publishes: /clock (see Speed), /scan (sensor_msgs/LaserScan, frame laser; +inf = no return),
 /wheel_encoders (sensor_msgs/JointState rear_left_wheel, rear_right_wheel), /imu (sensor_msgs/Imu, frame
 base_link, no orientation), /ground_truth/odom (nav_msgs/Odometry map -> base_link, evaluation only),
 /ground_truth/path (nav_msgs/Path, latched, ~path_publish_rate), ~footprint (PolygonStamped in base_link),
@@ -15,8 +32,10 @@ base_link, no orientation), /ground_truth/odom (nav_msgs/Odometry map -> base_li
 ideal tf odom -> base_link (odom frame == map frame). Every stamp is the simulator's own time.
 """
 import math
+import struct
 import threading
 import time
+import warnings
 
 import numpy as np
 import rospy
@@ -35,7 +54,8 @@ from project4.ros.params import load_config_or_exit
 from project4.ros.throttle import ThrottledLog
 from project4.sim.config import SimulatorConfig
 from project4.sim.sensors import WHEEL_NAMES
-from project4.sim.simulator import Collision, EncoderReading, GroundTruth, ImuReading, Scan, Simulator
+from project4.sim.simulator import (ClockSchedule, Collision, EncoderReading, GroundTruth, ImuReading, Scan,
+                                    Simulator)
 
 MAP_FRAME, ODOM_FRAME, BASE_FRAME, LASER_FRAME = 'map', 'odom', 'base_link', 'laser'
 CMD_TOPIC = '/vesc/high_level/ackermann_cmd_mux/input/nav_0'
@@ -52,19 +72,33 @@ class SimulatorNode:
         self._warn = ThrottledLog('simulator', WARN_PERIOD)
         self.sim = Simulator(config, occupancy_map, rng)
         self.lock = threading.Lock()
-        self.clock_pub = rospy.Publisher('/clock', Clock, queue_size=10)
-        self.scan_pub = rospy.Publisher('scan', LaserScan, queue_size=10)
-        self.encoder_pub = rospy.Publisher('wheel_encoders', JointState, queue_size=50)
-        self.imu_pub = rospy.Publisher('imu', Imu, queue_size=100)
-        self.truth_pub = rospy.Publisher('ground_truth/odom', Odometry, queue_size=50)
+        queue = config.publish_queue_size or None  # None: rospy's synchronous publishing
+        with warnings.catch_warnings():  # rospy warns about queue_size None; here it is chosen (see Speed)
+            warnings.simplefilter('ignore')
+            self.clock_pub = rospy.Publisher('/clock', Clock, queue_size=queue)
+            self.scan_pub = rospy.Publisher('scan', LaserScan, queue_size=queue)
+            self.encoder_pub = rospy.Publisher('wheel_encoders', JointState, queue_size=queue)
+            self.imu_pub = rospy.Publisher('imu', Imu, queue_size=queue)
+            self.truth_pub = rospy.Publisher('ground_truth/odom', Odometry, queue_size=queue)
         self.path_pub = rospy.Publisher('ground_truth/path', Path, queue_size=1, latch=True)
         self.footprint_pub = rospy.Publisher('~footprint', PolygonStamped, queue_size=1, latch=True)
         self.collision_pub = rospy.Publisher('~collisions', UInt32, queue_size=10, latch=True)
         self.tf = tf2_ros.TransformBroadcaster() if config.publish_odom_tf else None
         self.path = Path()
         self.path.header.frame_id = MAP_FRAME
+        self._clock_msg = Clock()
+        self._scan_msg = self._make_scan_msg()
+        self._imu_msg = self._make_imu_msg()
+        self._encoder_msg = JointState(name=list(WHEEL_NAMES))
+        self._truth_msg = Odometry()
+        self._truth_msg.header.frame_id, self._truth_msg.child_frame_id = MAP_FRAME, BASE_FRAME
         self.next_path_time = 0.0
         self.next_status_time = 0.0
+        self.sync = threading.Condition()
+        self.sync_stamp = None  # [s] newest stamp on ~sync_topic
+        self.sync_stale = False  # the consumer timed out: no waiting until it publishes again
+        self.sync_sub = (rospy.Subscriber(config.sync_topic, rospy.AnyMsg, self.on_sync, queue_size=10)
+                         if config.sync_topic else None)
         self.cmd_sub = rospy.Subscriber(CMD_TOPIC, AckermannDriveStamped, self.on_command, queue_size=10)
         self.teleport_sub = rospy.Subscriber('~teleport', Pose2D, self.on_teleport, queue_size=10)
         self.reset_srv = rospy.Service('~reset', Empty, self.on_reset)
@@ -84,6 +118,37 @@ class SimulatorNode:
         if result.warning:
             self.warn(result.warning, 'command_clamped' if result.accepted else 'command_dropped')
 
+    def on_sync(self, msg):
+        """A raw message on ~sync_topic: its Header (seq, stamp secs, nsecs) opens the serialized bytes."""
+        try:
+            _, secs, nsecs = struct.unpack_from('<3I', msg._buff, 0)
+        except struct.error:
+            self.warn(f'{self.config.sync_topic}: message too short for a Header: ignored', 'sync_header')
+            return
+        with self.sync:
+            stamp = secs + 1e-9 * nsecs
+            if self.sync_stamp is None or stamp > self.sync_stamp:
+                self.sync_stamp = stamp
+                self.sync_stale = False
+                self.sync.notify_all()
+
+    def wait_for_consumer(self, t_next):
+        """Lockstep: block (wall) until t_next [s] is within sync_lead of the newest sync stamp, at most
+        sync_timeout."""
+        c = self.config
+        with self.sync:
+            if self.sync_stamp is None or self.sync_stale or t_next <= self.sync_stamp + c.sync_lead:
+                return
+            deadline = time.monotonic() + c.sync_timeout
+            while t_next > self.sync_stamp + c.sync_lead and not rospy.is_shutdown():
+                left = deadline - time.monotonic()
+                if left <= 0:
+                    self.warn(f'{c.sync_topic} stuck at {self.sync_stamp:.3f} s (sim time {t_next:.3f} s): not '
+                              f'waiting longer than sync_timeout {c.sync_timeout:g} s', 'sync_timeout')
+                    self.sync_stale = True  # wait again only once the consumer publishes again
+                    return
+                self.sync.wait(min(left, 0.1))
+
     def on_teleport(self, msg):
         with self.lock:
             ok = self.sim.teleport((msg.x, msg.y, msg.theta))
@@ -102,46 +167,54 @@ class SimulatorNode:
         rospy.loginfo('simulator: reset to the start pose')
         return EmptyResponse()
 
-    # ---- publishing
-    def publish_scan(self, e: Scan, stamp):
+    # ---- publishing (one message object per topic, refilled)
+    def _make_scan_msg(self):
         c = self.config
         msg = LaserScan()
-        msg.header.stamp, msg.header.frame_id = stamp, LASER_FRAME
+        msg.header.frame_id = LASER_FRAME
         msg.angle_min, msg.angle_max = c.angle_min, c.angle_max
         msg.angle_increment = self.sim.lidar.model.angle_increment
         msg.time_increment = 0.0  # the whole scan is taken at the stamp
         msg.scan_time = 1.0 / c.scan_rate
         msg.range_min, msg.range_max = c.range_min, c.range_max
+        return msg
+
+    def _make_imu_msg(self):
+        c = self.config
+        msg = Imu()
+        msg.header.frame_id = BASE_FRAME
+        msg.orientation.w = 1.0
+        msg.orientation_covariance[0] = -1.0  # no orientation estimate
+        msg.angular_velocity_covariance[8] = c.imu_gyro_noise_std ** 2
+        var = c.imu_accel_noise_std ** 2
+        msg.linear_acceleration_covariance[0] = msg.linear_acceleration_covariance[4] = var
+        msg.linear_acceleration_covariance[8] = var
+        return msg
+
+    def publish_scan(self, e: Scan, stamp):
+        msg = self._scan_msg
+        msg.header.stamp = stamp
         msg.ranges = e.ranges.tolist()
         self.scan_pub.publish(msg)
 
     def publish_encoders(self, e: EncoderReading, stamp):
-        msg = JointState()
+        msg = self._encoder_msg
         msg.header.stamp = stamp
-        msg.name = list(WHEEL_NAMES)
         msg.position = e.position.tolist()
         msg.velocity = e.velocity.tolist()
         self.encoder_pub.publish(msg)
 
     def publish_imu(self, e: ImuReading, stamp):
-        c = self.config
-        msg = Imu()
-        msg.header.stamp, msg.header.frame_id = stamp, BASE_FRAME
-        msg.orientation.w = 1.0
-        msg.orientation_covariance[0] = -1.0  # no orientation estimate
+        msg = self._imu_msg
+        msg.header.stamp = stamp
         msg.angular_velocity.z = float(e.angular_velocity_z)
-        msg.angular_velocity_covariance[8] = c.imu_gyro_noise_std ** 2
-        a = e.linear_acceleration
-        msg.linear_acceleration.x, msg.linear_acceleration.y, msg.linear_acceleration.z = (float(v) for v in a)
-        var = c.imu_accel_noise_std ** 2
-        msg.linear_acceleration_covariance[0] = msg.linear_acceleration_covariance[4] = var
-        msg.linear_acceleration_covariance[8] = var
+        a = msg.linear_acceleration
+        a.x, a.y, a.z = (float(v) for v in e.linear_acceleration)
         self.imu_pub.publish(msg)
 
     def publish_truth(self, e: GroundTruth, stamp):
-        msg = Odometry()
-        msg.header.stamp, msg.header.frame_id = stamp, MAP_FRAME
-        msg.child_frame_id = BASE_FRAME
+        msg = self._truth_msg
+        msg.header.stamp = stamp
         msg.pose.pose = array_to_pose(e.pose)
         msg.twist.twist.linear.x, msg.twist.twist.linear.y = float(e.twist[0]), float(e.twist[1])
         msg.twist.twist.angular.z = float(e.twist[2])
@@ -163,6 +236,10 @@ class SimulatorNode:
                       f't={e.stamp:.2f} s')
         self.collision_pub.publish(UInt32(e.count))
 
+    def status_due(self, t):
+        """Whether publish_status publishes at sim time t [s]."""
+        return t >= self.next_status_time or t >= self.next_path_time
+
     def publish_status(self, t, stamp):
         """1 Hz: collision count and footprint; path at ~path_publish_rate."""
         if t >= self.next_status_time:
@@ -182,23 +259,32 @@ class SimulatorNode:
         handlers = {Scan: self.publish_scan, EncoderReading: self.publish_encoders, ImuReading: self.publish_imu,
                     GroundTruth: self.publish_truth, Collision: self.publish_collision}
         rtf = self.config.real_time_factor
+        clock = ClockSchedule(self.config.clock_rate, self.config.physics_rate)
         wall0, sim0 = time.monotonic(), self.sim.time
         while not rospy.is_shutdown():
+            if self.sync_sub is not None:
+                self.wait_for_consumer(self.sim.time + self.sim.dt)
             with self.lock:
                 events = self.sim.step()
                 t = self.sim.time
                 k = self.sim.step_count
-            stamp = rospy.Time(0, int(round(k * 1e9 / self.config.physics_rate)))  # exact for 200 Hz
-            try:
-                self.clock_pub.publish(Clock(stamp))
-                for e in events:
-                    handlers[type(e)](e, stamp)
-                self.publish_status(t, stamp)
-            except rospy.ROSException as err:  # shutting down mid-publish
-                if rospy.is_shutdown():
-                    break
-                self.warn(f'publish failed: {err}', 'publish')
-            if rtf > 0:
+            status = self.status_due(t)
+            published = clock.due(k, bool(events) or status)
+            if published:
+                stamp = rospy.Time(0, int(round(k * 1e9 / self.config.physics_rate)))  # exact for 200 Hz
+                try:
+                    self._clock_msg.clock = stamp
+                    self.clock_pub.publish(self._clock_msg)
+                    for e in events:
+                        handlers[type(e)](e, stamp)
+                    if status:
+                        self.publish_status(t, stamp)
+                except rospy.ROSException as err:  # shutting down mid-publish
+                    if rospy.is_shutdown():
+                        break
+                    self.warn(f'publish failed: {err}', 'publish')
+            if rtf > 0 and published:
+                # paced on the steps that publish: the steps between them are not observable
                 delay = wall0 + (t - sim0) / rtf - time.monotonic()
                 if delay > 0:
                     time.sleep(delay)

@@ -18,6 +18,14 @@ class SimulatorConfig:
     initial_pose_a: float = 0.0          # [rad]
     physics_rate: float = 200.0          # [Hz] Box2D steps per simulated second (>= 200)
     real_time_factor: float = 1.0        # simulated / wall time; 0 = as fast as possible
+    clock_rate: float = 100.0            # [Hz] of sim time: /clock at least this often, and on every step that
+    #                                      publishes a message (so no stamp is ahead of the clock)
+    publish_queue_size: int = 0          # rospy queue of the high-rate topics; 0 = synchronous publishing (fastest)
+    sync_topic: str = ''                 # lockstep: a topic of stamped messages (Header first, any type) that the
+    #                                      slowest consumer publishes per input it processed, e.g. /odom of the
+    #                                      scan matcher; '' = off
+    sync_lead: float = 0.1               # [s] sim time the simulator may run ahead of the newest sync_topic stamp
+    sync_timeout: float = 1.0            # [s] wall: a consumer silent this long is not waited for (warning)
     random_seed: int = -1                # -1 = seed from entropy
     publish_odom_tf: bool = False        # publish ideal odom -> base_link (odom frame == map frame)
     ground_truth_rate: float = 50.0      # [Hz] /ground_truth/odom (and odom tf)
@@ -68,12 +76,12 @@ class SimulatorConfig:
 
     def validate(self):
         """Raise ValueError naming the first parameter with an impossible value."""
-        positive = ('physics_rate', 'ground_truth_rate', 'path_publish_rate', 'wheelbase', 'track',
+        positive = ('physics_rate', 'clock_rate', 'ground_truth_rate', 'path_publish_rate', 'wheelbase', 'track',
                     'wheel_radius', 'body_length', 'body_width', 'mass', 'max_steering_rate', 'max_accel',
                     'max_decel', 'cmd_timeout', 'scan_rate', 'range_max', 'encoder_rate', 'imu_rate',
                     'encoder_ticks_per_rev', 'gravity', 'tire_friction', 'max_speed')
-        non_negative = ('real_time_factor', 'range_min', 'range_noise_std', 'encoder_slip_std',
-                        'encoder_velocity_noise_std', 'imu_gyro_noise_std', 'imu_accel_noise_std',
+        non_negative = ('real_time_factor', 'sync_lead', 'sync_timeout', 'range_min', 'range_noise_std',
+                        'encoder_slip_std', 'encoder_velocity_noise_std', 'imu_gyro_noise_std', 'imu_accel_noise_std',
                         'body_rear_overhang', 'max_steering_angle')
         for f in fields(self):
             value = getattr(self, f.name)
@@ -87,7 +95,7 @@ class SimulatorConfig:
                 raise ValueError(f'simulator parameter {name} must be >= 0, got {getattr(self, name)!r}')
         if self.physics_rate < 200:
             raise ValueError(f'simulator parameter physics_rate must be >= 200 Hz, got {self.physics_rate!r}')
-        for name in ('scan_rate', 'encoder_rate', 'imu_rate', 'ground_truth_rate'):
+        for name in ('scan_rate', 'encoder_rate', 'imu_rate', 'ground_truth_rate', 'clock_rate'):
             if getattr(self, name) > self.physics_rate:
                 raise ValueError(f'simulator parameter {name} ({getattr(self, name)!r} Hz) must not exceed '
                                  f'physics_rate ({self.physics_rate!r} Hz)')
@@ -102,6 +110,8 @@ class SimulatorConfig:
                              f'got {self.max_steering_angle!r}')
         if self.min_speed > 0:
             raise ValueError(f'simulator parameter min_speed must be <= 0, got {self.min_speed!r}')
+        if self.publish_queue_size < 0:
+            raise ValueError(f'simulator parameter publish_queue_size must be >= 0, got {self.publish_queue_size!r}')
         if self.num_beams < 1:
             raise ValueError(f'simulator parameter num_beams must be >= 1, got {self.num_beams!r}')
         if not self.angle_min < self.angle_max:

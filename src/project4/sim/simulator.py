@@ -91,6 +91,30 @@ def _first_step(n, rate, physics_rate):
     return math.ceil(n * physics_rate / rate - 1e-9)
 
 
+class ClockSchedule:
+    """The physics steps on which the simulator publishes its clock (/clock in the node).
+
+    A step is a clock step when floor(step * clock_rate / physics_rate) increases (clock_rate on average, the
+    same rule as the sensors) or when the step publishes a message: then no message is ever stamped later than
+    the last clock, while quiet steps (most of them at 200 Hz physics) cost nothing."""
+
+    def __init__(self, clock_rate, physics_rate):
+        if not (math.isfinite(clock_rate) and 0 < clock_rate <= physics_rate):
+            raise ValueError(f'clock_rate must lie in (0, physics_rate = {physics_rate!r}] Hz, got {clock_rate!r}')
+        self.clock_rate, self.physics_rate = float(clock_rate), float(physics_rate)
+        self._n = 1
+        self._next = _first_step(1, clock_rate, physics_rate)
+
+    def due(self, step, publishing=False):
+        """Whether physics step `step` (1, 2, ... in increasing order) publishes the clock; publishing: the
+        step publishes some message."""
+        tick = step >= self._next
+        if tick:
+            self._n = int(math.floor(step * self.clock_rate / self.physics_rate + 1e-9)) + 1
+            self._next = _first_step(self._n, self.clock_rate, self.physics_rate)
+        return tick or publishing
+
+
 class Simulator:
     """The racecar world. Not thread-safe: the caller serialises `command`, `advance`, `reset`, `teleport`."""
 

@@ -12,7 +12,7 @@ from geometry_msgs.msg import Pose2D
 from nav_msgs.msg import OccupancyGrid, Odometry
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu, JointState, LaserScan
-from std_msgs.msg import UInt32
+from std_msgs.msg import Header, UInt32
 from std_srvs.srv import Empty
 
 from project4.maps import load_map
@@ -69,7 +69,10 @@ class SimulatorCheck(unittest.TestCase):
         clock = rospy.wait_for_message('/clock', Clock, timeout=30.0)
         # Scans stamped before that clock message may still be in flight: count from the first after it.
         got = scans.wait_for(90)
-        self.assertLessEqual(got[0].header.stamp.to_sec(), clock.clock.to_sec() + 0.1)
+        # a clock published after these scans arrived is at or past all their stamps (the simulator publishes
+        # /clock before any message it stamps; connections differ, so only "after" orders the two topics)
+        later = rospy.wait_for_message('/clock', Clock, timeout=30.0)
+        self.assertLessEqual(max(m.header.stamp for m in got), later.clock)
         got = [m for m in got if m.header.stamp >= clock.clock][:81]
         if len(got) < 81:
             got = [m for m in scans.wait_for(len(got) + 90) if m.header.stamp >= clock.clock][:81]
@@ -130,6 +133,28 @@ class SimulatorCheck(unittest.TestCase):
         pose = self.truth.latest().pose.pose.position
         self.assertAlmostEqual(pose.x, -3.5, delta=0.01)
         self.assertAlmostEqual(pose.y, 12.0, delta=0.01)
+
+    def test_6_lockstep_with_sync_topic(self):
+        # simulator.test sets ~sync_topic /sync_probe, ~sync_lead 0.1 s, ~sync_timeout 3 s; nothing published on
+        # it until now, so the earlier tests ran free
+        clock = Collector('/clock', Clock)
+        probe = rospy.Publisher('/sync_probe', Header, queue_size=1)
+        end = time.time() + 10.0
+        while probe.get_num_connections() == 0 and time.time() < end:
+            time.sleep(0.05)
+        now = clock.wait_for(1)[-1].clock
+        probe.publish(Header(stamp=now))
+        time.sleep(1.0)  # 1 s of sim time at real_time_factor 1 without the lockstep
+        ahead = (clock.latest().clock - now).to_sec()
+        self.assertGreaterEqual(ahead, 0.05)        # it ran up to the lead ...
+        self.assertLessEqual(ahead, 0.1 + 0.01)     # ... and waits there for the consumer
+        probe.publish(Header(stamp=now + rospy.Duration(1.0)))
+        end = time.time() + 10.0
+        while time.time() < end and (clock.latest().clock - now).to_sec() < 1.05:
+            time.sleep(0.05)
+        self.assertGreaterEqual((clock.latest().clock - now).to_sec(), 1.05)  # released by the newer stamp
+        time.sleep(1.0)  # less than sync_timeout: still held at the new stamp + lead
+        self.assertLessEqual((clock.latest().clock - now).to_sec(), 1.0 + 0.1 + 0.01)
 
 
 if __name__ == '__main__':
