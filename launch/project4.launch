@@ -12,6 +12,7 @@
   <arg name="gui" default="false" doc="start rviz"/>
   <arg name="real_time_factor" default="1.0" doc="simulated / wall time; 0 = as fast as possible"/>
   <arg name="random_seed" default="-1" doc="-1 = from entropy (simulator and slam_main)"/>
+  <arg name="sync_topic" default="/odom" doc="the simulator waits for the odometry (scan matcher) on this topic; '' = never"/>
   <arg name="localization" default="amcl" doc="amcl | fake (test stand-in from ground truth)"/>
 
   <include file="$(find project4)/launch/simulator.launch">
@@ -23,6 +24,7 @@
     <arg name="real_time_factor" value="$(arg real_time_factor)"/>
     <arg name="gui" value="$(arg gui)"/>
     <arg name="random_seed" value="$(arg random_seed)"/>
+    <arg name="sync_topic" value="$(arg sync_topic)"/>
   </include>
 
   <include file="$(find project4)/launch/map_server.launch">

@@ -11,6 +11,7 @@
   <arg name="gui" default="false" doc="start rviz"/>
   <arg name="publish_odom_tf" default="false" doc="ideal tf odom -> base_link (when no odometry node runs)"/>
   <arg name="random_seed" default="-1" doc="-1 = from entropy"/>
+  <arg name="sync_topic" default="" doc="lockstep: never run more than sync_lead ahead of this topic's stamps ('' = off)"/>
   <arg name="map_server" default="true" doc="also serve $(arg map) as /map (false: the caller serves /map)"/>
 
   <param name="/use_sim_time" value="true"/>
@@ -28,6 +29,7 @@
     <param name="real_time_factor" value="$(arg real_time_factor)"/>
     <param name="publish_odom_tf" value="$(arg publish_odom_tf)"/>
     <param name="random_seed" value="$(arg random_seed)"/>
+    <param name="sync_topic" value="$(arg sync_topic)"/>
   </node>
 
   <node pkg="project4" type="static_transform_publisher" name="base_link_to_laser"
