@@ -34,3 +34,16 @@ initial_pose_a: 0.0
 gui_publish_rate: 4.0
 odom_frame_id: odom
 base_frame_id: base_link
+# ours (not the course's, not ROS amcl's; particle_filter.py). While lost after global_localization or a
+# kidnap the scan likelihood is tempered, (prod_k pz_k)^power: the power grows by global_likelihood_power
+# per global_anneal_distance metres driven, an update that covers more than global_tempering_step metres
+# (scans skipped by a busy node) counts in proportion, and the roughened poses climb the likelihood
+# (global_hill_climb). Offline, 10 starts spread over the lap at 2 m/s (tools/eval_localization
+# --scenario global --spread-starts --speed 2.0 --laps 0.3): converged within 5 m in 9 of 10 (8 without
+# these; the 10th after 5.15 m instead of 7.6 m); with the real nodes on a loaded machine
+# (tools/eval_amcl_recovery --seeds 10): 8 of 10 (anneal 1.0 m without the hill climb: 5 of 10; with it,
+# anneal 1.0 m: 1 of the first 4, 0.25 m: 6 of 10). Not the defaults: in Wean Hall's repeating corridor the anneal commits to an alias
+# 6.4 m off (test/replay/test_replay_wean.py).
+global_anneal_distance: 0.5
+global_tempering_step: 0.05
+global_hill_climb: true

@@ -192,6 +192,58 @@ def test_lost_regime_keeps_particles_until_converged(room, scan_sim):
     assert np.hypot(*(est[:2] - true[-1, :2])) < 0.1
 
 
+def test_lost_regime_ends_with_one_cluster_even_when_not_converged(room, scan_sim):
+    """A tempered cloud wider than amcl's 0.5 m test (roughening 0.25 m): the lost regime still ends once
+    one cluster is left; then the laser model's weighting and KLD shrink it until `converged` (amcl's
+    every-particle-within-0.5 m test) holds."""
+    rng = np.random.default_rng(7)
+    true = _drive(100)
+    odom = _odometry(true, rng)
+    amcl = AmclFilter(room, _config(global_particles=20000, global_lost_particles=3000, global_roughening_xy=0.25),
+                      rng=np.random.default_rng(1))
+    amcl.global_localization()
+    rows = []
+    for k in range(len(true)):
+        r = scan_sim.update(amcl, odom[k], true[k], rng)
+        rows.append((amcl.lost, amcl.converged, r.estimate.n_clusters if r.estimate else -1, amcl.n_particles))
+    lost, conv, ncl, counts = (np.array(c) for c in zip(*rows))
+    end = int(np.argmin(lost))
+    assert lost[0] and end > 0 and not lost[end:].any()
+    assert ncl[end] == 1 and not conv[:end + 1].any()     # left on one cluster, before amcl's test held
+    assert conv[-1] and counts[-1] < 1500
+    assert np.hypot(*(amcl.estimate.pose[:2] - true[-1, :2])) < 0.1
+
+
+@pytest.mark.parametrize('step, anneal, factor', [(0.05, 0.0, 4.0), (0.0, 0.1, 3.0), (0.05, 0.1, 12.0)])
+def test_lost_regime_power_grows_with_travel_and_update_length(room, scan_sim, step, anneal, factor):
+    """While lost the log weights of an update scale with the power: x (1 + travel / global_anneal_distance)
+    and x (update's travel / global_tempering_step) (here one update of 0.2 m after a standing one)."""
+    rng = np.random.default_rng(3)
+    odom = np.array([[5.0, -3.0, 1.0], compose(np.array([5.0, -3.0, 1.0]), np.array([0.2, 0.0, 0.0]))])
+    true = np.array([PATH_START, compose(PATH_START, np.array([0.2, 0.0, 0.0]))])
+    scans = [scan_sim.scan(p, rng) for p in true]
+
+    def log_weight_change(**kw):
+        amcl = AmclFilter(room, _config(max_particles=2000, global_particles=2000, global_lost_particles=2000,
+                                        resample_interval=3, **kw), rng=np.random.default_rng(0))
+        amcl.global_localization()
+        logs = []
+        for o, z in zip(odom, scans):
+            r = amcl.update(o, z, scan_sim.angle_min, scan_sim.angle_increment, 0.05, scan_sim.range_max,
+                            scan_sim.laser_pose)
+            assert r.updated and not r.resampled and amcl.lost
+            with np.errstate(divide='ignore'):      # particles off free space weigh 0
+                logs.append(np.log(amcl.weights))
+        d = logs[1] - logs[0]
+        ok = np.isfinite(d)
+        return d[ok] - d[ok].mean(), ok
+
+    plain, ok_plain = log_weight_change()
+    scaled, ok_scaled = log_weight_change(global_tempering_step=step, global_anneal_distance=anneal)
+    assert (ok_plain == ok_scaled).all() and plain.std() > 0.1
+    np.testing.assert_allclose(scaled, factor * plain, rtol=1e-6, atol=1e-6)
+
+
 def test_standing_still_keeps_the_cloud_diverse(room, scan_sim):
     """Updates on every scan of a standing car: without roughening the cloud collapses onto a few duplicates."""
     true = PATH_START

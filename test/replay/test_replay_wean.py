@@ -44,15 +44,17 @@ def test_global_localization_on_a_slice_converges_onto_the_walls(run):
     wrong = summarize(result._replace(estimates=result.estimates + [2.0, 1.0, 0.5]), log, occ, dist,
                       global_start=False)
     assert wrong['near_wall_share'] < 0.45
-    # the estimate's cluster holds the weight and is tight
-    assert result.cloud_std[0] > 10.0 and result.cluster_weight[-1] > 0.9 and result.cluster_std[-1] < 0.3
+    # the estimate's cluster holds the weight and is tight (0.37 m: after the lost regime, amcl's weighting,
+    # 1 + sum pz^3, leaves the cloud longer along the corridor than the tempered product did, 0.2 m)
+    assert result.cloud_std[0] > 10.0 and result.cluster_weight[-1] > 0.9 and result.cluster_std[-1] < 0.5
 
 
-@pytest.mark.xfail(reason='AmclFilter (22:36 version): `converged` (every particle within 0.5 m of the mean) '
-                          'never turns true after a global start with roughening, so KLD keeps max_particles',
-                   strict=False)
 def test_kld_sampling_shrinks_the_cloud_after_global_localization(run):
-    # amcl's behaviour: once the particles gather around one pose, KLD-sampling needs far fewer of them
+    # amcl's behaviour: once the particles gather around one pose, KLD-sampling needs far fewer of them.
+    # The filter leaves its lost regime (tempered weights, max_particles kept) when one cluster is left:
+    # in this corridor the cloud never passes amcl's `converged` test (every particle within 0.5 m of the
+    # mean; 99.9 % are within 1-2 m along the corridor), which it used to wait for.
     _, _, config, result, _ = run
     assert result.n_particles[0] == config.max_particles
-    assert result.n_particles[-1] < config.max_particles // 4, result.n_particles[-10:]
+    tail = result.n_particles[-len(result.n_particles) // 4:]     # the last 20 s
+    assert tail.max() < config.max_particles // 3, tail[-10:]

@@ -70,6 +70,12 @@ class AmclConfig:
     #                                     weighs them all, its resampling keeps <= max_particles)
     global_lost_particles: int = 5000   # particles kept while lost (max with max_particles; KLD off)
     global_likelihood_power: float = 0.02 # while unconverged: weight = (prod_k pz_k)^power (0: laser model)
+    global_anneal_distance: float = 0.0  # [m] while lost the power grows by global_likelihood_power per
+    #                                      this much odometry travel, up to 1 (0: constant power; the
+    #                                      course's track: 1.0, config/localization.yaml)
+    global_tempering_step: float = 0.0  # [m] the lost-regime power holds for this much travel per update;
+    #                                     an update covering more is weighted up in proportion (0: per update)
+    global_hill_climb: bool = False     # while lost, keep a roughened pose only if it fits the scan no worse
     global_roughening_xy: float = 0.02  # [m] std of the jitter added to x, y after resampling while unconverged
     global_roughening_a: float = 0.01   # [rad] std of the yaw jitter after resampling while unconverged
     recovery_candidates: int = 10000    # sensor resetting: free-space poses scored per injection (0: uniform)
@@ -124,7 +130,8 @@ class AmclConfig:
                'must be >= 0')
         _check(self.laser_field_subdivide >= 1, 'laser_field_subdivide', self.laser_field_subdivide, 'must be >= 1')
         _check(self.global_particles >= 0, 'global_particles', self.global_particles, 'must be >= 0')
-        for name in ('global_likelihood_power', 'global_roughening_xy', 'global_roughening_a',
+        for name in ('global_likelihood_power', 'global_anneal_distance', 'global_tempering_step',
+                     'global_roughening_xy', 'global_roughening_a',
                      'standstill_roughening_xy', 'standstill_roughening_a'):
             _check(getattr(self, name) >= 0.0 and math.isfinite(getattr(self, name)), name,
                    getattr(self, name), 'must be finite and >= 0')

@@ -49,13 +49,29 @@ amcl's 1 + sum pz^3 weighting with 2000 particles collapsed onto the wrong mode 
 the straights (2 of 10 global runs, 0 of 5 kidnaps):
 - global_localization spreads global_particles (50000) poses; the first update weighs them all.
 - The filter is *lost* from global_localization, or from a resampling that injected poses, until it
-  is converged (every particle within 0.5 m of the mean). While lost: weights are the tempered product
-  of the beams, (prod_k pz_k)^global_likelihood_power (0.02), which keeps rival modes alive until the
-  drive separates them (the untempered product commits within a few scans, amcl's weighting never);
+  is converged (every particle within 0.5 m of the mean) or, after a resampling that injected nothing,
+  its particles form a single cluster. `converged` itself is amcl's pf_update_converged, evaluated after
+  each resampling. While lost: weights are the tempered product
+  of the beams, (prod_k pz_k)^power, which keeps rival modes alive until the drive separates them (the
+  untempered product commits within a few scans, amcl's weighting never). The power anneals with the
+  odometry travel d since the filter got lost: global_likelihood_power * (1 + d / global_anneal_distance)
+  (config/localization.yaml: 0.5 m, so 0.02 at the start, 0.22 after 5 m), up to 1. With a constant
+  0.02 a broad wrong mode (a corridor stretch where every along-track position fits) outweighed the
+  narrow true one, whose particles fit better at its peak but worse on average, for 6-8 m (2 of 10
+  starts spread over the course's lap; tools/eval_localization --scenario global --spread-starts); the
+  growing power lets the accumulating
+  evidence win. global_tempering_step > 0: the power is per that much travel, an update covering more
+  (scans a busy node skipped) is weighted up in proportion, so the evidence per metre does not depend on
+  how many scans the node keeps up with;
   resampling keeps max(global_lost_particles, max_particles) (5000) particles, KLD-sampling is off
   (on a cloud of a few compact modes it dropped to min_particles and starved the true one); and the
   resampled poses are roughened (Gordon et al. 1993) by N(0, global_roughening_xy / _a), because the
-  course's odometry noise (alpha 0.01) cannot move duplicates onto the true pose.
+  course's odometry noise (alpha 0.01) cannot move duplicates onto the true pose. With global_hill_climb a
+  roughened pose is kept only where it fits the scan no worse than before (else the resampled one): the
+  particles of every mode gather at its peak, so a mode's mass reflects its peak likelihood rather than
+  its breadth (the narrow true mode's particles fit 4-5 log units below its peak on average, a broad wrong
+  mode's 3, which outweighed the true mode's better peak). The anneal, the tempering step and the hill
+  climb are off by default (0, 0, False) and on in config/localization.yaml, the course's set-up.
 - Recovery signal: w_avg is the weighted mean of exp(mean_k log pz_k), the per-beam geometric-mean
   likelihood, not amcl's total p (1 + sum pz^3 is dominated by the constant and hardly drops when the
   car is kidnapped); injection probability max(0, 1 - w_fast / w_slow) as Prob. Rob. Table 8.3.
@@ -190,6 +206,8 @@ class AmclFilter:
         self.recovery.reset()
         self.converged = self._is_converged()
         self.lost = False   # the lost regime: after global_localization or an injection, until converged
+        self._lost_travel = 0.0   # [m] odometry travel since the lost regime began
+        self._step = 0.0          # [m] odometry travel of the current update
         self._estimate = self._compute_estimate()
 
     def request_nomotion_update(self):
@@ -234,6 +252,7 @@ class AmclFilter:
             raise ValueError(f'laser pose must be 3 finite numbers, got {laser_pose!r}')
         first = self._odom is None
         self._standing = False
+        self._step = 0.0
         if not first:
             delta = odom - self._odom
             delta[2] = wrap_angle(delta[2])
@@ -244,6 +263,9 @@ class AmclFilter:
             self._standing = (np.hypot(delta[0], delta[1]) < self.config.standstill_roughening_xy
                               and abs(delta[2]) < self.config.standstill_roughening_a)
             self.particles = self.odom_model.sample(self.particles, self._odom, odom, self.rng)
+            self._step = float(np.hypot(delta[0], delta[1]))
+            if self.lost:
+                self._lost_travel += self._step
         self._force_update = False
         self._odom = odom
         n_beams = beams.n_valid
@@ -254,8 +276,15 @@ class AmclFilter:
         resampled = False
         self._resample_count += 1
         if self._resample_count % self.config.resample_interval == 0:
-            resampled = self._resample(beams, laser_pose)
+            resampled = self._resample(beams, laser_pose, fit)
         estimate = self._refresh_estimate() if (resampled or first) else None
+        if (resampled and self.lost and estimate.n_clusters == 1
+                and not (self._injected is not None and self._injected.any())):
+            # one hypothesis left: back to the laser model's weighting. The tempered weighting spreads
+            # that mode ~1/sqrt(power) times wider than its posterior, so waiting for `converged`
+            # (every particle within 0.5 m) could take for ever (Wean Hall: 99.9 % within 0.9 m, max 1.5 m)
+            self.lost = False
+            self._lost_travel = 0.0
         return UpdateResult(True, resampled, estimate, self.n_particles, n_beams)
 
     def _in_free_space(self, particles):
@@ -269,7 +298,7 @@ class AmclFilter:
         """(log weight factor (N,), fit (N,)) of particles (N, 3) for one scan.
 
         fit: mean per-beam log pz (the recovery signal); log weight: the laser model's log p, or in the
-        lost regime global_likelihood_power * sum_k log pz_k (tempered product of the beams).
+        lost regime power * sum_k log pz_k (tempered product of the beams, power annealed with the travel).
         Particles off free space (free_space_only) get -inf in both.
         """
         model = self.laser_model
@@ -279,6 +308,13 @@ class AmclFilter:
             log_p = model.log_likelihood(particles, beams, laser_pose, converged)
             fit = log_p / max(1, beams.n_valid)
         power = self.config.global_likelihood_power
+        if self.config.global_anneal_distance > 0.0:
+            power = power * (1.0 + self._lost_travel / self.config.global_anneal_distance)
+        if self.config.global_tempering_step > 0.0:
+            # the power is per global_tempering_step of travel: an update that covers more ground (scans
+            # skipped by a busy node, a slow scan rate) carries proportionally more evidence
+            power = power * max(1.0, self._step / self.config.global_tempering_step)
+        power = min(1.0, power)
         if lost and power > 0.0:
             log_p = power * beams.n_valid * fit
         if self.free_space_only:
@@ -315,14 +351,16 @@ class AmclFilter:
             return
         self.weights = w / total
 
-    def _resample(self, beams, laser_pose):
+    def _resample(self, beams, laser_pose, fit):
         c = self.config
         n = self.n_particles
         if c.selective_resampling and effective_sample_size(self.weights) > 0.5 * n:
             return False
         m = max(c.max_particles, c.global_lost_particles) if self.lost else c.max_particles
         idx = systematic_resample(self.weights, m, self.rng)
-        cand = self.particles[self.rng.permutation(idx)]
+        idx = idx[self.rng.permutation(m)]
+        cand = self.particles[idx]
+        cand_fit = fit[idx]
         w_diff = self.recovery.random_fraction
         rand = None
         if w_diff > 0.0:
@@ -330,6 +368,9 @@ class AmclFilter:
             k = int(np.count_nonzero(rand))
             if k:
                 cand[rand] = self._random_poses(k, beams, laser_pose)
+                cand_fit[rand] = -np.inf
+                if not self.lost:
+                    self._lost_travel = 0.0
                 self.lost = True
             if self.recovery.reset_after_injection:
                 self.recovery.reset()
@@ -339,11 +380,21 @@ class AmclFilter:
                                                            c.max_particles)
         self._injected = None if rand is None else rand[:keep]
         cand = cand[:keep]
+        cand_fit = cand_fit[:keep]
         if self.lost and (c.global_roughening_xy > 0.0 or c.global_roughening_a > 0.0):
             # roughening (Gordon et al. 1993): the duplicates of a resampled pose spread out again
-            cand = cand + self.rng.standard_normal(cand.shape) * np.array(
+            moved = cand + self.rng.standard_normal(cand.shape) * np.array(
                 [c.global_roughening_xy, c.global_roughening_xy, c.global_roughening_a])
-            cand[:, 2] = wrap_angle(cand[:, 2])
+            moved[:, 2] = wrap_angle(moved[:, 2])
+            if c.global_hill_climb:
+                # keep a jittered pose only where it fits this scan at least as well: every mode's
+                # particles climb to its peak, so a mode's tempered mass follows its peak likelihood
+                # and not its breadth (a corridor stretch where every along-track position fits a
+                # little worse outweighed the narrow true mode)
+                _, moved_fit = self._score(moved, beams, laser_pose, converged=False, lost=True)
+                worse = moved_fit < cand_fit
+                moved[worse] = cand[worse]
+            cand = moved
         elif self._standing:
             cand = cand + self.rng.standard_normal(cand.shape) * np.array(
                 [c.standstill_roughening_xy, c.standstill_roughening_xy, c.standstill_roughening_a])
@@ -354,6 +405,7 @@ class AmclFilter:
         self.converged = self._is_converged()
         if self.converged:
             self.lost = False
+            self._lost_travel = 0.0
         if self.converged and not was_converged:
             # the long-term average starts from the converged filter's likelihood, not the initial cloud's
             self.recovery.reset()

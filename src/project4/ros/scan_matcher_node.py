@@ -26,8 +26,9 @@ from sensor_msgs.msg import Imu, LaserScan
 from std_msgs.msg import String
 
 from project4.ros.conversions import array_to_pose, array_to_transform, covariance_3x3_to_6x6, pose_to_array, \
-    scan_to_data, transform_to_array
+    scan_to_data
 from project4.ros.params import load_config_or_exit
+from project4.ros.tf_lookup import lookup_pose
 from project4.scan_matching.config import ACCEPTED_WITHOUT_EFFECT, LaserScanMatcherConfig
 from project4.scan_matching.keyframe_odometry import FALLBACK, REINITIALISED, RESET, SKIPPED, KeyframeOdometry
 from project4.scan_matching.prediction_inputs import PoseBuffer, YawRateBuffer
@@ -99,13 +100,10 @@ class ScanMatcherNode:
         """Laser pose (3,) in base_frame from tf (cached: the mount is static), or None while unavailable."""
         if frame_id in self.laser_offsets:
             return self.laser_offsets[frame_id]
-        try:
-            tf = self.tf_buffer.lookup_transform(self.config.base_frame, frame_id, rospy.Time(0),
-                                                 rospy.Duration(0.05))
-        except (tf2_ros.LookupException, tf2_ros.ConnectivityException, tf2_ros.ExtrapolationException) as e:
-            self.warn(f'no tf {self.config.base_frame} -> {frame_id!r} yet ({e}): scan skipped', 'tf')
+        offset, error = lookup_pose(self.tf_buffer, self.config.base_frame, frame_id, rospy.Time(0), 0.05)
+        if offset is None:
+            self.warn(f'no tf {self.config.base_frame} -> {frame_id!r} yet ({error}): scan skipped', 'tf')
             return None
-        offset = transform_to_array(tf)
         self.laser_offsets[frame_id] = offset
         rospy.loginfo('laser_scan_matcher: laser %r at (%.3f, %.3f, %.3f) in %s', frame_id, *offset,
                       self.config.base_frame)

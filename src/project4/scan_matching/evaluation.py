@@ -46,8 +46,11 @@ class Trajectory(NamedTuple):
     poses: np.ndarray
 
 
-def loop_trajectory(loop_xy, speed=2.5, rate=40.0, laps=1.0, start_time=0.0):
-    """Constant-speed drive along a closed polyline loop_xy (N, 2) [m]: a Trajectory sampled at `rate` [Hz]."""
+def loop_trajectory(loop_xy, speed=2.5, rate=40.0, laps=1.0, start_time=0.0, start_distance=0.0):
+    """Constant-speed drive along a closed polyline loop_xy (N, 2) [m]: a Trajectory sampled at `rate` [Hz].
+
+    The drive begins start_distance [m] along the loop from its first point (wrapping around).
+    """
     pts = np.asarray(loop_xy, dtype=float)
     closed = np.vstack([pts, pts[:1]])
     seg = np.linalg.norm(np.diff(closed, axis=0), axis=1)
@@ -55,7 +58,7 @@ def loop_trajectory(loop_xy, speed=2.5, rate=40.0, laps=1.0, start_time=0.0):
     length = s[-1]
     n = int(np.floor(laps * length / speed * rate)) + 1
     t = np.arange(n) / rate
-    dist = (speed * t) % length
+    dist = (start_distance + speed * t) % length
     x = np.interp(dist, s, closed[:, 0])
     y = np.interp(dist, s, closed[:, 1])
     # heading: tangent of the loop, from points a little ahead and behind (smooth through the polyline)

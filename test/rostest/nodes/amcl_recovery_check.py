@@ -10,7 +10,9 @@ steers the car, localization is what is measured), then
    POS_TOL within KIDNAP_MAX_TIME of sim time (issue: 5 s, + margin) and stay there for the rest of the
    KIDNAP_DRIVE phase.
 Every amcl pose is compared with ground truth interpolated at the pose's stamp (never across the teleport).
+~results_file (optional): the figures as JSON (tools/eval_amcl_recovery runs this scenario for many seeds).
 """
+import json
 import threading
 import time
 import unittest
@@ -59,6 +61,7 @@ class AmclRecoveryCheck(unittest.TestCase):
                                                               ld_max=LOOKAHEAD, max_steering=MAX_STEER))
         cls.steered = None      # the last pose steered from (a jump beyond JUMP resets the pursuit)
         cls.events, cls.failure = {}, None
+        cls.results = {}
         rospy.Subscriber('/ground_truth/odom', Odometry, cls.on_truth, queue_size=100)
         rospy.Subscriber('/amcl_pose', PoseWithCovarianceStamped, cls.on_pose, queue_size=100)
         cls.drive = rospy.Publisher(DRIVE_TOPIC, AckermannDriveStamped, queue_size=1)
@@ -133,6 +136,7 @@ class AmclRecoveryCheck(unittest.TestCase):
         # every pose stamped after this comes from the re-spread filter (our /clock may lag the simulator's)
         with cls.lock:
             cls.events['global'] = max(rospy.get_time(), cls.truth[-1][0], cls.poses[-1][0])
+            cls.results['global_at'] = [float(v) for v in cls.truth[-1][1:]]
         s_call = cls.travelled()[1][-1]
         global_drive = rospy.get_param('~global_drive', GLOBAL_DRIVE)
         if not cls.drive_until(lambda: cls.travelled()[1][-1] - s_call >= global_drive):
@@ -188,6 +192,15 @@ class AmclRecoveryCheck(unittest.TestCase):
             out.append((t, np.hypot(x - q[0], y - q[1]), abs(wrap_angle(yaw - q[2])), np.interp(t, times, s_cum)))
         return np.array(out).reshape(-1, 4)
 
+    @classmethod
+    def record(cls, **figures):
+        """Add figures to ~results_file (JSON), if that parameter is set."""
+        cls.results.update(figures)
+        path = rospy.get_param('~results_file', '')
+        if path:
+            with open(path, 'w', encoding='utf-8') as f:
+                json.dump(cls.results, f, indent=1)
+
     @staticmethod
     def print_series(name, e, t0):
         """One line of (sim time since t0 [s], travelled [m], position error [m], yaw error [deg]) per pose."""
@@ -215,6 +228,9 @@ class AmclRecoveryCheck(unittest.TestCase):
         if good.any():
             print(f'amcl_recovery global: first within {POS_TOL} m / {YAW_TOL} rad after '
                   f'{e[np.argmax(good), 3] - s_call:.2f} m', flush=True)
+        self.record(global_first_within_m=float(e[np.argmax(good), 3] - s_call) if good.any() else None,
+                    global_converged_m=float(e[first, 3] - s_call) if first < len(e) else None,
+                    global_travel_m=float(e[-1, 3] - s_call))
         self.assertLess(first, len(e), f'not converged at the end of the drive: last errors '
                                        f'{np.round(e[-5:, 1], 3).tolist()} m, {np.round(e[-5:, 2], 3).tolist()} rad')
         dist, delay = e[first, 3] - s_call, e[first, 0] - t_call
@@ -237,6 +253,9 @@ class AmclRecoveryCheck(unittest.TestCase):
         if good.any():
             print(f'amcl_recovery kidnap: first within {POS_TOL} m after {e[np.argmax(good), 0] - t_jump:.2f} s',
                   flush=True)
+        self.record(kidnap_from=self.events['kidnap_from'], kidnap_to=self.events['kidnap_target'],
+                    kidnap_first_within_s=float(e[np.argmax(good), 0] - t_jump) if good.any() else None,
+                    kidnap_recovered_s=float(e[first, 0] - t_jump) if first < len(e) else None)
         self.assertLess(first, len(e), f'not recovered by the end: last errors {np.round(e[-5:, 1], 3).tolist()} m')
         delay = e[first, 0] - t_jump
         after = e[first:]
