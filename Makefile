@@ -75,7 +75,7 @@ rostest: setup
 
 # Longer end-to-end run (about 2 min): map the course with slam.launch, then lap it on the saved map.
 e2e: setup
-	@PROJECT4_E2E=1 $(RUN) python -m pytest -q -s test/e2e
+	@$(RUN) tools/run_rostests test/rostest/slam_to_lap.test
 
 bench: setup
 	@$(RUN) python benchmarks/run_all.py

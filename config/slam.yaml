@@ -1,30 +1,6 @@
-# slam (project4.ros.slam_node): overrides of project4.mapping.slam_config.SlamConfig for the racecar
-# (Hokuyo 1081 beams, 40 Hz, 0.1-10 m). Names as slam_gmapping's private parameters.
-base_frame: base_link
-odom_frame: odom
-map_frame: map
+# slam (project4.ros.slam_node): overrides of project4.mapping.slam_config.SlamConfig (every default lives
+# there; names as slam_gmapping's private parameters) for the course track. launch/slam.launch also sets the
+# motion noise and degeneracy_min_eigenvalue for the scan-matcher odometry source, and the start pose.
 map_update_interval: 2.0
-maxUrange: 10.0
-particles: 30
-lskip: 7
-sigma: 0.05
-kernelSize: 2
-lstep: 0.05
-astep: 0.05
-iterations: 4
-lsigma: 0.075
-ogain: 3.0
-srr: 0.1
-srt: 0.2
-str: 0.1
-stt: 0.2
-linearUpdate: 0.1
-angularUpdate: 0.1
-temporalUpdate: -1.0
-resampleThreshold: 0.5
-delta: 0.05
-xmin: -10.0
-ymin: -15.0
-xmax: 10.0
+ymin: -15.0       # the track is 27 m long in y: start the map that big instead of growing it twice
 ymax: 15.0
-occ_thresh: 0.25

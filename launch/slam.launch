@@ -41,7 +41,16 @@
     <param name="initial_pose_x" value="$(arg x)"/>
     <param name="initial_pose_y" value="$(arg y)"/>
     <param name="initial_pose_a" value="$(arg yaw)"/>
-    <remap from="scan" to="/scan"/>
+    <!-- odom:=scan_matcher: that odometry is right to ~0.1 % in distance and ~0.1 deg per turn on this track (it
+         keeps its own IMU / constant-velocity prediction where its match is degenerate), far better than the
+         wheel-odometry noise SlamConfig's defaults assume (srr 0.1 m/m ...): a tight motion prior, and the
+         directions the SLAM match does not pin (along a corridor whose only features are its side walls)
+         left to it (degeneracy_min_eigenvalue), else the map drifts along the corridors. -->
+    <param if="$(eval odom == 'scan_matcher')" name="srr" value="0.01"/>
+    <param if="$(eval odom == 'scan_matcher')" name="srt" value="0.02"/>
+    <param if="$(eval odom == 'scan_matcher')" name="str" value="0.01"/>
+    <param if="$(eval odom == 'scan_matcher')" name="stt" value="0.02"/>
+    <param if="$(eval odom == 'scan_matcher')" name="degeneracy_min_eigenvalue" value="10.0"/>
   </node>
 
   <node pkg="project4" type="explorer" name="explorer" output="screen" required="true">

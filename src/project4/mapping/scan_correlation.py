@@ -381,3 +381,111 @@ def gauss_newton(field, poses, points, sigma, normals=None, predicted=None, std=
             break
     cur[:, 2] = (cur[:, 2] + np.pi) % (2 * np.pi) - np.pi
     return cur
+
+
+CORNER_RANGE = 4.0   # [m] endpoints closer than this count point to point where their wall fits no line
+
+
+def match_information(field, poses, points, max_distance, length=1.0):
+    """Information matrices (N, 3, 3) of the scan match at poses (N, 3), in effective correspondences.
+
+    Sum over the endpoints (B, 2) (base frame) of J^T J, J the Jacobian of the endpoint's residual with
+    respect to (x, y, theta * length), length [m] the yaw scale: where the nearest wall is straight
+    (DistanceField.nearest_normals) the point-to-line residual n . (p - m), J = (n_x, n_y, (o x n) / length),
+    n the wall normal, o the endpoint's offset from the pose [m]; where it is not (a corner, a box's edge)
+    and the endpoint is closer than CORNER_RANGE to the pose, the point-to-point residual p - m to the
+    nearest wall's mean hit point (two rows, x and y). Farther endpoints without a line are left out: they
+    are mostly the sparse hits of a wall seen at a grazing angle, whose isolated cells fit no line and
+    would pass for a constraint along a corridor that is not there. Endpoints farther than max_distance [m]
+    from their wall do not count. An eigenvalue counts how many endpoints pin the pose along its
+    eigenvector: along a corridor seen only as two straight side walls it is near zero.
+    """
+    poses = np.asarray(poses, dtype=float).reshape(-1, 3)
+    if points.shape[0] == 0:
+        return np.zeros((poses.shape[0], 3, 3))
+    wp = endpoints_in_world(poses, points)                          # (N, B, 2)
+    mn, mp = field.nearest_normals(wp)
+    mean, found = field.nearest_points(wp)
+    line = ~np.isnan(mn[..., 0])
+    n = np.where(line[..., None], mn, 0.0)
+    on_line = line & (np.abs((n * (wp - mp)).sum(axis=-1)) < max_distance)
+    d = wp - mean
+    near = np.hypot(points[:, 0], points[:, 1]) < CORNER_RANGE
+    at_point = found & ~line & near[None, :] & (np.hypot(d[..., 0], d[..., 1]) < max_distance)
+    ox = (wp[..., 0] - poses[:, 0:1]) / length
+    oy = (wp[..., 1] - poses[:, 1:2]) / length
+    jl = np.stack([n[..., 0], n[..., 1], ox * n[..., 1] - oy * n[..., 0]], axis=-1) * on_line[..., None]
+    info = np.einsum('nbi,nbj->nij', jl, jl)
+    w = at_point.astype(float)                                      # point to point: rows (1, 0, -oy), (0, 1, ox)
+    info[:, 0, 0] += w.sum(axis=1)
+    info[:, 1, 1] += w.sum(axis=1)
+    info[:, 0, 2] += -(w * oy).sum(axis=1)
+    info[:, 1, 2] += (w * ox).sum(axis=1)
+    info[:, 2, 2] += (w * (ox * ox + oy * oy)).sum(axis=1)
+    info[:, 2, 0] = info[:, 0, 2]
+    info[:, 2, 1] = info[:, 1, 2]
+    return info
+
+
+def keep_constrained(matched, predicted, information, min_eigenvalue, length=1.0):
+    """Matched poses (N, 3) with their correction from predicted (N, 3) kept only where the match constrains it.
+
+    The correction c = matched - predicted (theta wrapped, scaled by length [m]) is split along the
+    eigenvectors v_k of the match information (N, 3, 3) (match_information); the part along v_k is kept
+    in the fraction lambda_k / (lambda_k + min_eigenvalue): a direction pinned by many endpoints takes the
+    match, one no scan feature fixes (along a featureless corridor) keeps the odometry prediction, as if
+    the odometry were worth min_eigenvalue correspondences (an information-weighted fusion of the two).
+    """
+    matched = np.asarray(matched, dtype=float)
+    predicted = np.asarray(predicted, dtype=float)
+    corr = matched - predicted
+    corr[:, 2] = ((corr[:, 2] + np.pi) % (2 * np.pi) - np.pi) * length
+    lam, vec = np.linalg.eigh(information)                          # (N, 3), (N, 3, 3) columns
+    gain = np.maximum(lam, 0.0) / (np.maximum(lam, 0.0) + min_eigenvalue)
+    along = np.einsum('nik,ni->nk', vec, corr)
+    kept = np.einsum('nik,nk->ni', vec, along * gain)
+    kept[:, 2] /= length
+    out = predicted + kept
+    out[:, 2] = (out[:, 2] + np.pi) % (2 * np.pi) - np.pi
+    return out
+
+
+def _grid(half, step):
+    n = int(np.floor(half / step + 1e-9))
+    return np.arange(-n, n + 1) * step
+
+
+def correlative_search(field, pose, points, sigma, angle_window, translation_window, normals=None, levels=2,
+                       angle_step=None, translation_step=None):
+    """Coarse-to-fine exhaustive search for the pose (3,) [m, m, rad] best matching endpoints (B, 2) near pose (3,).
+
+    Level 1 scores (log_likelihood with std sigma) every pose of a grid in the pose's own frame: yaw offsets
+    within +-angle_window [rad] at angle_step (default: the angle that moves the median endpoint by half the
+    distance cap), translations within +-translation_window [m] at translation_step (default half the cap);
+    each next level searches +-1 step of the last around its best at a quarter of the steps. For odometry
+    steps far larger than hill climbing's basin (Olson, Real-time correlative scan matching, 2009, without
+    the multi-resolution bound): one numpy batch per level.
+    """
+    pose = np.asarray(pose, dtype=float).reshape(3)
+    if points.shape[0] == 0:
+        return pose
+    reach = max(float(np.median(np.hypot(points[:, 0], points[:, 1]))), 0.5)
+    ts = translation_step or 0.5 * field.cap
+    ast = angle_step or 0.5 * field.cap / reach
+    best = np.zeros(3)
+    aw, tw = float(angle_window), float(translation_window)
+    for _ in range(levels):
+        da, dt = _grid(aw, ast), _grid(tw, ts)
+        ga, gx, gy = np.meshgrid(da, dt, dt, indexing='ij')
+        cand = best + np.stack([gx.ravel(), gy.ravel(), ga.ravel()], axis=1)
+        c, s = np.cos(pose[2]), np.sin(pose[2])
+        poses = np.stack([pose[0] + c * cand[:, 0] - s * cand[:, 1], pose[1] + s * cand[:, 0] + c * cand[:, 1],
+                          pose[2] + cand[:, 2]], axis=1)
+        value = np.concatenate([log_likelihood(field, poses[i:i + 4096], points, sigma, normals)
+                                for i in range(0, poses.shape[0], 4096)])
+        best = cand[int(np.argmax(value))]
+        aw, tw, ast, ts = ast, ts, ast / 4, ts / 4
+    c, s = np.cos(pose[2]), np.sin(pose[2])
+    out = np.array([pose[0] + c * best[0] - s * best[1], pose[1] + s * best[0] + c * best[1], pose[2] + best[2]])
+    out[2] = (out[2] + np.pi) % (2 * np.pi) - np.pi
+    return out

@@ -8,14 +8,22 @@ Each update (after linearUpdate / angularUpdate of odometry travel, or temporalU
    map, times the motion prior around its odometry prediction, from its sampled pose
    (scan_correlation.hill_climb, GMapping's ScanMatcher::optimize and its improved proposal) with
    coarse steps (lstep, astep, `iterations` halvings: about a cell);
+   (a step turning more than wide_trigger_angle or longer than wide_trigger_distance, as between the
+   scans of a log recorded at 1 m / 78 deg steps with odometry 14 deg off, is first corrected by an
+   exhaustive coarse-to-fine search over +-wide_angle, +-wide_translation around the best particle's
+   prediction: scan_correlation.correlative_search; the corrected step is then the odometry step);
+   the found correction of each particle is kept only where the scan constrains it
+   (degeneracy_min_eigenvalue: scan_correlation.match_information, keep_constrained): along a corridor
+   whose only features are its side walls the match's likelihood is flat but not level (the map ahead
+   is always newer than behind), and following it squeezed the map;
 3. weights: w_i *= exp((log likelihood_i + log prior_i) / ogain), normalized;
 4. refinement: the best particle (every particle with refine_all) is refined by Gauss-Newton to
    convergence (scan_correlation.gauss_newton, at most refine_iterations steps) on the point-to-line
    distances of one in (refine_skip + 1) hits to the lines fitted to the map's mean hit points around
    the nearest wall cell (DistanceField.nearest_normals), with a small sigma (refine_sigma, about the
-   range noise), Huber weights (refine_huber) and the motion prior (which still holds the pose along a
-   featureless corridor). Lines from the map, not normals of the noisy scan and not each cell's own
-   mean: with 1 cm range noise a wall's hits fall into two rows of cells whose means sit off the
+   range noise), Huber weights (refine_huber) and the motion prior, then again kept only where the scan
+   constrains it (degeneracy_min_eigenvalue, as in step 2). Lines from the map, not normals of the noisy
+   scan and not each cell's own mean: with 1 cm range noise a wall's hits fall into two rows of cells whose means sit off the
    surface, which made a staircase distance that biased the heading ~0.3 deg per 10 m;
 5. map: the scan is added to the log-odds grid (every beam) from the best particle's refined pose;
 6. resampling: when N_eff = 1 / sum(w^2) < resampleThreshold * N, systematic resampling
@@ -41,8 +49,9 @@ import numpy as np
 from project4.geometry import compose, inverse, relative, wrap_angle
 from project4.localization.resampling import effective_sample_size, systematic_resample
 from project4.mapping.log_odds_grid import LogOddsGrid
-from project4.mapping.scan_correlation import (DistanceField, hill_climb, log_likelihood, log_motion_prior,
-                                               gauss_newton, normal_space_sample, scan_normals, score)
+from project4.mapping.scan_correlation import (DistanceField, correlative_search, gauss_newton, hill_climb,
+                                               keep_constrained, log_likelihood, log_motion_prior,
+                                               match_information, normal_space_sample, scan_normals, score)
 from project4.mapping.slam_config import SlamConfig
 
 
@@ -99,6 +108,7 @@ class ParticleSlam:
         self.best = 0
         self.updates = 0
         self.resamples = 0
+        self.wide_searches = 0         # updates whose odometry step was corrected by correlative_search
         self.last_neff = float(c.particles)
         self._history = []             # per update: (stamp, poses (N, 3), parent index (N,) into the previous)
         self._ancestor = np.arange(c.particles)
@@ -198,6 +208,14 @@ class ParticleSlam:
         elif window is not None:
             self.field.refresh(window)
 
+    def _constrain(self, matched, predicted, points):
+        """matched (N, 3) with the corrections the scan does not pin undone (scan_correlation.keep_constrained)."""
+        c = self.config
+        if c.degeneracy_min_eigenvalue <= 0:
+            return matched
+        info = match_information(self.field, matched, points, self.field.cap, c.degeneracy_length)
+        return keep_constrained(matched, predicted, info, c.degeneracy_min_eigenvalue, c.degeneracy_length)
+
     def _record(self, stamp):
         self._history.append((stamp, self.particles.copy(), self._ancestor.copy()))
         self._ancestor = np.arange(self.particles.shape[0])
@@ -234,6 +252,14 @@ class ParticleSlam:
         if not (moved or timed):
             return False
 
+        if (c.wide_angle > 0 and match.shape[0] > 0
+                and (abs(delta[2]) >= c.wide_trigger_angle or np.hypot(delta[0], delta[1]) >= c.wide_trigger_distance)):
+            # a step beyond hill climbing's reach: correct the odometry increment by an exhaustive search first
+            start = self.particles[self.best]
+            found = correlative_search(self.field, compose(start, delta), match, c.sigma, c.wide_angle,
+                                       c.wide_translation, normals)
+            delta = relative(start, found)
+            self.wide_searches += 1
         predicted = compose(self.particles, delta)
         sampled = sample_odometry_motion(self.particles, delta, c, self.rng)
         if match.shape[0] > 0:
@@ -243,6 +269,7 @@ class ParticleSlam:
             if c.refine_iterations > 0 and c.refine_all:
                 matched = gauss_newton(self.field, matched, fine, c.refine_sigma, fine_normals, predicted, std,
                                        c.refine_iterations, c.refine_huber, map_normals=c.refine_map_normals)
+            matched = self._constrain(matched, predicted, fine)
             good = score(self.field, matched, match, c.sigma, normals) >= c.minimumScore
             self.particles = np.where(good[:, None], matched, sampled)
             self.particles[:, 2] = wrap_angle(self.particles[:, 2])
@@ -258,6 +285,7 @@ class ParticleSlam:
             self.particles[b] = gauss_newton(self.field, self.particles[b:b + 1], fine, c.refine_sigma, fine_normals,
                                              predicted[b:b + 1], std[b:b + 1], c.refine_iterations, c.refine_huber,
                                              map_normals=c.refine_map_normals)[0]
+            self.particles[b] = self._constrain(self.particles[b:b + 1], predicted[b:b + 1], fine)[0]
         self._integrate(self.particles[self.best], pts, hit)
         self._record(stamp)
         self.last_odom = odom_pose

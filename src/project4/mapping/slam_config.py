@@ -4,7 +4,10 @@ A gmapping launch file carries over: the node reads these names as private param
 spelled `str_` in Python and read from `~str`, see SLAM_PARAM_ALIASES). Defaults are tuned for the
 1/10-scale racecar (Hokuyo 1081 beams, 40 Hz, 0.1-10 m); gmapping's own default is noted where it differs.
 """
+import math
 from dataclasses import dataclass, fields
+
+import numpy as np
 
 SLAM_PARAM_ALIASES = {'str': 'str_'}
 
@@ -29,7 +32,9 @@ class SlamConfig:
     kernelSize: int = 2                  # the distance to a wall is capped at (kernelSize + 1) * delta [cells -> m]
     lstep: float = 0.05                  # [m] initial translation step
     astep: float = 0.05                  # [rad] initial rotation step
-    iterations: int = 2                  # step halvings before the search stops (then the refinement below)
+    iterations: int = 2                  # step halvings before the search stops (~1.2 cm / 0.7 deg; the refinement
+    #                                      below does the rest: 4 halvings did no better on the lap, nor on the
+    #                                      node's recorded runs, and cost 25 % more)
     lsigma: float = 0.075                # [m] std of the endpoint distance in the particle likelihood
     ogain: float = 3.0                   # the log likelihood is divided by this (smooths the weights)
     minimumScore: float = 0.0            # a match scoring below this (mean per beam, 0..1) keeps the odometry pose
@@ -40,6 +45,14 @@ class SlamConfig:
     refine_skip: int = 3                 # refine with one hit in (refine_skip + 1)
     refine_all: bool = False             # refine every particle (False: the best one only, 2x faster)
     refine_map_normals: bool = True      # point-to-line along the map's wall normals (else the scan's)
+    # degenerate matches (not in gmapping): along a direction the scan does not pin, keep the odometry
+    degeneracy_min_eigenvalue: float = 0.0   # [correspondences] worth of the odometry against the match (0: off)
+    degeneracy_length: float = 1.0       # [m] scales yaw against translation in the information matrix
+    # large odometry steps (not in gmapping): an exhaustive coarse-to-fine search before the hill climbing
+    wide_angle: float = 0.0              # [rad] half-window of its yaw search (0: off)
+    wide_translation: float = 0.3        # [m] half-window of its x, y search
+    wide_trigger_angle: float = 0.35     # [rad] searched when the odometry step turns at least this much ...
+    wide_trigger_distance: float = 0.5   # [m] ... or moves at least this far
     # motion model noise (std of a sampled increment, as gmapping's srr/srt/str/stt)
     srr: float = 0.1                     # [m/m] translation error from translation
     srt: float = 0.2                     # [m/rad] translation error from rotation
@@ -63,6 +76,11 @@ class SlamConfig:
     lo_min: float = -4.0                 # log-odds clamp
     lo_max: float = 4.0
     lo_wall: float = 0.0                 # cells above this log-odds are walls for the scan matcher
+    # where the map frame is (names as amcl's initial pose)
+    use_initial_pose: bool = False       # False: the map frame is the odom frame at the first scan (gmapping)
+    initial_pose_x: float = 0.0          # [m] pose of the odom frame's origin in the map frame
+    initial_pose_y: float = 0.0          # [m]
+    initial_pose_a: float = 0.0          # [rad]
     # misc
     random_seed: int = -1                # -1: from entropy
     save_on_shutdown: str = ''           # node only: map basename saved on shutdown ('' = none)
@@ -70,16 +88,21 @@ class SlamConfig:
     def validate(self):
         """Raise ValueError naming the first parameter out of range."""
         positive = ('maxUrange', 'sigma', 'lstep', 'astep', 'lsigma', 'ogain', 'delta', 'refine_sigma',
-                    'refine_huber')
+                    'refine_huber', 'degeneracy_length', 'wide_translation',
+                    'wide_trigger_angle', 'wide_trigger_distance')
         for name in positive:
             if not getattr(self, name) > 0:
                 raise ValueError(f'{name} must be > 0, got {getattr(self, name)!r}')
         non_negative = ('srr', 'srt', 'str_', 'stt', 'linearUpdate', 'angularUpdate', 'lskip',
                         'kernelSize', 'iterations', 'map_update_interval', 'transform_publish_period',
-                        'refine_iterations', 'refine_skip')
+                        'refine_iterations', 'refine_skip', 'degeneracy_min_eigenvalue',
+                        'wide_angle')
         for name in non_negative:
             if not getattr(self, name) >= 0:
                 raise ValueError(f'{SlamConfig.param_name(name)} must be >= 0, got {getattr(self, name)!r}')
+        for name in ('initial_pose_x', 'initial_pose_y', 'initial_pose_a'):
+            if not math.isfinite(getattr(self, name)):
+                raise ValueError(f'{name} must be finite, got {getattr(self, name)!r}')
         if self.particles < 1:
             raise ValueError(f'particles must be >= 1, got {self.particles!r}')
         if self.throttle_scans < 1:
@@ -96,6 +119,12 @@ class SlamConfig:
         if not (self.lo_min < self.lo_wall < self.lo_max):
             raise ValueError(f'need lo_min < lo_wall < lo_max, got {self.lo_min}, {self.lo_wall}, {self.lo_max}')
         return self
+
+    def odom_in_map(self):
+        """Pose (3,) of the odom frame in the map frame, or None (use_initial_pose off: the first scan's odom frame)."""
+        if not self.use_initial_pose:
+            return None
+        return np.array([self.initial_pose_x, self.initial_pose_y, self.initial_pose_a])
 
     @staticmethod
     def param_name(field_name):

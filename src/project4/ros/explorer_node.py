@@ -3,35 +3,23 @@
 Subscribes scan (sensor_msgs/LaserScan); tf ~odom_frame -> ~base_frame (to count laps, no ground truth).
 Publishes ~drive_topic (ackermann_msgs/AckermannDriveStamped, default the course's nav_0 input).
 After ~laps laps (0: never) it stops the car and shuts down (mark it required in a launch file to end the
-run, so the slam node's ~save_on_shutdown writes the map). Parameters: FollowTheGapConfig, and the node's
-ExplorerStartConfig: ~wait_for_frame (when set, the car stays still until tf wait_for_frame -> ~base_frame
-exists, e.g. `map` so that mapping runs before the car moves; '' = drive at once).
+run, so the slam node's ~save_on_shutdown writes the map). Parameters: project4.mapping.explorer_config.
+ExplorerConfig (FollowTheGapConfig's, plus ~wait_for_frame: when set, the car stays still until tf
+wait_for_frame -> ~base_frame exists, e.g. `map` so that mapping runs before the car moves; '' = drive at once).
 """
-from dataclasses import dataclass
-
 import numpy as np
 import rospy
 import tf2_ros
 from ackermann_msgs.msg import AckermannDriveStamped
 from sensor_msgs.msg import LaserScan
 
-from project4.control.follow_the_gap import FollowTheGapConfig, LapCounter, follow_the_gap
-from project4.ros.conversions import scan_to_data, transform_to_array
+from project4.control.follow_the_gap import LapCounter, follow_the_gap
+from project4.mapping.explorer_config import ExplorerConfig
+from project4.ros.conversions import scan_to_data
 from project4.ros.params import load_config_or_exit
+from project4.ros.tf_lookup import lookup_pose
 
 WARN_PERIOD = 5.0
-
-
-@dataclass(frozen=True)
-class ExplorerStartConfig:
-    """When the explorer may start driving (node only)."""
-    wait_for_frame: str = ''   # drive once tf wait_for_frame -> base_frame exists ('' = at once)
-
-    def validate(self):
-        """Raise ValueError on a frame name with a space."""
-        if ' ' in self.wait_for_frame:
-            raise ValueError(f'wait_for_frame must be a frame id, got {self.wait_for_frame!r}')
-        return self
 
 
 def float32_safe(value, limit):
@@ -43,9 +31,9 @@ def float32_safe(value, limit):
 
 
 class ExplorerNode:
-    def __init__(self, config, start=None):
+    def __init__(self, config):
         self.config = config
-        self.wait_for_frame = (start or ExplorerStartConfig()).wait_for_frame
+        self.wait_for_frame = config.wait_for_frame
         self.started = not self.wait_for_frame
         self.laps = LapCounter(config.lap_min_distance, config.lap_radius)
         self.done = False
@@ -82,12 +70,12 @@ class ExplorerNode:
             self.drive(0.0, 0.0)
             return
         self.drive(steering, speed)
-        try:
-            t = self.tf_buffer.lookup_transform(self.config.odom_frame, self.config.base_frame, rospy.Time(0))
-        except tf2_ros.TransformException as e:
-            rospy.logwarn_throttle(WARN_PERIOD, f'explorer: no odometry tf yet: {e}')
+        pose, error = lookup_pose(self.tf_buffer, self.config.odom_frame, self.config.base_frame, rospy.Time(0),
+                                  self.config.tf_timeout)
+        if pose is None:
+            rospy.logwarn_throttle(WARN_PERIOD, f'explorer: no odometry tf yet: {error}')
             return
-        if self.laps.update(transform_to_array(t)):
+        if self.laps.update(pose):
             rospy.loginfo(f'explorer: lap {self.laps.laps} done')
             if self.config.laps and self.laps.laps >= self.config.laps:
                 self.done = True
@@ -97,5 +85,5 @@ class ExplorerNode:
 
 def main():
     rospy.init_node('explorer')
-    ExplorerNode(load_config_or_exit(FollowTheGapConfig), load_config_or_exit(ExplorerStartConfig))
+    ExplorerNode(load_config_or_exit(ExplorerConfig))
     rospy.spin()

@@ -11,14 +11,12 @@ Services
   dynamic_map (nav_msgs/GetMap): the current map.
 Parameters: project4.mapping.slam_config.SlamConfig, slam_gmapping's names (`~str` included), plus
   ~save_on_shutdown (map basename written with project4.maps.save_map when the node stops; '' = none),
-  and the node's SlamStartConfig: ~use_initial_pose, ~initial_pose_x/y/a (the pose [m, m, rad] of the odom
-  frame in the map frame, i.e. where the car was when odometry started; default off: slam_gmapping's map
-  frame = the odom frame at the first scan).
+  ~use_initial_pose, ~initial_pose_x/y/a (the pose [m, m, rad] of the odom frame in the map frame, i.e.
+  where the car was when odometry started; default off: slam_gmapping's map frame = the odom frame at the
+  first scan).
 """
-import math
 import threading
 import time
-from dataclasses import dataclass
 
 import numpy as np
 import rospy
@@ -41,34 +39,12 @@ WARN_PERIOD = 5.0   # [s] between repeats of one warning
 TF_TIMEOUT = 1.0    # [s] to wait for odom -> base at a scan's time (the odometry may lag under load)
 
 
-@dataclass(frozen=True)
-class SlamStartConfig:
-    """Where the map frame is (node only, names as amcl's): the odom frame's pose in it, when used."""
-    use_initial_pose: bool = False   # False: the map frame is the odom frame at the first scan (gmapping)
-    initial_pose_x: float = 0.0      # [m] odom frame origin in the map frame
-    initial_pose_y: float = 0.0      # [m]
-    initial_pose_a: float = 0.0      # [rad]
-
-    def validate(self):
-        """Raise ValueError naming the first non-finite value."""
-        for name in ('initial_pose_x', 'initial_pose_y', 'initial_pose_a'):
-            if not math.isfinite(getattr(self, name)):
-                raise ValueError(f'{name} must be finite, got {getattr(self, name)!r}')
-        return self
-
-    def odom_in_map(self):
-        """Pose (3,) of the odom frame in the map frame, or None (the map frame is the first scan's odom frame)."""
-        if not self.use_initial_pose:
-            return None
-        return np.array([self.initial_pose_x, self.initial_pose_y, self.initial_pose_a])
-
-
 class SlamNode:
     """Wires scans and tf to a ParticleSlam and publishes map, map -> odom and the trajectory."""
 
-    def __init__(self, config, start=None):
+    def __init__(self, config):
         self.config = config
-        self.odom_in_map = (start or SlamStartConfig()).odom_in_map()
+        self.odom_in_map = config.odom_in_map()
         seed = None if config.random_seed < 0 else config.random_seed
         self.rng = np.random.default_rng(seed)
         self.slam = None                   # built at the first scan, when the laser offset is known
@@ -186,6 +162,6 @@ class SlamNode:
 def main():
     rospy.init_node('slam')
     config = load_config_or_exit(SlamConfig, aliases=SLAM_PARAM_ALIASES)
-    node = SlamNode(config, load_config_or_exit(SlamStartConfig))
+    node = SlamNode(config)
     rospy.on_shutdown(node.save)
     rospy.spin()
