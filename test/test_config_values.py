@@ -56,3 +56,9 @@ def test_amcl_config_from_command_line_items():
     c = config_from_values(AmclConfig, parse_assignments(['max_particles=3000', 'laser_model_type=beam']))
     assert c.max_particles == 3000 and c.laser_model_type == 'beam'
     assert coerce('x', 1, 1.0) == 1.0 and isinstance(coerce('x', 1, 1.0), float)
+
+
+def test_text_fields_stay_raw_and_bad_yaml_is_a_value_error():
+    assert parse_assignments(['name=no', 'count=3'], _Config) == {'name': 'no', 'count': 3}
+    with pytest.raises(ValueError, match='not a valid value'):
+        parse_assignments(['limits=[1'])

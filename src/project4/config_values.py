@@ -69,12 +69,25 @@ def config_from_values(config_class, values, aliases=None, prefix='', source='')
     return config
 
 
-def parse_assignments(items):
-    """['name=value', ...] (command-line overrides) -> {name: value}, each value read as YAML."""
+def parse_assignments(items, config_class=None):
+    """['name=value', ...] (command-line overrides) -> {name: value}, each value read as YAML.
+
+    With `config_class`, a value for a field whose default is a string stays the raw text (YAML would
+    turn `no` or `null` into a bool or None). A malformed item raises ValueError naming it.
+    """
+    text_fields = set()
+    if config_class is not None:
+        text_fields = {f.name for f in dataclasses.fields(config_class) if isinstance(field_default(f), str)}
     out = {}
     for item in items or ():
         name, sep, value = item.partition('=')
         if not sep or not name:
             raise ValueError(f'{item!r}: expected name=value')
-        out[name] = yaml.safe_load(value) if value else value
+        if name in text_fields or not value:
+            out[name] = value
+            continue
+        try:
+            out[name] = yaml.safe_load(value)
+        except yaml.YAMLError:
+            raise ValueError(f'{item!r}: {value!r} is not a valid value') from None
     return out

@@ -72,7 +72,7 @@ class AmclConfig:
     global_likelihood_power: float = 0.02 # while unconverged: weight = (prod_k pz_k)^power (0: laser model)
     global_anneal_distance: float = 0.0  # [m] while lost the power grows by global_likelihood_power per
     #                                      this much odometry travel, up to 1 (0: constant power; the
-    #                                      course's track: 1.0, config/localization.yaml)
+    #                                      course's track: 0.5, config/localization.yaml)
     global_tempering_step: float = 0.0  # [m] the lost-regime power holds for this much travel per update;
     #                                     an update covering more is weighted up in proportion (0: per update)
     global_hill_climb: bool = False     # while lost, keep a roughened pose only if it fits the scan no worse

@@ -25,10 +25,11 @@ import numpy as np
 from scipy import ndimage
 
 from project4.planning.polyline import closed_curvature, resample_closed
+from project4.planning.rrt import RRTConfig
 
 PATH_CLEARANCE = 0.4  # [m] the car's smoothed-path clearance: the one default of MainConfig.path_clearance,
 #                       WaypointConfig.path_clearance and SmoothingConfig.clearance
-KAPPA_LIMIT = float(np.tan(0.2) / 0.325)  # [1/m] 0.624: the RRT's sharpest arc (max_alpha 0.2 rad, L 0.325 m)
+KAPPA_LIMIT = float(np.tan(RRTConfig.max_alpha) / RRTConfig.wheelbase)  # [1/m] 0.624: the RRT's sharpest arc
 
 
 def bilinear(field, u, v):
@@ -54,7 +55,7 @@ class SmoothingConfig:
     clearance: float = PATH_CLEARANCE  # [m] required distance from obstacles
     kappa_max: float = 0.55    # [1/m] curvature limit (tan(max_alpha) / L = 0.62 for the course car)
     resample_every: int = 25
-    kappa_limit: float = KAPPA_LIMIT    # [1/m] hard curvature limit the repair enforces (inf: no repair)
+    kappa_limit: float = KAPPA_LIMIT    # [1/m] hard curvature limit the repair enforces (>= kappa_max)
     min_clearance: float = 0.36         # [m] the repair lowers the clearance no further (the course's margin,
     #                                     5 px = 0.25 m square dilation, reaches 0.25 sqrt(2) = 0.354 m)
     repair_rounds: int = 12             # at most this many repair rounds (0: no repair)
@@ -68,6 +69,8 @@ class SmoothingConfig:
             value = getattr(self, name)
             if not (np.isfinite(value) and value > 0):
                 raise ValueError(f'{name} must be a positive number, got {value!r}')
+        if self.kappa_max > self.kappa_limit:
+            raise ValueError(f'kappa_max ({self.kappa_max!r}) must not exceed kappa_limit ({self.kappa_limit!r})')
         if not 0 <= self.shorten <= 0.5 or not 0 <= self.bend <= 1.0 / 16:
             raise ValueError(f'shorten must lie in [0, 0.5] and bend in [0, 1/16], got {self.shorten!r}, {self.bend!r}')
         if not (0 <= self.repair_clearance_step and 0 <= self.repair_tension_step <= 1):

@@ -5,7 +5,8 @@ Publishes ~drive_topic (ackermann_msgs/AckermannDriveStamped, default the course
 After ~laps laps (0: never) it stops the car and shuts down (mark it required in a launch file to end the
 run, so the slam node's ~save_on_shutdown writes the map). Parameters: project4.mapping.explorer_config.
 ExplorerConfig (FollowTheGapConfig's, plus ~wait_for_frame: when set, the car stays still until tf
-wait_for_frame -> ~base_frame exists, e.g. `map` so that mapping runs before the car moves; '' = drive at once).
+wait_for_frame -> ~base_frame exists, e.g. `map` so that mapping runs before the car moves; '' = drive at once;
+~tf_timeout [s] for each tf lookup).
 """
 import numpy as np
 import rospy

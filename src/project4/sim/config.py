@@ -93,6 +93,9 @@ class SimulatorConfig:
         for name in non_negative:
             if not getattr(self, name) >= 0:
                 raise ValueError(f'simulator parameter {name} must be >= 0, got {getattr(self, name)!r}')
+        if self.sync_topic and not self.sync_lead > 1.0 / self.scan_rate:
+            raise ValueError(f'simulator parameter sync_lead must exceed one scan period (1/scan_rate = '
+                             f'{1.0 / self.scan_rate:.3f} s) when sync_topic is set, got {self.sync_lead!r}')
         if self.physics_rate < 200:
             raise ValueError(f'simulator parameter physics_rate must be >= 200 Hz, got {self.physics_rate!r}')
         for name in ('scan_rate', 'encoder_rate', 'imu_rate', 'ground_truth_rate', 'clock_rate'):

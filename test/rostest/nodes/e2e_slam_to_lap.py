@@ -103,6 +103,9 @@ class SlamToLap(unittest.TestCase):
         keep = rospy.get_param('~keep_dir', '')
         workdir = keep or tempfile.mkdtemp(prefix='project4-slam-to-lap-')
         os.makedirs(workdir, exist_ok=True)
+        for name in ('slam_map.yaml', 'slam_map.pgm'):   # a map left by an earlier run must not count
+            if os.path.exists(os.path.join(workdir, name)):
+                os.remove(os.path.join(workdir, name))
         seed = int(rospy.get_param('~random_seed', 1))
         min_walls = float(rospy.get_param('~min_walls', 0.75))
         t0 = time.time()

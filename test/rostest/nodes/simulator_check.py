@@ -135,7 +135,7 @@ class SimulatorCheck(unittest.TestCase):
         self.assertAlmostEqual(pose.y, 12.0, delta=0.01)
 
     def test_6_lockstep_with_sync_topic(self):
-        # simulator.test sets ~sync_topic /sync_probe, ~sync_lead 0.1 s, ~sync_timeout 3 s; nothing published on
+        # simulator.test sets ~sync_topic /sync_probe and ~sync_timeout 3 s (~sync_lead: the default 0.1 s); nothing published on
         # it until now, so the earlier tests ran free
         clock = Collector('/clock', Clock)
         probe = rospy.Publisher('/sync_probe', Header, queue_size=1)
