@@ -14,11 +14,12 @@ Usage: bench_sim_node.py [--subscribers 5] [--seconds 10] [--map maps/mymap.yaml
 import argparse
 import os
 import signal
-import socket
 import subprocess
 import sys
 import tempfile
 import time
+
+from project4.ros.free_port import free_port
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 VARIANTS = (('before', {'clock_rate': 200.0, 'publish_queue_size': 10}),
@@ -34,14 +35,6 @@ for topic, kind in (('/clock', Clock), ('/scan', LaserScan), ('/imu', Imu), ('/g
     rospy.Subscriber(topic, kind, lambda msg: None, queue_size=10)
 rospy.spin()
 '''
-
-
-def free_port():
-    s = socket.socket()
-    s.bind(('127.0.0.1', 0))
-    port = s.getsockname()[1]
-    s.close()
-    return port
 
 
 def stop(procs):

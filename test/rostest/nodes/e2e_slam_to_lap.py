@@ -15,7 +15,6 @@ failed), and the lap on it finished without a collision: the issue's requirement
 import json
 import os
 import signal
-import socket
 import subprocess
 import sys
 import tempfile
@@ -28,17 +27,10 @@ import rostest
 
 from project4.mapping.map_agreement import aligned_wall_agreement, wall_agreement
 from project4.maps import load_map
+from project4.ros.free_port import free_port
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
 WORLD = os.path.join(ROOT, 'maps', 'mymap.yaml')
-
-
-def free_port():
-    s = socket.socket()
-    s.bind(('127.0.0.1', 0))
-    port = s.getsockname()[1]
-    s.close()
-    return port
 
 
 def stop(proc, timeout=30.0):
