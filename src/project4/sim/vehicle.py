@@ -73,13 +73,14 @@ class Car:
 
     def base_velocity(self):
         """(vx, vy, wz): base_link velocity [m/s] in the body frame and yaw rate [rad/s]."""
-        b = self.body
-        v = b.linearVelocity
-        w = b.angularVelocity
-        a = b.angle
-        ca, sa = math.cos(a), math.sin(a)
-        u, s = ca * v[0] + sa * v[1], -sa * v[0] + ca * v[1]  # centre-of-mass velocity, body frame
+        u, s, w = self._com_velocity()
         return u, s - w * self.cx, w
+
+    def _com_velocity(self):
+        """(u, s, w): centre-of-mass velocity [m/s] in the body frame (forward, left) and yaw rate [rad/s]."""
+        v = self.body.linearVelocity
+        ca, sa = math.cos(self.body.angle), math.sin(self.body.angle)
+        return ca * v[0] + sa * v[1], -sa * v[0] + ca * v[1], self.body.angularVelocity
 
     def set_pose(self, pose):
         """Move the car to world pose (x, y, yaw) at rest with straight wheels."""
@@ -109,11 +110,8 @@ class Car:
         self.speed_ref = ref + min(max(target_speed - ref, -limit * dt), limit * dt)
 
         b = self.body
-        v = b.linearVelocity
-        w = b.angularVelocity
-        a = b.angle
-        ca, sa = math.cos(a), math.sin(a)
-        u, s = ca * v[0] + sa * v[1], -sa * v[0] + ca * v[1]  # centre-of-mass velocity, body frame
+        u, s, w = self._com_velocity()
+        ca, sa = math.cos(b.angle), math.sin(b.angle)
         m, inv_m, inv_i = self.mass, 1.0 / self.mass, 1.0 / self.inertia
         # Drive: the rear axle's forward speed is u (the lever arm is along x).
         rear_budget = self.rear_grip * dt
