@@ -7,7 +7,6 @@ PROJECT4_SKIP_GUI_TESTS=1 to skip it.
 import os
 import shutil
 import signal
-import socket
 import subprocess
 import sys
 import time
@@ -52,12 +51,6 @@ def test_config_displays_and_frame():
     assert config['Visualization Manager']['Global Options']['Fixed Frame'] == 'map'
     assert display_topics(config) == EXPECTED
     assert config['Visualization Manager']['Views']['Current']['Class'] == 'rviz/TopDownOrtho'
-
-
-def _free_port():
-    with socket.socket() as s:
-        s.bind(('127.0.0.1', 0))
-        return s.getsockname()[1]
 
 
 def _stop(proc):
@@ -107,8 +100,9 @@ def test_rviz_shows_the_map(tmp_path):
     rosgraph = pytest.importorskip('rosgraph')
     cv2 = pytest.importorskip('cv2')
     from project4.maps import load_map
+    from project4.ros.free_port import free_port
 
-    env = dict(os.environ, ROS_MASTER_URI=f'http://127.0.0.1:{_free_port()}', ROS_LOG_DIR=str(tmp_path),
+    env = dict(os.environ, ROS_MASTER_URI=f'http://127.0.0.1:{free_port()}', ROS_LOG_DIR=str(tmp_path),
                ROS_HOME=str(tmp_path), LIBGL_ALWAYS_SOFTWARE='1')
     procs = []
 
