@@ -47,3 +47,10 @@ base_frame_id: base_link
 global_anneal_distance: 0.5
 global_tempering_step: 0.05
 global_hill_climb: true
+# After global_localization the filter keeps 20000 particles while lost (2000 are ~1 per KLD bin over the
+# course's 115 m^2 of free space: the first resampling of the 50000 uniform poses often left no particle
+# within 0.5 m / 0.2 rad of the true pose). Offline at the real-node runs' start places (tools/eval_localization
+# --scenario global --seeds 10 --speed 2.0 --spread-starts --laps 0.3 --start 3.57 --start-step 5.8, seeds
+# 0-19): 18 of 20 within 5 m (5000: 14 of 20); both misses start at (3.5, 9.0) heading south, where the
+# track's 180-degree mirror image (about (3.5, 2.0)) sees the same scans for 5.5 m; they converge at 6.5 m.
+global_lost_particles: 20000

@@ -122,3 +122,22 @@ def test_rotated_map_origin():
     world = compose(np.array(rot.origin), relative(np.array(occ.origin), local))
     beams = Beams(np.array([0.7, 1.5, 2.0]), np.array([-1.0, 0.0, 1.0]), 8.0)
     assert np.allclose(a.log_likelihood(local, beams, np.zeros(3)), b.log_likelihood(world, beams, np.zeros(3)), atol=1e-5)
+
+
+@pytest.mark.parametrize('cls', [LikelihoodFieldModel, LikelihoodFieldProbModel])
+def test_fit_alone_and_shared_cell_lookup_match_the_table_lookups(cls):
+    """mean_log_likelihood == the fit of log_likelihood_and_fit; the nearest-cell path indexes both tables
+    with one cell computation and must give the per-table lookup's values."""
+    occ = _map()
+    lf = cls(occ, 0.5, 0.5, 0.2, 1.0)
+    rng = np.random.default_rng(0)
+    p = np.column_stack([rng.uniform(-0.8, 2.8, 200), rng.uniform(0.7, 3.3, 200), rng.uniform(-np.pi, np.pi, 200)])
+    beams = Beams(np.array([0.3, 1.2, 2.5, np.nan, 5.0]), np.array([-1.0, -0.2, 0.4, 0.8, 1.5]), 5.0)
+    lp = np.array([0.1, 0.0, 0.05])
+    log_p, fit = lf.log_likelihood_and_fit(p, beams, lp)
+    np.testing.assert_allclose(lf.mean_log_likelihood(p, beams, lp), fit, rtol=1e-12)
+    used = np.array([True, True, True, False, False])
+    u, v = lf.endpoint_coords(p, beams.ranges[used], beams.bearings[used], lp)
+    np.testing.assert_allclose(fit, lf.lookup(lf._log_table(5.0), u, v).mean(axis=1), rtol=1e-6)
+    if cls is LikelihoodFieldModel:
+        np.testing.assert_allclose(log_p, np.log1p(lf.lookup(lf._table(5.0), u, v).sum(axis=1)), rtol=1e-6)

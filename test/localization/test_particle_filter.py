@@ -266,3 +266,58 @@ def test_standing_still_keeps_the_cloud_diverse(room, scan_sim):
     spread = rough.particles[:, :2].std(axis=0)
     assert (spread > 0.003).all() and (spread < 0.05).all()
     assert np.hypot(*(rough.estimate.pose[:2] - true[:2])) < 0.03
+
+
+def test_lost_regime_does_not_end_on_one_dense_cloud(room, scan_sim):
+    """20000 uniform poses over the room touch in every histogram bin: one cluster, but no hypothesis yet.
+    The lost regime ends only on a compact cluster (global_exit_std_xy / _a)."""
+    rng = np.random.default_rng(4)
+    amcl = AmclFilter(room, _config(global_particles=20000, global_lost_particles=20000),
+                      rng=np.random.default_rng(2))
+    amcl.global_localization()
+    r = scan_sim.update(amcl, np.array([5.0, -3.0, 1.0]), PATH_START, rng)
+    assert r.resampled and r.estimate.n_clusters == 1
+    assert np.sqrt(r.estimate.cov[0, 0] + r.estimate.cov[1, 1]) > 1.0   # spread over the room
+    assert amcl.lost and amcl.n_particles == 20000
+    # with the exit test off (huge limits) the same update would have ended it
+    loose = AmclFilter(room, _config(global_particles=20000, global_lost_particles=20000, global_exit_std_xy=1e3,
+                                     global_exit_std_a=1e3), rng=np.random.default_rng(2))
+    loose.global_localization()
+    scan_sim.update(loose, np.array([5.0, -3.0, 1.0]), PATH_START, np.random.default_rng(4))
+    assert not loose.lost
+
+
+def test_lost_regime_survives_converged_with_two_headings(room, scan_sim):
+    """Two modes at one place, 180 deg apart (corridor mirror images crossing): amcl's converged test (x, y
+    only) holds, but two clusters remain, so the filter stays lost (tempered, global_lost_particles)."""
+    rng = np.random.default_rng(6)
+    amcl = AmclFilter(room, _config(global_particles=4000, global_lost_particles=4000),
+                      rng=np.random.default_rng(3))
+    amcl.global_localization()
+    p = np.tile(PATH_START, (4000, 1)) + rng.normal(0.0, [0.03, 0.03, 0.01], (4000, 3))
+    p[::2, 2] = wrap_angle(p[::2, 2] + np.pi)
+    amcl.particles = p
+    r = scan_sim.update(amcl, np.array([5.0, -3.0, 1.0]), PATH_START, rng)
+    assert r.resampled and amcl.converged
+    assert r.estimate.n_clusters == 2 and amcl.lost and amcl.n_particles == 4000
+    assert abs(wrap_angle(r.estimate.pose[2] - PATH_START[2])) < 0.05   # the right heading weighs more
+
+
+def test_a_trickle_of_random_poses_does_not_make_the_filter_lost(room, scan_sim):
+    """Injection probability 1 - w_fast / w_slow below global_lost_fraction (w_fast's noise after a global
+    localization): random poses are injected as amcl does, but the filter keeps tracking; above it (a
+    kidnap) the filter is lost."""
+    rng = np.random.default_rng(8)
+    cfg = _config(initial_pose_x=PATH_START[0], initial_pose_y=PATH_START[1], initial_pose_a=PATH_START[2],
+                  initial_cov_xx=0.05 ** 2, initial_cov_yy=0.05 ** 2, initial_cov_aa=0.02 ** 2,
+                  recovery_alpha_slow=0.001, recovery_alpha_fast=0.1, recovery_candidates=0, global_lost_fraction=0.1)
+    true = _drive(3)
+    odom = _odometry(true, rng)
+    amcl = AmclFilter(room, cfg, rng=np.random.default_rng(4))
+    scan_sim.update(amcl, odom[0], true[0], rng)
+    for k, (fraction, lost) in enumerate(((0.05, False), (0.3, True)), start=1):
+        amcl.recovery.log_w_fast = 0.0
+        amcl.recovery.log_w_slow = -np.log1p(-fraction)      # random_fraction == fraction before the update
+        r = scan_sim.update(amcl, odom[k], true[k], rng)
+        assert r.resampled and amcl._injected.any()
+        assert amcl.lost == lost

@@ -68,7 +68,10 @@ class AmclConfig:
     # ours, not ROS amcl's: the unconverged regime and sensor-resetting recovery (particle_filter.py)
     global_particles: int = 50000       # poses global_localization spreads over free space (first update
     #                                     weighs them all, its resampling keeps <= max_particles)
-    global_lost_particles: int = 5000   # particles kept while lost (max with max_particles; KLD off)
+    global_lost_particles: int = 5000   # particles kept while lost after global_localization (max with
+    #                                     max_particles; KLD off; the course's config/localization.yaml: 20000)
+    recovery_lost_particles: int = 5000  # particles kept while lost after an injection (a kidnap: sensor
+    #                                     resetting already put the injected poses where the scan fits)
     global_likelihood_power: float = 0.02 # while unconverged: weight = (prod_k pz_k)^power (0: laser model)
     global_anneal_distance: float = 0.0  # [m] while lost the power grows by global_likelihood_power per
     #                                      this much odometry travel, up to 1 (0: constant power; the
@@ -78,6 +81,12 @@ class AmclConfig:
     global_hill_climb: bool = False     # while lost, keep a roughened pose only if it fits the scan no worse
     global_roughening_xy: float = 0.02  # [m] std of the jitter added to x, y after resampling while unconverged
     global_roughening_a: float = 0.01   # [rad] std of the yaw jitter after resampling while unconverged
+    global_exit_std_xy: float = 1.0     # [m] the lost regime ends on one cluster (the trickle of random
+    #                                     poses aside) whose position std sqrt(cov_xx + cov_yy) is at most this,
+    global_exit_std_a: float = 0.3      # [rad] ... whose yaw std is at most this, after a resampling that
+    #                                     injected less than global_lost_fraction
+    global_lost_fraction: float = 0.05  # an injection with probability max(0, 1 - w_fast / w_slow) at least
+    #                                     this makes the filter lost (smaller: the trickle of w_fast's noise)
     recovery_candidates: int = 10000    # sensor resetting: free-space poses scored per injection (0: uniform)
     laser_field_subdivide: int = 4      # likelihood field on cells 1/4 of the map's (likelihood_field.py)
     standstill_roughening_xy: float = 0.005  # [m] std of the x, y jitter after a resampling the odometry moved
@@ -126,15 +135,17 @@ class AmclConfig:
         for name in ('odom_alpha1', 'odom_alpha2', 'odom_alpha3', 'odom_alpha4', 'odom_alpha5'):
             _check(getattr(self, name) >= 0.0 and math.isfinite(getattr(self, name)), name,
                    getattr(self, name), 'must be >= 0')
-        _check(self.global_lost_particles >= 0, 'global_lost_particles', self.global_lost_particles,
-               'must be >= 0')
+        for name in ('global_lost_particles', 'recovery_lost_particles'):
+            _check(getattr(self, name) >= 0, name, getattr(self, name), 'must be >= 0')
         _check(self.laser_field_subdivide >= 1, 'laser_field_subdivide', self.laser_field_subdivide, 'must be >= 1')
         _check(self.global_particles >= 0, 'global_particles', self.global_particles, 'must be >= 0')
         for name in ('global_likelihood_power', 'global_anneal_distance', 'global_tempering_step',
-                     'global_roughening_xy', 'global_roughening_a',
+                     'global_roughening_xy', 'global_roughening_a', 'global_exit_std_xy', 'global_exit_std_a',
                      'standstill_roughening_xy', 'standstill_roughening_a'):
             _check(getattr(self, name) >= 0.0 and math.isfinite(getattr(self, name)), name,
                    getattr(self, name), 'must be finite and >= 0')
+        _check(0.0 <= self.global_lost_fraction <= 1.0, 'global_lost_fraction', self.global_lost_fraction,
+               'must be in [0, 1]')
         _check(self.recovery_candidates >= 0, 'recovery_candidates', self.recovery_candidates, 'must be >= 0')
         for name in ('odom_frame_id', 'base_frame_id', 'global_frame_id'):
             _check(bool(getattr(self, name).strip('/')), name, getattr(self, name), 'must not be empty')

@@ -205,11 +205,25 @@ class LikelihoodFieldModel:
         if not used.any():
             return np.zeros(n), (np.zeros(n) if fit else None)
         u, v = self.endpoint_coords(particles, beams.ranges[used], beams.bearings[used], laser_pose)
-        total = self.lookup(self._table(beams.range_max), u, v).sum(axis=1, dtype=np.float64)
-        mean_log = None
-        if fit:
-            mean_log = self.lookup(self._log_table(beams.range_max), u, v).mean(axis=1, dtype=np.float64)
+        if self.bilinear:
+            total = self.lookup(self._table(beams.range_max), u, v).sum(axis=1, dtype=np.float64)
+            mean_log = None
+            if fit:
+                mean_log = self.lookup(self._log_table(beams.range_max), u, v).mean(axis=1, dtype=np.float64)
+            return np.log1p(total), mean_log
+        idx = self.cells(u, v)   # nearest cell: one index computation serves both tables
+        total = self._table(beams.range_max)[idx].sum(axis=1, dtype=np.float64)
+        mean_log = self._log_table(beams.range_max)[idx].mean(axis=1, dtype=np.float64) if fit else None
         return np.log1p(total), mean_log
+
+    def mean_log_likelihood(self, particles, beams, laser_pose):
+        """(N,) the fit alone (mean over the used beams of log pz_k; zeros with no usable beam)."""
+        n = np.asarray(particles).shape[0]
+        used = self._used(beams)
+        if not used.any():
+            return np.zeros(n)
+        u, v = self.endpoint_coords(particles, beams.ranges[used], beams.bearings[used], laser_pose)
+        return self.lookup(self._log_table(beams.range_max), u, v).mean(axis=1, dtype=np.float64)
 
     def _log_table(self, range_max):
         key = ('log', float(range_max))

@@ -48,10 +48,15 @@ config.py). The course's map is a long rectangle that is nearly symmetric under 
 amcl's 1 + sum pz^3 weighting with 2000 particles collapsed onto the wrong mode or 0.5 m off along
 the straights (2 of 10 global runs, 0 of 5 kidnaps):
 - global_localization spreads global_particles (50000) poses; the first update weighs them all.
-- The filter is *lost* from global_localization, or from a resampling that injected poses, until it
-  is converged (every particle within 0.5 m of the mean) or, after a resampling that injected nothing,
-  its particles form a single cluster. `converged` itself is amcl's pf_update_converged, evaluated after
-  each resampling. While lost: weights are the tempered product
+- The filter is *lost* from global_localization, or from a resampling that injected random poses with
+  probability max(0, 1 - w_fast / w_slow) >= global_lost_fraction (a smaller injection is the trickle of
+  w_fast's noise: poses are injected as amcl does, the filter keeps tracking), until a resampling that
+  injected less leaves one compact hypothesis: one cluster (the random poses it just injected aside)
+  with position std <= global_exit_std_xy and yaw std <= global_exit_std_a. Compact, because 20000 or
+  50000 uniform poses over the course's free space touch in every histogram bin and form one cluster.
+  amcl's `converged` (pf_update_converged: every particle within 0.5 m of the mean, x and y only,
+  evaluated after each resampling) does not end it: two mirror-image modes 180 deg apart crossing each
+  other in a corridor pass that test. While lost: weights are the tempered product
   of the beams, (prod_k pz_k)^power, which keeps rival modes alive until the drive separates them (the
   untempered product commits within a few scans, amcl's weighting never). The power anneals with the
   odometry travel d since the filter got lost: global_likelihood_power * (1 + d / global_anneal_distance)
@@ -63,7 +68,10 @@ the straights (2 of 10 global runs, 0 of 5 kidnaps):
   evidence win. global_tempering_step > 0: the power is per that much travel, an update covering more
   (scans a busy node skipped) is weighted up in proportion, so the evidence per metre does not depend on
   how many scans the node keeps up with;
-  resampling keeps max(global_lost_particles, max_particles) (5000) particles, KLD-sampling is off
+  resampling keeps max(global_lost_particles, max_particles) particles after global_localization,
+  max(recovery_lost_particles, max_particles) after an injection (default 5000 both; the course's
+  config 20000: with 5000 the true pose often had no particle within 0.5 m / 0.2 rad after the first
+  resampling of the 50000 uniform poses, ~1 per KLD bin over the course's 115 m^2), KLD-sampling is off
   (on a cloud of a few compact modes it dropped to min_particles and starved the true one); and the
   resampled poses are roughened (Gordon et al. 1993) by N(0, global_roughening_xy / _a), because the
   course's odometry noise (alpha 0.01) cannot move duplicates onto the true pose. With global_hill_climb a
@@ -196,17 +204,21 @@ class AmclFilter:
         n = max(self.config.global_particles, self.config.max_particles)
         self._set_particles(self.free_space.sample(n, self.rng))
         self.lost = not self.converged
+        self._lost_particles = self.config.global_lost_particles
 
     def _set_particles(self, particles):
         self.particles = np.ascontiguousarray(particles, dtype=np.float64)
         self.weights = np.full(len(particles), 1.0 / len(particles))
         self._injected = None   # (N,) bool: particles that the last resampling drew at random
+        self._lost_injection = False   # the last resampling injected >= global_lost_fraction at random
         self._odom = None
         self._resample_count = 0
         self.recovery.reset()
         self.converged = self._is_converged()
-        self.lost = False   # the lost regime: after global_localization or an injection, until converged
+        self.lost = False   # the lost regime: after global_localization or a large injection, until one
+        #                     compact cluster is left (update())
         self._lost_travel = 0.0   # [m] odometry travel since the lost regime began
+        self._lost_particles = self.config.recovery_lost_particles   # particles kept while lost
         self._step = 0.0          # [m] odometry travel of the current update
         self._estimate = self._compute_estimate()
 
@@ -278,8 +290,8 @@ class AmclFilter:
         if self._resample_count % self.config.resample_interval == 0:
             resampled = self._resample(beams, laser_pose, fit)
         estimate = self._refresh_estimate() if (resampled or first) else None
-        if (resampled and self.lost and estimate.n_clusters == 1
-                and not (self._injected is not None and self._injected.any())):
+        if (resampled and self.lost and not self._lost_injection and self._compact(estimate)
+                and self._one_hypothesis(estimate)):
             # one hypothesis left: back to the laser model's weighting. The tempered weighting spreads
             # that mode ~1/sqrt(power) times wider than its posterior, so waiting for `converged`
             # (every particle within 0.5 m) could take for ever (Wean Hall: 99.9 % within 0.9 m, max 1.5 m)
@@ -302,19 +314,20 @@ class AmclFilter:
         Particles off free space (free_space_only) get -inf in both.
         """
         model = self.laser_model
-        if hasattr(model, 'log_likelihood_and_fit'):
-            log_p, fit = model.log_likelihood_and_fit(particles, beams, laser_pose, converged)
-        else:   # beam model: its log p is already a product over the beams
-            log_p = model.log_likelihood(particles, beams, laser_pose, converged)
-            fit = log_p / max(1, beams.n_valid)
-        power = self.config.global_likelihood_power
-        if self.config.global_anneal_distance > 0.0:
-            power = power * (1.0 + self._lost_travel / self.config.global_anneal_distance)
+        power = self.config.global_likelihood_power * self._anneal_factor()
         if self.config.global_tempering_step > 0.0:
             # the power is per global_tempering_step of travel: an update that covers more ground (scans
             # skipped by a busy node, a slow scan rate) carries proportionally more evidence
             power = power * max(1.0, self._step / self.config.global_tempering_step)
         power = min(1.0, power)
+        if lost and power > 0.0 and hasattr(model, 'mean_log_likelihood'):
+            fit = model.mean_log_likelihood(particles, beams, laser_pose)   # the laser model's p is not used
+            log_p = None
+        elif hasattr(model, 'log_likelihood_and_fit'):
+            log_p, fit = model.log_likelihood_and_fit(particles, beams, laser_pose, converged)
+        else:   # beam model: its log p is already a product over the beams
+            log_p = model.log_likelihood(particles, beams, laser_pose, converged)
+            fit = log_p / max(1, beams.n_valid)
         if lost and power > 0.0:
             log_p = power * beams.n_valid * fit
         if self.free_space_only:
@@ -322,6 +335,12 @@ class AmclFilter:
             log_p = np.where(free, log_p, -np.inf)
             fit = np.where(free, fit, -np.inf)
         return log_p, fit
+
+    def _anneal_factor(self):
+        """Growth of the lost-regime power with the travel since the filter got lost (1 without anneal)."""
+        if self.config.global_anneal_distance > 0.0:
+            return 1.0 + self._lost_travel / self.config.global_anneal_distance
+        return 1.0
 
     def _weigh(self, log_p, fit):
         log_p = np.where(np.isnan(log_p), -np.inf, log_p)
@@ -356,22 +375,27 @@ class AmclFilter:
         n = self.n_particles
         if c.selective_resampling and effective_sample_size(self.weights) > 0.5 * n:
             return False
-        m = max(c.max_particles, c.global_lost_particles) if self.lost else c.max_particles
+        m = max(c.max_particles, self._lost_particles) if self.lost else c.max_particles
         idx = systematic_resample(self.weights, m, self.rng)
         idx = idx[self.rng.permutation(m)]
         cand = self.particles[idx]
         cand_fit = fit[idx]
         w_diff = self.recovery.random_fraction
         rand = None
+        self._lost_injection = False
         if w_diff > 0.0:
             rand = self.rng.random(m) < w_diff
             k = int(np.count_nonzero(rand))
             if k:
                 cand[rand] = self._random_poses(k, beams, laser_pose)
                 cand_fit[rand] = -np.inf
-                if not self.lost:
-                    self._lost_travel = 0.0
-                self.lost = True
+                if w_diff >= c.global_lost_fraction:
+                    # a real drop of the likelihood (kidnap), not the trickle of w_fast's noise
+                    if not self.lost:
+                        self._lost_travel = 0.0
+                        self._lost_particles = c.recovery_lost_particles
+                    self.lost = True
+                    self._lost_injection = True
             if self.recovery.reset_after_injection:
                 self.recovery.reset()
         # while unconverged the cloud keeps max_particles: KLD on a multi-modal cloud whose modes are
@@ -403,9 +427,8 @@ class AmclFilter:
         self.weights = np.full(keep, 1.0 / keep)
         was_converged = self.converged
         self.converged = self._is_converged()
-        if self.converged:
-            self.lost = False
-            self._lost_travel = 0.0
+        # (the lost regime does not end on `converged` alone: amcl's test ignores the yaw, and two modes
+        # 180 deg apart crossing each other in a corridor pass it; update() ends it on one compact cluster)
         if self.converged and not was_converged:
             # the long-term average starts from the converged filter's likelihood, not the initial cloud's
             self.recovery.reset()
@@ -425,6 +448,24 @@ class AmclFilter:
             return cand[:k]
         w = np.exp(log_w - m)
         return cand[systematic_resample(w / w.sum(), k, self.rng)]
+
+    def _one_hypothesis(self, estimate):
+        """One cluster, not counting the trickle of random poses the last resampling injected (below
+        global_lost_fraction: w_fast's noise; a 1 % mode must not be dropped, it can be the true one)."""
+        if estimate.n_clusters == 1:
+            return True
+        if self._injected is None or not self._injected.any():
+            return False
+        return len(clusters(self.particles[~self._injected], self.weights[~self._injected])) == 1
+
+    def _compact(self, estimate):
+        """The single cluster is one hypothesis, not a dense cloud whose bins all touch: position std
+        (sqrt of the xy covariance's trace) <= global_exit_std_xy and yaw std <= global_exit_std_a.
+
+        (50000 uniform poses over the course's free space occupy every bin and form one cluster.)"""
+        cov = estimate.cov
+        return bool(np.sqrt(max(cov[0, 0] + cov[1, 1], 0.0)) <= self.config.global_exit_std_xy
+                    and np.sqrt(max(cov[2, 2], 0.0)) <= self.config.global_exit_std_a)
 
     def _is_converged(self):
         mean = self.particles[:, :2].mean(axis=0)
