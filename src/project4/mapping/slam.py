@@ -40,6 +40,16 @@ scan-to-map matching keeps drift small enough that the first revisit matches the
 The particles still carry the multi-hypothesis pose (ambiguous matches in long corridors) and the
 best particle's ancestry gives the trajectory.
 
+Loop closure (loop_closure, off by default; tools/slam_offline turns it on for the logs with big loops): what the one
+shared map cannot do by itself. Every update's best pose and scan become a keyframe of a pose graph
+(project4.mapping.loop_closure, project4.mapping.pose_graph): odometry edges between consecutive keyframes
+weighted by the scan match's information; when the car comes back near a keyframe from far back along the
+trajectory, the scan is searched exhaustively against a submap of the old keyframes, and a distinctive,
+well-conditioned match adds a loop edge; the graph is optimized (sparse Levenberg-Marquardt, Huber on loop
+edges), the particles are moved by the latest keyframe's correction and the map is rebuilt from all keyframes
+at their optimized poses, so the walls of the first and the second pass coincide again. The trajectory is
+then the keyframes' optimized poses.
+
 Frames: poses are base_link in the map frame; odometry poses are base_link in the odom frame; the laser
 sits at `laser_pose` in base_link. The map frame coincides with the odom frame at the first scan
 (as slam_gmapping), unless an initial pose is given.
@@ -49,6 +59,7 @@ import numpy as np
 from project4.geometry import compose, inverse, relative, wrap_angle
 from project4.localization.resampling import effective_sample_size, systematic_resample
 from project4.mapping.log_odds_grid import LogOddsGrid
+from project4.mapping.loop_closure import LoopCloser
 from project4.mapping.scan_correlation import (DistanceField, correlative_search, gauss_newton, hill_climb,
                                                keep_constrained, log_likelihood, log_motion_prior,
                                                match_information, normal_space_sample, scan_normals, score)
@@ -112,6 +123,8 @@ class ParticleSlam:
         self.last_neff = float(c.particles)
         self._history = []             # per update: (stamp, poses (N, 3), parent index (N,) into the previous)
         self._ancestor = np.arange(c.particles)
+        self.loop = LoopCloser(c) if c.loop_closure else None
+        self.map_rebuilds = 0          # maps rebuilt from the keyframes after a loop closure
 
     # ---- queries -------------------------------------------------------------------------------------
     @property
@@ -142,7 +155,13 @@ class ParticleSlam:
         return self.grid.to_occupancy_map(self.config.occ_thresh)
 
     def trajectory(self):
-        """(stamps (K,), poses (K, 3)): the best particle's pose at each update, oldest first."""
+        """(stamps (K,), poses (K, 3)): the best particle's pose at each update, oldest first.
+
+        With loop_closure: the keyframes' optimized poses (the best particle's pose at each update, as
+        corrected by every loop closure since); else the best particle's ancestry.
+        """
+        if self.loop is not None:
+            return np.asarray(self.loop.stamps), self.loop.poses.copy()
         if not self._history:
             return np.zeros(0), np.zeros((0, 3))
         k = len(self._history)
@@ -216,6 +235,40 @@ class ParticleSlam:
         info = match_information(self.field, matched, points, self.field.cap, c.degeneracy_length)
         return keep_constrained(matched, predicted, info, c.degeneracy_min_eigenvalue, c.degeneracy_length)
 
+    def _keyframe(self, stamp, pts, hit, match, normals, fine, delta):
+        """Loop closure (config.loop_closure): the update's best pose becomes a keyframe; on a closure the
+        particles follow the latest keyframe's correction and the map is rebuilt from the keyframes."""
+        c = self.config
+        pose = self.particles[self.best]
+        if fine.shape[0] > 0 and self.field is not None:
+            info = match_information(self.field, pose[None, :], fine, self.field.cap, c.degeneracy_length)[0]
+        else:
+            info = np.zeros((3, 3))
+        self.loop.add_keyframe(pose, stamp, pts, hit, match, normals, info, motion_std(delta, c))
+        closure = self.loop.try_close()
+        if closure is None:
+            return
+        self.particles = compose(closure.correction, self.particles)
+        if closure.max_shift > c.loop_rebuild_tolerance:
+            self.rebuild_map()
+
+    def rebuild_map(self):
+        """Rebuild the log-odds grid (and its distance field) from every keyframe's scan at its optimized pose,
+        in order (the same grid as the incremental one when no pose moved)."""
+        c = self.config
+        self.grid = LogOddsGrid(c.delta, (c.xmin, c.ymin, c.xmax, c.ymax), c.lo_occ, c.lo_free, c.lo_min, c.lo_max)
+        self.field = None
+        poses = self.loop.poses
+        for k, (pts, hit) in enumerate(self.loop.scans):
+            pose = poses[k]
+            sensor = compose(pose, self.laser_pose)[:2]
+            cs, sn = np.cos(pose[2]), np.sin(pose[2])
+            world = np.stack([pose[0] + cs * pts[:, 0] - sn * pts[:, 1], pose[1] + sn * pts[:, 0] + cs * pts[:, 1]],
+                             axis=1)
+            self.grid.integrate(sensor, world, hit)
+        self.field = DistanceField(self.grid, (c.kernelSize + 1) * c.delta, c.lo_wall)
+        self.map_rebuilds += 1
+
     def _record(self, stamp):
         self._history.append((stamp, self.particles.copy(), self._ancestor.copy()))
         self._ancestor = np.arange(self.particles.shape[0])
@@ -243,6 +296,8 @@ class ParticleSlam:
             self.last_stamp = stamp
             self._integrate(self.particles[0], pts, hit)
             self._record(stamp)
+            if self.loop is not None:
+                self._keyframe(stamp, pts, hit, match, normals, fine, np.zeros(3))
             self.updates = 1
             return True
 
@@ -288,6 +343,8 @@ class ParticleSlam:
             self.particles[b] = self._constrain(self.particles[b:b + 1], predicted[b:b + 1], fine)[0]
         self._integrate(self.particles[self.best], pts, hit)
         self._record(stamp)
+        if self.loop is not None:
+            self._keyframe(stamp, pts, hit, match, normals, fine, delta)
         self.last_odom = odom_pose
         self.last_stamp = stamp
         self.updates += 1

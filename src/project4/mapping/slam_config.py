@@ -46,13 +46,42 @@ class SlamConfig:
     refine_all: bool = False             # refine every particle (False: the best one only, 2x faster)
     refine_map_normals: bool = True      # point-to-line along the map's wall normals (else the scan's)
     # degenerate matches (not in gmapping): along a direction the scan does not pin, keep the odometry
-    degeneracy_min_eigenvalue: float = 0.0   # [correspondences] worth of the odometry against the match (0: off)
+    degeneracy_min_eigenvalue: float = 0.0   # [correspondences] worth of the odometry against the match (0: off);
+    #                                      counted in the points the match is checked with, one hit in
+    #                                      (refine_skip + 1) within maxUrange - 1 m: with refine_skip 3 (slam.launch's
+    #                                      10.0) it weighs the odometry like 40 of the full scan's hits
     degeneracy_length: float = 1.0       # [m] scales yaw against translation in the information matrix
     # large odometry steps (not in gmapping): an exhaustive coarse-to-fine search before the hill climbing
     wide_angle: float = 0.0              # [rad] half-window of its yaw search (0: off)
     wide_translation: float = 0.3        # [m] half-window of its x, y search
     wide_trigger_angle: float = 0.35     # [rad] searched when the odometry step turns at least this much ...
     wide_trigger_distance: float = 0.5   # [m] ... or moves at least this far
+    # loop closure (not in gmapping; Karto / Cartographer style, project4.mapping.loop_closure): a pose graph of
+    # every update's best pose and scan; when the car comes back near a keyframe from loop_min_travel ago, the
+    # scan is searched against a submap of the old keyframes; an accepted closure re-optimizes the graph, moves
+    # the particles by the latest keyframe's correction and rebuilds the map from all keyframes
+    loop_closure: bool = False           # tools/slam_offline: on for killian, freiburg-079, aces; off in the node
+    loop_search_radius: float = 5.0      # [m] keyframes this close to the current pose are candidates
+    loop_max_window: float = 2.5         # [m] cap of the translation half-window
+    loop_min_travel: float = 20.0        # [m] ... if at least this far back along the trajectory
+    loop_check_distance: float = 1.0     # [m] of travel between two detection attempts
+    loop_submap_travel: float = 10.0     # [m] the submap: the candidate's chain of keyframes within this travel
+    loop_search_window: float = 0.5      # [m] half-window of the translation search ...
+    loop_window_growth: float = 0.02     # [m/m] ... growing with the travel since the last closure (or the candidate)
+    loop_search_angle: float = 0.1       # [rad] half-window of the yaw search ...
+    loop_angle_growth: float = 0.005     # [rad/m] ... growing likewise,
+    loop_max_angle: float = 0.4          # [rad] ... up to this
+    loop_coarse_cap: float = 0.5         # [m] distance cap of the submap field for the coarse search level
+    loop_inlier_distance: float = 0.1    # [m] a scan hit this close to a submap wall after the match is an inlier
+    loop_min_score: float = 0.75         # accept a closure only with at least this fraction of inliers ...
+    loop_min_eigenvalue: float = 30.0    # [correspondences] ... a match information at least this in every direction
+    loop_alias_ratio: float = 0.9        # ... and no other place (coarse peak, refined) with this share of its inliers
+    loop_min_correction: float = 0.05    # [m] a closure moving the pose less (yaw x degeneracy_length) is not added
+    loop_point_sigma: float = 0.15       # [m] per-correspondence std: match information -> edge information
+    loop_huber: float = 3.0              # [sigmas] Huber threshold on loop edges
+    loop_max_residual: float = 6.0       # [sigmas] a closure still this far off after optimizing is removed
+    loop_optimize_iterations: int = 10   # Levenberg-Marquardt iterations per closure
+    loop_rebuild_tolerance: float = 0.02  # [m] rebuild the map when a keyframe moved more (yaw x degeneracy_length)
     # motion model noise (std of a sampled increment, as gmapping's srr/srt/str/stt)
     srr: float = 0.1                     # [m/m] translation error from translation
     srt: float = 0.2                     # [m/rad] translation error from rotation
@@ -89,20 +118,28 @@ class SlamConfig:
         """Raise ValueError naming the first parameter out of range."""
         positive = ('maxUrange', 'sigma', 'lstep', 'astep', 'lsigma', 'ogain', 'delta', 'refine_sigma',
                     'refine_huber', 'degeneracy_length', 'wide_translation',
-                    'wide_trigger_angle', 'wide_trigger_distance')
+                    'wide_trigger_angle', 'wide_trigger_distance', 'loop_search_radius', 'loop_check_distance',
+                    'loop_submap_travel', 'loop_search_window', 'loop_search_angle', 'loop_max_angle',
+                    'loop_max_window',
+                    'loop_coarse_cap', 'loop_inlier_distance', 'loop_point_sigma', 'loop_huber',
+                    'loop_max_residual', 'loop_optimize_iterations')
         for name in positive:
             if not getattr(self, name) > 0:
                 raise ValueError(f'{name} must be > 0, got {getattr(self, name)!r}')
         non_negative = ('srr', 'srt', 'str_', 'stt', 'linearUpdate', 'angularUpdate', 'lskip',
                         'kernelSize', 'iterations', 'map_update_interval', 'transform_publish_period',
                         'refine_iterations', 'refine_skip', 'degeneracy_min_eigenvalue',
-                        'wide_angle')
+                        'wide_angle', 'loop_min_travel', 'loop_window_growth', 'loop_angle_growth',
+                        'loop_min_eigenvalue', 'loop_rebuild_tolerance', 'loop_min_correction')
         for name in non_negative:
             if not getattr(self, name) >= 0:
                 raise ValueError(f'{SlamConfig.param_name(name)} must be >= 0, got {getattr(self, name)!r}')
         for name in ('initial_pose_x', 'initial_pose_y', 'initial_pose_a'):
             if not math.isfinite(getattr(self, name)):
                 raise ValueError(f'{name} must be finite, got {getattr(self, name)!r}')
+        for name in ('loop_min_score', 'loop_alias_ratio'):
+            if not 0.0 <= getattr(self, name) <= 1.0:
+                raise ValueError(f'{name} must be in [0, 1], got {getattr(self, name)!r}')
         if self.particles < 1:
             raise ValueError(f'particles must be >= 1, got {self.particles!r}')
         if self.throttle_scans < 1:
