@@ -60,8 +60,8 @@ from project4.geometry import compose, inverse, relative, wrap_angle
 from project4.localization.resampling import effective_sample_size, systematic_resample
 from project4.mapping.log_odds_grid import LogOddsGrid
 from project4.mapping.loop_closure import LoopCloser
-from project4.mapping.scan_correlation import (DistanceField, correlative_search, gauss_newton, hill_climb,
-                                               keep_constrained, log_likelihood, log_motion_prior,
+from project4.mapping.scan_correlation import (DistanceField, correlative_search, endpoints_in_world, gauss_newton,
+                                               hill_climb, keep_constrained, log_likelihood, log_motion_prior,
                                                match_information, normal_space_sample, scan_normals, score)
 from project4.mapping.slam_config import SlamConfig
 
@@ -216,11 +216,13 @@ class ParticleSlam:
         fine = near[::c.refine_skip + 1]
         return pts, hit_v, match, match_normals, hit_pts[fine], normals[fine]
 
-    def _integrate(self, pose, pts, hit):
+    def _add_scan(self, pose, pts, hit):
+        """Trace the scan's beams (endpoints pts (B, 2) in base_link) from pose into the grid; the changed window."""
         sensor = compose(pose, self.laser_pose)[:2]
-        c, s = np.cos(pose[2]), np.sin(pose[2])
-        world = np.stack([pose[0] + c * pts[:, 0] - s * pts[:, 1], pose[1] + s * pts[:, 0] + c * pts[:, 1]], axis=1)
-        window = self.grid.integrate(sensor, world, hit)
+        return self.grid.integrate(sensor, endpoints_in_world(pose, pts)[0], hit)
+
+    def _integrate(self, pose, pts, hit):
+        window = self._add_scan(pose, pts, hit)
         if self.field is None:
             self.field = DistanceField(self.grid, (self.config.kernelSize + 1) * self.config.delta,
                                        self.config.lo_wall)
@@ -258,14 +260,8 @@ class ParticleSlam:
         c = self.config
         self.grid = LogOddsGrid(c.delta, (c.xmin, c.ymin, c.xmax, c.ymax), c.lo_occ, c.lo_free, c.lo_min, c.lo_max)
         self.field = None
-        poses = self.loop.poses
-        for k, (pts, hit) in enumerate(self.loop.scans):
-            pose = poses[k]
-            sensor = compose(pose, self.laser_pose)[:2]
-            cs, sn = np.cos(pose[2]), np.sin(pose[2])
-            world = np.stack([pose[0] + cs * pts[:, 0] - sn * pts[:, 1], pose[1] + sn * pts[:, 0] + cs * pts[:, 1]],
-                             axis=1)
-            self.grid.integrate(sensor, world, hit)
+        for pose, (pts, hit) in zip(self.loop.poses, self.loop.scans):
+            self._add_scan(pose, pts, hit)
         self.field = DistanceField(self.grid, (c.kernelSize + 1) * c.delta, c.lo_wall)
         self.map_rebuilds += 1
 
