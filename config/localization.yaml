@@ -54,3 +54,14 @@ global_hill_climb: true
 # 0-19): 18 of 20 within 5 m (5000: 14 of 20); both misses start at (3.5, 9.0) heading south, where the
 # track's 180-degree mirror image (about (3.5, 2.0)) sees the same scans for 5.5 m; they converge at 6.5 m.
 global_lost_particles: 20000
+# While lost, the compact clusters are scored by the sum of their best particle's fit (sum over the beams
+# of log pz, per 0.05 m of travel; localization/hypotheses.py): a cluster 20 nats below the best is dropped
+# and the estimate is the best one's cluster. The tempered weights keep rivals alive, but a mode's mass
+# follows its particles' average fit, not its peak: at (3.5, 9.0) heading south the left corridor heading
+# north (the rotation about (0, 2.0); untempered log-likelihood ratio 48 at 5 m) gained mass from 35 to 72 %
+# while the true mode fitted better on every scan. Offline at that start 7 of 10 within 5 m (without: 2 of 10;
+# the misses are the in-corridor mirror about (3.5, 2.0), whose peak fit stays within 0.3 nats of the truth's
+# for 6.5 m: a tie by geometry); at the real-node runs' 20 start places 20 of 20 (without: 18 of 20).
+# Real nodes (tools/eval_amcl_recovery --seeds 10, 2026-12-13): 9, 8, 8, 10 of 10 (before: 7, 8, 8); the
+# misses are the two starts in in-corridor mirror stretches (seeds 1 and 7, in 2 of the 4 runs) and once seed 8.
+global_hypothesis_margin: 20.0

@@ -214,10 +214,12 @@ def test_lost_regime_ends_with_one_cluster_even_when_not_converged(room, scan_si
     assert np.hypot(*(amcl.estimate.pose[:2] - true[-1, :2])) < 0.1
 
 
-@pytest.mark.parametrize('step, anneal, factor', [(0.05, 0.0, 4.0), (0.0, 0.1, 3.0), (0.05, 0.1, 12.0)])
+@pytest.mark.parametrize('step, anneal, factor', [(0.05, 0.0, 4.0), (0.0, 0.1, 3.0), (0.05, 0.1, 12.0),
+                                                  (0.025, 0.0, 4.0)])   # 8 steps, capped at 4 (MAX_TEMPERING_FACTOR)
 def test_lost_regime_power_grows_with_travel_and_update_length(room, scan_sim, step, anneal, factor):
     """While lost the log weights of an update scale with the power: x (1 + travel / global_anneal_distance)
-    and x (update's travel / global_tempering_step) (here one update of 0.2 m after a standing one)."""
+    and x (update's travel / global_tempering_step), after global_localization at most x 4 (here one update
+    of 0.2 m after a standing one)."""
     rng = np.random.default_rng(3)
     odom = np.array([[5.0, -3.0, 1.0], compose(np.array([5.0, -3.0, 1.0]), np.array([0.2, 0.0, 0.0]))])
     true = np.array([PATH_START, compose(PATH_START, np.array([0.2, 0.0, 0.0]))])
@@ -321,3 +323,34 @@ def test_a_trickle_of_random_poses_does_not_make_the_filter_lost(room, scan_sim)
         r = scan_sim.update(amcl, odom[k], true[k], rng)
         assert r.resampled and amcl._injected.any()
         assert amcl.lost == lost
+
+
+
+
+def test_hypothesis_margin_drops_the_worse_cluster_and_the_estimate_follows_the_better(room, scan_sim):
+    """Lost with two compact clusters, the wrong one 3x heavier. Without global_hypothesis_margin the
+    estimate is the heavier wrong cluster (the tempered weights, power 0.001 here, keep it alive: a mode's
+    mass is not its peak's evidence). With it the scores of the clusters' best particles decide
+    (hypotheses.py): the estimate is the true cluster (margin 1e6: both kept), and with margin 5 the wrong
+    one is dropped at once and the filter tracks again."""
+    wrong = np.array([1.0, 2.5, -1.0])
+    true = _drive(2)
+    for margin in (0.0, 1e6, 5.0):
+        rng = np.random.default_rng(9)
+        odom = _odometry(true, rng)
+        amcl = AmclFilter(room, _config(global_particles=4000, global_lost_particles=4000,
+                                        global_likelihood_power=0.001, global_hypothesis_margin=margin),
+                          rng=np.random.default_rng(5))
+        amcl.global_localization()
+        amcl.particles = np.vstack([true[0] + rng.normal(0.0, [0.03, 0.03, 0.01], (1000, 3)),
+                                    wrong + rng.normal(0.0, [0.03, 0.03, 0.01], (3000, 3))])
+        r = scan_sim.update(amcl, odom[0], true[0], rng)
+        near_wrong = np.hypot(amcl.particles[:, 0] - wrong[0], amcl.particles[:, 1] - wrong[1]) < 1.0
+        on_true = np.hypot(*(r.estimate.pose[:2] - true[0, :2])) < 0.1
+        if margin == 0.0:
+            assert amcl.lost and r.estimate.n_clusters == 2 and not on_true
+        elif margin == 1e6:
+            assert amcl.lost and r.estimate.n_clusters == 2 and on_true and near_wrong.sum() > 1000
+            assert len(amcl.hypotheses.hypotheses) == 2 and amcl.hypotheses.hypotheses[1].score < -5.0
+        else:
+            assert on_true and not near_wrong.any() and not amcl.lost

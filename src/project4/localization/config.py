@@ -72,6 +72,9 @@ class AmclConfig:
     #                                     max_particles; KLD off; the course's config/localization.yaml: 20000)
     recovery_lost_particles: int = 5000  # particles kept while lost after an injection (a kidnap: sensor
     #                                     resetting already put the injected poses where the scan fits)
+    global_hypothesis_margin: float = 0.0  # [nats] while lost, a compact cluster whose summed peak fit
+    #                                     (hypotheses.py) falls this far below the best one's is dropped,
+    #                                     and the estimate is the best one's cluster (0: off)
     global_likelihood_power: float = 0.02 # while unconverged: weight = (prod_k pz_k)^power (0: laser model)
     global_anneal_distance: float = 0.0  # [m] while lost the power grows by global_likelihood_power per
     #                                      this much odometry travel, up to 1 (0: constant power; the
@@ -139,7 +142,8 @@ class AmclConfig:
             _check(getattr(self, name) >= 0, name, getattr(self, name), 'must be >= 0')
         _check(self.laser_field_subdivide >= 1, 'laser_field_subdivide', self.laser_field_subdivide, 'must be >= 1')
         _check(self.global_particles >= 0, 'global_particles', self.global_particles, 'must be >= 0')
-        for name in ('global_likelihood_power', 'global_anneal_distance', 'global_tempering_step',
+        for name in ('global_likelihood_power', 'global_hypothesis_margin', 'global_anneal_distance',
+                     'global_tempering_step',
                      'global_roughening_xy', 'global_roughening_a', 'global_exit_std_xy', 'global_exit_std_a',
                      'standstill_roughening_xy', 'standstill_roughening_a'):
             _check(getattr(self, name) >= 0.0 and math.isfinite(getattr(self, name)), name,

@@ -80,6 +80,17 @@ the straights (2 of 10 global runs, 0 of 5 kidnaps):
   its breadth (the narrow true mode's particles fit 4-5 log units below its peak on average, a broad wrong
   mode's 3, which outweighed the true mode's better peak). The anneal, the tempering step and the hill
   climb are off by default (0, 0, False) and on in config/localization.yaml, the course's set-up.
+- Hypothesis scores (global_hypothesis_margin > 0; config/localization.yaml: 20; hypotheses.py): a
+  mode's tempered mass follows its particles' *average* fit, which the roughening spreads below its peak by
+  an amount that has nothing to do with the evidence; at (3.5, 9.0) heading south the left corridor
+  heading north gained mass from 35 to 72 % in 1.5 m while the true mode's best particle fitted every scan
+  better (untempered log-likelihood ratio 48 at 5 m). So while lost each compact cluster is scored by the
+  sum of its best particle's fit over the updates (per global_tempering_step of travel); clusters more than
+  the margin below the best are dropped (their weights set to 0 before resampling) and the estimate is the
+  best one's cluster (within HYPOTHESIS_TIE nats: the heavier; keeping the one chosen before instead
+  did worse offline at the in-corridor mirror start, 3 of 10 against 7 of 10). The tempered weights still keep rivals
+  alive until the scores part them. Only after global_localization: after a kidnap's injection (sensor
+  resetting, 5000 particles) it made the real-node recovery slower (back after 6.5-6.7 s in 3 of 10).
 - Recovery signal: w_avg is the weighted mean of exp(mean_k log pz_k), the per-beam geometric-mean
   likelihood, not amcl's total p (1 + sum pz^3 is dominated by the constant and hardly drops when the
   car is kidnapped); injection probability max(0, 1 - w_fast / w_slow) as Prob. Rob. Table 8.3.
@@ -102,6 +113,7 @@ from project4.localization.beam_model import BeamModel
 from project4.localization.beams import Beams, select_beams
 from project4.localization.clustering import clusters
 from project4.localization.config import AmclConfig
+from project4.localization.hypotheses import HypothesisTracker
 from project4.localization.kld import adaptive_count
 from project4.localization.likelihood_field import LikelihoodFieldModel, LikelihoodFieldProbModel
 from project4.localization.motion_models import make_odometry_model
@@ -115,6 +127,9 @@ LASER_MODELS = {
 }
 
 LOG_W_FLOOR = -700.0      # log w_avg fed to the recovery averages when every particle has likelihood 0
+MAX_TEMPERING_FACTOR = 4.0  # after global_localization an update weighs at most this many global_tempering_step's
+#                             of lost-regime power
+HYPOTHESIS_TIE = 2.0     # [nats] peak-fit scores this close are a tie (the estimate takes the heavier cluster)
 CONVERGED_DISTANCE = 0.5  # [m] amcl's pf dist_threshold: converged when every particle is this close to the mean
 
 
@@ -166,6 +181,10 @@ class AmclFilter:
         self._laser_model_override = laser_model
         self._force_update = False
         self._standing = False   # the odometry moved less than the standstill roughening since the last update
+        c = self.config
+        # scores of the compact clusters while lost (global_hypothesis_margin; set before set_map uses it)
+        self.hypotheses = HypothesisTracker(c.global_exit_std_xy, c.global_exit_std_a,
+                                            step=c.global_tempering_step if c.global_tempering_step > 0 else 0.05)
         self.set_map(occupancy_map)
 
     # -- set-up -----------------------------------------------------------------------------------
@@ -205,6 +224,7 @@ class AmclFilter:
         self._set_particles(self.free_space.sample(n, self.rng))
         self.lost = not self.converged
         self._lost_particles = self.config.global_lost_particles
+        self._global_lost = self.lost
 
     def _set_particles(self, particles):
         self.particles = np.ascontiguousarray(particles, dtype=np.float64)
@@ -219,7 +239,9 @@ class AmclFilter:
         #                     compact cluster is left (update())
         self._lost_travel = 0.0   # [m] odometry travel since the lost regime began
         self._lost_particles = self.config.recovery_lost_particles   # particles kept while lost
+        self._global_lost = False   # lost since global_localization (not since an injection)
         self._step = 0.0          # [m] odometry travel of the current update
+        self.hypotheses.reset()
         self._estimate = self._compute_estimate()
 
     def request_nomotion_update(self):
@@ -263,6 +285,7 @@ class AmclFilter:
         if laser_pose.shape != (3,) or not np.all(np.isfinite(laser_pose)):
             raise ValueError(f'laser pose must be 3 finite numbers, got {laser_pose!r}')
         first = self._odom is None
+        odom_old = self._odom
         self._standing = False
         self._step = 0.0
         if not first:
@@ -285,6 +308,8 @@ class AmclFilter:
             return UpdateResult(True, False, self._refresh_estimate() if first else None, self.n_particles, 0)
         log_p, fit = self._score(self.particles, beams, laser_pose, self.converged, self.lost)
         self._weigh(log_p, fit)
+        if self.lost and self._global_lost and self.config.global_hypothesis_margin > 0.0:
+            self._prune_hypotheses(fit * n_beams, odom_old, odom)
         resampled = False
         self._resample_count += 1
         if self._resample_count % self.config.resample_interval == 0:
@@ -296,8 +321,25 @@ class AmclFilter:
             # that mode ~1/sqrt(power) times wider than its posterior, so waiting for `converged`
             # (every particle within 0.5 m) could take for ever (Wean Hall: 99.9 % within 0.9 m, max 1.5 m)
             self.lost = False
+            self._global_lost = False
             self._lost_travel = 0.0
+            self.hypotheses.reset()
         return UpdateResult(True, resampled, estimate, self.n_particles, n_beams)
+
+    def _prune_hypotheses(self, total_fit, odom_old, odom_new):
+        """Score the compact clusters by their peak fit (hypotheses.py) and drop the particles of those more
+        than global_hypothesis_margin nats below the best: the evidence of the untempered peaks decides, the
+        tempered weights only keep the rivals alive until it does. The estimate follows the best."""
+        hyp = self.hypotheses.update(self.particles, self.weights, total_fit, odom_old, odom_new, self._step,
+                                     self.rng)
+        losers = [h.label for h in hyp if h.score < -self.config.global_hypothesis_margin]
+        if not losers:
+            return
+        drop = np.isin(self.hypotheses.labels, losers)
+        w = np.where(drop, 0.0, self.weights)
+        total = w.sum()
+        if total > 0.0:
+            self.weights = w / total
 
     def _in_free_space(self, particles):
         i, j = self.map.world_to_cell(particles[:, 0], particles[:, 1])
@@ -318,7 +360,11 @@ class AmclFilter:
         if self.config.global_tempering_step > 0.0:
             # the power is per global_tempering_step of travel: an update that covers more ground (scans
             # skipped by a busy node, a slow scan rate) carries proportionally more evidence
-            power = power * max(1.0, self._step / self.config.global_tempering_step)
+            # (after global_localization at most MAX_TEMPERING_FACTOR steps: the real node's first update
+            # weighs 50000 poses, its next one covered 0.8 m, and 16 steps' power on one scan committed early;
+            # after a kidnap's injection uncapped: capped, the real node's recovery took > 5 s in 2 of 10)
+            factor = max(1.0, self._step / self.config.global_tempering_step)
+            power = power * (min(MAX_TEMPERING_FACTOR, factor) if self._global_lost else factor)
         power = min(1.0, power)
         if lost and power > 0.0 and hasattr(model, 'mean_log_likelihood'):
             fit = model.mean_log_likelihood(particles, beams, laser_pose)   # the laser model's p is not used
@@ -394,6 +440,7 @@ class AmclFilter:
                     if not self.lost:
                         self._lost_travel = 0.0
                         self._lost_particles = c.recovery_lost_particles
+                        self._global_lost = False
                     self.lost = True
                     self._lost_injection = True
             if self.recovery.reset_after_injection:
@@ -474,6 +521,15 @@ class AmclFilter:
     def _compute_estimate(self):
         cl = clusters(self.particles, self.weights)
         best = cl[0]
+        hyp = self.hypotheses.hypotheses if (self.lost and self._global_lost) else []
+        if hyp and self.config.global_hypothesis_margin > 0.0:
+            # while lost: the cluster of the best-scored hypothesis (hypotheses.py), not the heaviest
+            # (hypotheses within HYPOTHESIS_TIE nats of the best are tied: the heaviest of them)
+            q = max((h for h in hyp if h.score >= -HYPOTHESIS_TIE), key=lambda h: h.weight).pose
+            d = [np.hypot(c.mean[0] - q[0], c.mean[1] - q[1]) + abs(wrap_angle(c.mean[2] - q[2])) for c in cl]
+            k = int(np.argmin(d))
+            if d[k] <= self.hypotheses.match_xy + self.hypotheses.match_a:
+                best = cl[k]
         return Estimate(best.mean, best.cov, best.weight, len(cl))
 
     def _refresh_estimate(self):

@@ -1,0 +1,111 @@
+"""Evidence per hypothesis while the filter is lost (ours, issue #3): which compact cluster the scans favour.
+
+While lost, the particle filter weighs with a tempered likelihood (particle_filter.py), so that rival
+modes survive until the drive separates them. A mode's particle mass then follows the *average* tempered
+fit of its particles, which depends on how the roughening spreads them around the mode's peak more than on
+the peak itself: on the course track the left corridor heading north (the 180 deg rotation of the right
+corridor about (0, 2.0)) gained mass from 35 % to 72 % over 1.5 m while the true mode's best particle fitted
+the scans better on every update (untempered 60-beam log-likelihood ratio of the two rigid trajectories:
+21 at 2 m, 48 at 5 m of travel).
+
+This tracker keeps, per compact cluster (a hypothesis), the sum of its *peak* log-likelihood over the
+updates: the best fit (sum over the beams of log pz) among `sample` particles drawn from the cluster (a fixed
+number, so that a cluster with more particles does not get a higher maximum by chance), scaled by
+min(MAX_GAIN, the update's travel / `step`) (a standing car adds nothing; the real node, busy while lost,
+updates every 0.1-0.3 m; the first scan counts once). A cluster inherits the score of the hypothesis whose
+pose, moved by the odometry increment, lies within `match_xy` / `match_a` of its mean; a new cluster starts level with the best (clusters become compact at different times, and the
+evidence before that says nothing about them; from then on the scans separate them). Scores are relative
+to the best one (the best has 0).
+
+Units: poses (x [m], y [m], yaw [rad]) in the map frame; scores in nats.
+"""
+from typing import List, NamedTuple
+
+import numpy as np
+
+from project4.geometry import compose, relative, wrap_angle
+from project4.localization.clustering import cluster_labels, cluster_stats
+
+MAX_GAIN = 2.0   # one scan's peak fit counts at most this many `step`s of travel
+
+
+class Hypothesis(NamedTuple):
+    """pose (3,) cluster mean; score [nats] relative to the best (0 = best); weight: particle mass;
+    label: the cluster's label in the last update's labelling (HypothesisTracker.labels)."""
+    pose: np.ndarray
+    score: float
+    weight: float
+    label: int
+
+
+class HypothesisTracker:
+    """Peak-likelihood scores of the filter's compact clusters (see the module doc).
+
+    max_std_xy [m], max_std_a [rad]: a cluster is a hypothesis only when this compact; min_weight: and
+    carries at least this share of the weight; sample: particles per cluster whose best fit is its peak.
+    """
+
+    def __init__(self, max_std_xy=1.0, max_std_a=0.3, min_weight=0.002, sample=1000, match_xy=1.0, match_a=0.5,
+                 step=0.05):
+        self.max_std_xy = float(max_std_xy)
+        self.max_std_a = float(max_std_a)
+        self.min_weight = float(min_weight)
+        self.sample = int(sample)
+        self.match_xy = float(match_xy)
+        self.match_a = float(match_a)
+        self.step = float(step)
+        self.reset()
+
+    def reset(self):
+        self.hypotheses: List[Hypothesis] = []
+        self.labels = None
+
+    def update(self, particles, weights, total_fit, odom_old, odom_new, travel, rng):
+        """Score the clusters of particles (N, 3) / weights (N,) with total_fit (N,) (sum over the beams of
+        log pz of this scan; -inf off free space). odom_old, odom_new (3,): odometry poses of the previous and
+        this update (None: no motion); travel [m]: odometry distance of this update. Returns the hypotheses,
+        best score first; self.labels (N,) the cluster label of each particle."""
+        labels, n = cluster_labels(particles)
+        self.labels = labels
+        if n == 0:
+            self.hypotheses = []
+            return self.hypotheses
+        stats = cluster_stats(particles, weights, labels, n)
+        # evidence per `step` of travel (a slow or standing car repeats the same view), but one scan counts
+        # at most MAX_GAIN times: after a slow update (the first one after global_localization weighs 50000
+        # poses: the real node's next update covered 0.8 m) one scan counted 16 times took the true
+        # cluster, misplaced by the long noise-free step, 20 nats down
+        gain = 1.0 if (odom_old is None or self.step <= 0) else min(MAX_GAIN, max(float(travel), 0.0) / self.step)
+        order = np.argsort(labels, kind='stable')
+        bounds = np.searchsorted(labels[order], np.arange(n + 1))
+        prev = self.hypotheses
+        delta = None
+        if odom_old is not None and odom_new is not None:
+            delta = relative(np.asarray(odom_old, float), np.asarray(odom_new, float))
+        moved = [h.pose if delta is None else compose(h.pose, delta) for h in prev]
+        level = max((h.score for h in prev), default=0.0)
+        out = []
+        for c, st in enumerate(stats):
+            cov = st.cov
+            if (st.weight < self.min_weight or np.sqrt(max(cov[0, 0] + cov[1, 1], 0.0)) > self.max_std_xy
+                    or np.sqrt(max(cov[2, 2], 0.0)) > self.max_std_a):
+                continue
+            members = order[bounds[c]:bounds[c + 1]]
+            if members.size > self.sample:
+                members = rng.choice(members, self.sample, replace=False)
+            peak = float(np.max(total_fit[members]))
+            if not np.isfinite(peak):
+                continue
+            score = level
+            best_d = np.inf
+            for h, q in zip(prev, moved):
+                d = np.hypot(q[0] - st.mean[0], q[1] - st.mean[1])
+                if d <= self.match_xy and abs(wrap_angle(q[2] - st.mean[2])) <= self.match_a and d < best_d:
+                    best_d, score = d, h.score
+            out.append(Hypothesis(st.mean, score + gain * peak, st.weight, c))
+        if out:
+            top = max(h.score for h in out)
+            out = sorted((h._replace(score=h.score - top) for h in out), key=lambda h: -h.score)
+        self.hypotheses = out
+        return out
+

@@ -1,0 +1,73 @@
+"""Peak-likelihood scores of the lost filter's compact clusters (project4.localization.hypotheses)."""
+import numpy as np
+
+from project4.geometry import compose
+from project4.localization.hypotheses import HypothesisTracker
+
+A = np.array([1.0, 2.0, 0.3])
+B = np.array([6.0, -1.0, -2.0])
+
+
+def _cloud(rng, centre, n, std=(0.05, 0.05, 0.02)):
+    return centre + rng.normal(0.0, std, (n, 3))
+
+
+def _fits(particles, a, peaks, rng):
+    """Total fit per particle: its cluster's peak (the one at a: peaks[0], the other: peaks[1]) minus a random
+    shortfall, the best particle of each cluster exactly at the peak."""
+    near_a = np.hypot(*(particles[:, :2] - a[:2]).T) < 1.0
+    f = np.where(near_a, peaks[0], peaks[1]) - rng.exponential(2.0, len(particles))
+    f[np.argmax(np.where(near_a, f, -np.inf))] = peaks[0]
+    f[np.argmax(np.where(~near_a, f, -np.inf))] = peaks[1]
+    return f
+
+
+def test_scores_sum_the_peak_differences_along_the_odometry():
+    rng = np.random.default_rng(0)
+    tracker = HypothesisTracker(sample=100000, step=0.05)
+    a = A.copy()
+    p = np.vstack([_cloud(rng, a, 300), _cloud(rng, B, 900)])   # B has 3x the particles
+    w = np.full(len(p), 1.0 / len(p))
+    odom = np.array([0.0, 0.0, 0.0])
+    delta = np.array([0.05, 0.0, 0.01])
+    for k in range(5):
+        new = compose(odom, delta)
+        p = compose(p, delta)                        # the clusters move with the odometry
+        a = compose(a, delta)
+        hyp = tracker.update(p, w, _fits(p, a, (-30.0, -32.5), rng), odom if k else None, new, 0.05, rng)
+        odom = new
+    assert len(hyp) == 2
+    assert np.hypot(*(hyp[0].pose[:2] - a[:2])) < 0.1          # A is best although B is heavier
+    assert hyp[0].score == 0.0 and abs(hyp[1].score + 5 * 2.5) < 1e-9
+    assert hyp[1].weight > 2 * hyp[0].weight
+    # an update covering twice the travel counts twice (at most MAX_GAIN = 2); half the travel counts half
+    new = compose(odom, delta)
+    p = compose(p, delta)
+    a = compose(a, delta)
+    hyp = tracker.update(p, w, _fits(p, a, (-30.0, -32.5), rng), odom, new, 0.10, rng)
+    assert abs(hyp[1].score + 7 * 2.5) < 1e-9
+    hyp = tracker.update(p, w, _fits(p, a, (-30.0, -32.5), rng), new, new, 0.025, rng)
+    assert abs(hyp[1].score + 7.5 * 2.5) < 1e-9
+    hyp = tracker.update(p, w, _fits(p, a, (-30.0, -32.5), rng), new, new, 0.5, rng)
+    assert abs(hyp[1].score + 9.5 * 2.5) < 1e-9
+
+
+def test_new_cluster_starts_level_with_the_best_and_diffuse_clouds_are_not_hypotheses():
+    rng = np.random.default_rng(1)
+    tracker = HypothesisTracker(sample=100000)
+    a = np.array([1.0, 2.0, 0.3])
+    p = _cloud(rng, a, 500)
+    w = np.full(len(p), 1.0 / len(p))
+    tracker.update(p, w, np.full(len(p), -10.0), None, None, 0.05, rng)
+    tracker.update(p, w, np.full(len(p), -10.0), np.zeros(3), np.zeros(3), 0.05, rng)
+    # a second compact cluster appears, plus a dense diffuse cloud (3 m x 3 m, every yaw) that is no hypothesis
+    b = np.array([6.0, -1.0, -2.0])
+    diffuse = rng.uniform([-1.5, -9.5, -np.pi], [1.5, -6.5, np.pi], (8000, 3))
+    q = np.vstack([p, _cloud(rng, b, 500), diffuse])
+    w = np.full(len(q), 1.0 / len(q))
+    fit = np.concatenate([np.full(500, -10.0), np.full(500, -9.0), np.full(8000, -1.0)])
+    hyp = tracker.update(q, w, fit, np.zeros(3), np.zeros(3), 0.05, rng)
+    assert len(hyp) == 2                               # the diffuse cloud is not scored
+    assert np.hypot(*(hyp[0].pose[:2] - b[:2])) < 0.1 and abs(hyp[1].score + 1.0) < 1e-9
+    assert tracker.labels.shape == (9000,)
+
