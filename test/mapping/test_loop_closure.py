@@ -2,7 +2,7 @@
 import numpy as np
 
 from project4.geometry import compose
-from project4.mapping.loop_closure import hit_grid, rejection, search_submap
+from project4.mapping.loop_closure import LoopCloser, hit_grid, rejection, search_submap
 from project4.mapping.scan_correlation import DistanceField, scan_normals
 from project4.mapping.slam_config import SlamConfig
 
@@ -73,3 +73,33 @@ def test_aliased_corridor_is_rejected():
     # ... as a place 2 m away fits about as well as the true one, and along the corridor little pins the pose
     assert m.alias > 0.95
     assert m.min_eigenvalue < config.loop_min_eigenvalue
+
+
+def _closer_on_a_circle(n, config, radius=8.0):
+    """A LoopCloser with n keyframes ~1 m apart on a circle (the last one back near the first), each with a
+    small scan of 12 points."""
+    closer = LoopCloser(config)
+    pts = np.stack([np.cos(np.linspace(0, 6, 12)), np.sin(np.linspace(0, 6, 12))], axis=1) * 2.0
+    for k in range(n):
+        a = 2 * np.pi * k / n
+        closer.add_keyframe((radius * np.cos(a), radius * np.sin(a), a + np.pi / 2), float(k), pts,
+                            np.ones(12, bool), pts, pts / 2.0, np.zeros((3, 3)), (0.1, 0.1, 0.01))
+    return closer
+
+
+def test_graph_travel_takes_loop_edges_as_shortcuts():
+    closer = _closer_on_a_circle(50, SlamConfig(loop_closure=True))
+    step = closer.travel[1]
+    np.testing.assert_allclose(closer.graph_travel(49)[[0, 10, 49]], np.array([49, 39, 0]) * step)
+    closer.graph.add_edge(5, 45, np.zeros(3), np.eye(3), robust=True)
+    d = closer.graph_travel(49)
+    np.testing.assert_allclose(d[[5, 0, 25]], np.array([4, 9, 24]) * step, atol=1e-6)
+    assert np.isinf(closer.graph_travel(49, limit=3.0 * step)[5])
+
+
+def test_candidate_beyond_graph_travel_is_not_tried():
+    """Back at the start after 49 m: the start is 49 m away through the graph, beyond a 30 m limit."""
+    config = SlamConfig(loop_closure=True, loop_min_travel=20.0, loop_max_graph_travel=30.0)
+    closer = _closer_on_a_circle(50, config)
+    assert closer.try_close() is None
+    assert closer.rejected['far'] == 1 and closer.attempts == 1

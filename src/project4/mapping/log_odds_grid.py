@@ -13,6 +13,17 @@ by 1 / max(range, 1 m)^2, as a far hit's position is less certain) (a wall surfa
 lies anywhere within its cell, so centres would bias poses by up to half a cell). The published map
 uses gmapping's rule: unknown when never visited, a wall when hits / visits > occ_thresh, free otherwise.
 
+Many scans at once (add_scans, for rebuilding the map after a loop closure moved keyframes): the beams
+of chunks of scans are traced together into one np.bincount, and a scan can be removed again (sign=-1):
+hits, visits and the hit sums are counts and sums, so adding K scans gives exactly what K calls of
+integrate give, and removing a scan exactly undoes adding it. Log-odds cannot be un-clamped, so there the
+log-odds of the changed cells are set from the counts: clamp(hits * lo_occ + (visits - hits) * lo_free)
+(the clamp of the sum, not integrate's clamp after every scan: a cell is a wall when hits / visits >
+-lo_free / (lo_occ - lo_free), 0.32 with the defaults, like gmapping's occ_thresh rule; the sequential
+clamp instead lets the newest scans override an old wall, e.g. a person who walked away).
+Cells are computed in a frame fixed at the grid's creation (plus the whole-cell shift of growth), so a
+scan traced before and after the grid grew covers the same cells.
+
 Layout as project4.maps.OccupancyMap: `logodds[j, i]`, row 0 at the bottom, cell (i, j) spans
 origin + [i, i + 1) x [j, j + 1) cells; the grid is axis-aligned in its frame (the SLAM map frame).
 """
@@ -45,6 +56,8 @@ class LogOddsGrid:
             raise ValueError(f'trace step must be in (0, 1] cells, got {step!r}')
         self.step = float(step)
         self.origin = np.array([xmin, ymin])
+        self._anchor = self.origin.copy()                    # the origin at creation: cells are traced from it
+        self._shift = np.zeros(2, dtype=np.int64)            # whole cells the grid grew by below/left of it
         w = int(np.ceil((xmax - xmin) / self.resolution))
         h = int(np.ceil((ymax - ymin) / self.resolution))
         self.logodds = np.zeros((h, w), dtype=np.float32)
@@ -85,8 +98,67 @@ class LogOddsGrid:
             new = np.zeros((new_h, new_w), dtype=old.dtype)
             new[add_lo[1]:add_lo[1] + h, add_lo[0]:add_lo[0] + w] = old
             setattr(self, name, new)
-        self.origin = self.origin - add_lo * self.resolution
+        self._shift = self._shift + add_lo.astype(np.int64)
+        self.origin = self._anchor - self._shift * self.resolution
         return (int(add_lo[0]), int(add_lo[1]))
+
+    def _cells(self, xy):
+        """Points (..., 2) [m] -> float cell coordinates (..., 2) in the creation frame (add self._shift for cells)."""
+        return (xy - self._anchor) / self.resolution
+
+    def _trace(self, start, end, hit):
+        """Beams from start (B, 2) to end (B, 2) [creation-frame cells], hit (B,) bool.
+
+        Returns (free_i, free_j, hit_i, hit_j, length): the grid cells (i, j) each beam crosses once (its end
+        cell included when it has no hit), the end cells of the hits, and the beam lengths (B,) [cells].
+        Every beam has n samples at t = k / n, k = 0 .. n - 1 (n = ceil(length / step) + 1); the grid must
+        already contain every beam.
+        """
+        h, w = self.shape
+        si, sj = self._shift
+        du = end[:, 0] - start[:, 0]
+        dv = end[:, 1] - start[:, 1]
+        length = np.hypot(du, dv)
+        n = np.ceil(length / self.step).astype(np.int64) + 1
+        beam = np.repeat(np.arange(n.size), n)
+        t = (np.arange(beam.size) - np.repeat(np.cumsum(n) - n, n)) / n[beam]
+        ci = np.clip(np.floor(start[beam, 0] + du[beam] * t).astype(np.int64) + si, 0, w - 1)
+        cj = np.clip(np.floor(start[beam, 1] + dv[beam] * t).astype(np.int64) + sj, 0, h - 1)
+        lin = cj * w + ci
+        ei = np.clip(np.floor(end[:, 0]).astype(np.int64) + si, 0, w - 1)
+        ej = np.clip(np.floor(end[:, 1]).astype(np.int64) + sj, 0, h - 1)
+        end_lin = ej * w + ei
+        keep = np.empty(lin.size, dtype=bool)
+        keep[:1] = True
+        keep[1:] = (lin[1:] != lin[:-1]) | (beam[1:] != beam[:-1])      # first sample per cell per beam
+        keep &= lin != end_lin[beam]                                    # end cells handled below
+        free_i = np.concatenate([ci[keep], ei[~hit]])
+        free_j = np.concatenate([cj[keep], ej[~hit]])
+        return free_i, free_j, ei[hit], ej[hit], length
+
+    def _count(self, free_i, free_j, hit_i, hit_j, hit_xy, weight, sign):
+        """Add (sign +1) or subtract (-1) the counts and hit sums of traced cells; returns (window, free_count,
+        hit_count) with window (i0, j0, i1, j1) the cells' bounding box (exclusive ends) and the counts (hh, ww)."""
+        i0 = int(min(free_i.min(initial=self.shape[1]), hit_i.min(initial=self.shape[1])))
+        j0 = int(min(free_j.min(initial=self.shape[0]), hit_j.min(initial=self.shape[0])))
+        i1 = int(max(free_i.max(initial=-1), hit_i.max(initial=-1))) + 1
+        j1 = int(max(free_j.max(initial=-1), hit_j.max(initial=-1))) + 1
+        ww, hh = i1 - i0, j1 - j0
+        free_count = np.bincount((free_j - j0) * ww + (free_i - i0), minlength=hh * ww).reshape(hh, ww)
+        hit_lin = (hit_j - j0) * ww + (hit_i - i0)
+        hit_count = np.bincount(hit_lin, minlength=hh * ww).reshape(hh, ww)
+        win = (slice(j0, j1), slice(i0, i1))
+        self.hits[win] += (sign * hit_count).astype(np.int32)
+        self.visits[win] += (sign * (free_count + hit_count)).astype(np.int32)
+        cells, inverse = np.unique(hit_j * self.shape[1] + hit_i, return_inverse=True)
+        for name, value in (('hit_w', weight), ('hit_x', weight * hit_xy[:, 0]), ('hit_y', weight * hit_xy[:, 1])):
+            getattr(self, name).reshape(-1)[cells] += sign * np.bincount(inverse.reshape(-1), weights=value,
+                                                                         minlength=cells.size)
+        return (i0, j0, i1, j1), free_count, hit_count
+
+    def _hit_weight(self, length):
+        """Weight (B,) of hits with beam lengths (B,) [cells]: 1 / max(range [m], 1 m)^2 (far hits are less precise)."""
+        return 1.0 / np.maximum(length * self.resolution, 1.0) ** 2
 
     def integrate(self, sensor_xy, endpoints, hit):
         """Add one scan: beams from sensor_xy (2,) [m] to endpoints (B, 2) [m], hit (B,) bool.
@@ -107,48 +179,72 @@ class LogOddsGrid:
         lo = np.minimum(endpoints.min(axis=0), sensor_xy)
         hi = np.maximum(endpoints.max(axis=0), sensor_xy)
         self.ensure_contains(lo, hi)
-        h, w = self.shape
-
-        # all samples of all beams at once: beam b has n_b samples at t = k / n_b, k = 0 .. n_b - 1,
-        # in the window of cells the scan covers (local indices)
-        start = (sensor_xy - self.origin) / self.resolution            # [cells]
-        end = (endpoints - self.origin) / self.resolution               # (B, 2)
-        i0, j0 = np.floor(np.minimum(end.min(axis=0), start)).astype(np.int64)
-        i1, j1 = np.floor(np.maximum(end.max(axis=0), start)).astype(np.int64) + 1
-        i0, j0, i1, j1 = max(i0, 0), max(j0, 0), min(i1, w), min(j1, h)
-        ww, hh = i1 - i0, j1 - j0
-        du = end[:, 0] - start[0]
-        dv = end[:, 1] - start[1]
-        length = np.hypot(du, dv)
-        n = np.ceil(length / self.step).astype(np.int64) + 1
-        beam = np.repeat(np.arange(n.size), n)
-        t = (np.arange(beam.size) - np.repeat(np.cumsum(n) - n, n)) / n[beam]
-        ci = np.clip(np.floor(start[0] - i0 + du[beam] * t).astype(np.int64), 0, ww - 1)
-        cj = np.clip(np.floor(start[1] - j0 + dv[beam] * t).astype(np.int64), 0, hh - 1)
-        lin = cj * ww + ci
-        ei = np.clip(np.floor(end[:, 0]).astype(np.int64) - i0, 0, ww - 1)
-        ej = np.clip(np.floor(end[:, 1]).astype(np.int64) - j0, 0, hh - 1)
-        end_lin = ej * ww + ei
-        keep = np.empty(lin.size, dtype=bool)
-        keep[0] = True
-        keep[1:] = (lin[1:] != lin[:-1]) | (beam[1:] != beam[:-1])      # first sample per cell per beam
-        keep &= lin != end_lin[beam]                                    # end cells handled below
-        free_lin = np.concatenate([lin[keep], end_lin[~hit]])
-        hit_lin = end_lin[hit]
-
-        free_count = np.bincount(free_lin, minlength=hh * ww).reshape(hh, ww)
-        hit_count = np.bincount(hit_lin, minlength=hh * ww).reshape(hh, ww)
+        start = np.broadcast_to(self._cells(sensor_xy), endpoints.shape)
+        free_i, free_j, hit_i, hit_j, length = self._trace(start, self._cells(endpoints), hit)
+        window, free_count, hit_count = self._count(free_i, free_j, hit_i, hit_j, endpoints[hit],
+                                                    self._hit_weight(length[hit]), 1)
+        i0, j0, i1, j1 = window
         win = (slice(j0, j1), slice(i0, i1))
         lo_update = free_count * self.lo_free + hit_count * self.lo_occ
         np.clip(self.logodds[win] + lo_update, self.lo_min, self.lo_max, out=self.logodds[win])
-        self.hits[win] += hit_count.astype(np.int32)
-        self.visits[win] += (free_count + hit_count).astype(np.int32)
-        hit_xy = endpoints[hit]
-        weight = 1.0 / np.maximum(length[hit] * self.resolution, 1.0) ** 2   # far hits are less precise
-        glob = (ej[hit] + j0) * w + (ei[hit] + i0)
-        for name, value in (('hit_w', weight), ('hit_x', weight * hit_xy[:, 0]), ('hit_y', weight * hit_xy[:, 1])):
-            np.add.at(getattr(self, name).reshape(-1), glob, value)
-        return int(i0), int(j0), int(i1), int(j1)
+        return window
+
+    def add_scans(self, sensors, endpoints, hits, sign=1, max_samples=1_000_000):
+        """Add (sign=1) or remove (sign=-1) many scans: sensors (K, 2) [m], endpoints: K arrays (B_k, 2) [m],
+        hits: K arrays (B_k,) bool, all in the grid's frame.
+
+        Traces chunks of consecutive scans (about max_samples beam samples each) in one pass each. Hits,
+        visits and hit sums change exactly as K calls of integrate would change them (removal: exactly back);
+        the log-odds of the changed windows are then set from the counts (relog). Grows the grid as needed
+        (when adding). Returns the list of changed windows (i0, j0, i1, j1), exclusive ends.
+        """
+        if sign not in (1, -1):
+            raise ValueError(f'sign must be 1 or -1, got {sign!r}')
+        sensors = np.asarray(sensors, dtype=float).reshape(-1, 2)
+        if len(endpoints) != sensors.shape[0] or len(hits) != sensors.shape[0]:
+            raise ValueError(f'{sensors.shape[0]} sensors, {len(endpoints)} endpoint arrays, {len(hits)} hit arrays')
+        scans = []
+        for s, e, hmask in zip(sensors, endpoints, hits):
+            e = np.asarray(e, dtype=float).reshape(-1, 2)
+            hmask = np.asarray(hmask, dtype=bool).reshape(-1)
+            if hmask.size != e.shape[0]:
+                raise ValueError(f'hit has {hmask.size} entries for {e.shape[0]} endpoints')
+            ok = np.isfinite(e).all(axis=1)
+            if ok.any() and np.isfinite(s).all():
+                scans.append((s, e[ok], hmask[ok]))
+        if not scans:
+            return []
+        if sign > 0:
+            lo = np.min([np.minimum(e.min(axis=0), s) for s, e, _ in scans], axis=0)
+            hi = np.max([np.maximum(e.max(axis=0), s) for s, e, _ in scans], axis=0)
+            self.ensure_contains(lo, hi)
+        # chunks of scans by their number of beam samples
+        samples = np.array([np.sum(np.hypot(*(e - s).T)) / (self.resolution * self.step) + e.shape[0]
+                            for s, e, _ in scans])
+        chunk = np.floor(np.cumsum(samples) / max_samples).astype(np.int64)
+        windows = []
+        for c in np.unique(chunk):
+            part = [scans[k] for k in np.flatnonzero(chunk == c)]
+            ends = np.concatenate([e for _, e, _ in part])
+            hit = np.concatenate([hm for _, _, hm in part])
+            start = np.repeat(self._cells(np.array([s for s, _, _ in part])), [e.shape[0] for _, e, _ in part], axis=0)
+            free_i, free_j, hit_i, hit_j, length = self._trace(start, self._cells(ends), hit)
+            window, _, _ = self._count(free_i, free_j, hit_i, hit_j, ends[hit], self._hit_weight(length[hit]), sign)
+            self.relog(window)
+            windows.append(window)
+        return windows
+
+    def relog(self, window=None):
+        """Set the log-odds in window (i0, j0, i1, j1) (None: everywhere) from the counts:
+        clamp(hits * lo_occ + (visits - hits) * lo_free); cells without hits get empty hit sums."""
+        i0, j0, i1, j1 = window if window is not None else (0, 0, self.shape[1], self.shape[0])
+        win = (slice(j0, j1), slice(i0, i1))
+        hits = self.hits[win]
+        value = hits * self.lo_occ + (self.visits[win] - hits) * self.lo_free
+        self.logodds[win] = np.clip(value, self.lo_min, self.lo_max)
+        none = hits <= 0
+        for name in ('hit_w', 'hit_x', 'hit_y'):
+            getattr(self, name)[win][none] = 0.0
 
     def hit_means(self):
         """(x (H, W), y (H, W)) [m]: mean hit endpoint of each cell (the cell centre where it has no hit)."""

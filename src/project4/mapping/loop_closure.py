@@ -12,6 +12,9 @@ As Karto's and Cartographer's back ends do, next to the filter's one shared map:
   hit grid), and the current scan is searched against it exhaustively over a window that grows with the
   travel since the last closure (search_submap: a coarse grid on a wide-capped distance field, then finer
   levels, then Gauss-Newton on the fine field, as scan_correlation's correlative_search and gauss_newton);
+- a candidate farther than loop_max_graph_travel from the current keyframe through the graph (odometry
+  travel, accepted closures as shortcuts; graph_travel) is not tried: its drift may exceed the capped search
+  window, and the alias test cannot see a true place outside the window (Killian: three 12 m aliases);
 - acceptance (a wrong closure is worse than none): at least loop_min_score of the scan's hits within
   loop_inlier_distance of a submap wall; a well-conditioned match (smallest eigenvalue of its information at
   least loop_min_eigenvalue correspondences, so no corridor slides); no alias: the best score of the coarse
@@ -29,6 +32,8 @@ Shapes: points (B, 2) [m] in base_link; poses (3,) or (K, 3) [m, m, rad] in the 
 from typing import NamedTuple
 
 import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import dijkstra
 
 from project4.geometry import compose, inverse, relative, wrap_angle
 from project4.mapping.log_odds_grid import LogOddsGrid
@@ -200,7 +205,7 @@ class LoopCloser:
         self.match_points = []            # per keyframe: (points (M, 2), normals (M, 2)) to match with
         self.closures = []                # accepted Closure records
         self.attempts = 0
-        self.rejected = {'score': 0, 'eigenvalue': 0, 'alias': 0, 'agrees': 0, 'residual': 0}
+        self.rejected = {'far': 0, 'score': 0, 'eigenvalue': 0, 'alias': 0, 'agrees': 0, 'residual': 0}
         self._last_check = 0.0
         self._last_closure = 0.0          # travel [m] at the last accepted closure
 
@@ -220,7 +225,7 @@ class LoopCloser:
         pose = np.asarray(pose, dtype=float).reshape(3)
         k = self.graph.add_node(pose)
         self.stamps.append(float(stamp))
-        self.scans.append((np.asarray(endpoints, dtype=np.float32), np.asarray(hit, dtype=bool)))
+        self.scans.append((np.array(endpoints, dtype=float), np.array(hit, dtype=bool)))   # exact: re-traced
         self.hits.append(np.asarray(endpoints)[hit])
         self.match_points.append((np.asarray(points), np.asarray(normals)))
         if k == 0:
@@ -235,6 +240,18 @@ class LoopCloser:
         info += np.diag(1.0 / np.maximum(np.asarray(motion_std, dtype=float), 1e-3) ** 2)
         self.graph.add_edge(k - 1, k, relative(prev, pose), info)
         return k
+
+    def graph_travel(self, source, limit=np.inf):
+        """(K,) [m] shortest travel from keyframe source to every keyframe through the pose graph: odometry edges
+        weigh the travel between their keyframes, loop edges nothing (their ends are one place); inf beyond limit."""
+        n = len(self.graph)
+        s = np.asarray(self.travel)
+        loops = np.array(self.graph.loop_edges(), dtype=np.int64).reshape(-1, 2)
+        i = np.concatenate([np.arange(n - 1), loops[:, 0]])
+        j = np.concatenate([np.arange(1, n), loops[:, 1]])
+        w = np.concatenate([np.maximum(np.diff(s), 1e-9), np.full(loops.shape[0], 1e-9)])   # 0 would be no edge
+        adjacency = coo_matrix((w, (i, j)), shape=(n, n)).tocsr()
+        return dijkstra(adjacency, directed=False, indices=source, limit=limit)
 
     def _submap(self, anchor, newest):
         """Indices of the submap's keyframes: anchor's chain within loop_submap_travel, all older than newest."""
@@ -273,6 +290,9 @@ class LoopCloser:
         if points.shape[0] < 10 or members.size == 0:
             return None
         self.attempts += 1
+        if c.loop_max_graph_travel > 0 and not np.isfinite(self.graph_travel(k, c.loop_max_graph_travel)[anchor]):
+            self.rejected['far'] += 1
+            return None
         since = s[k] - max(s[anchor], self._last_closure)
         window = min(c.loop_search_window + c.loop_window_growth * since, c.loop_max_window)
         angle = min(c.loop_search_angle + c.loop_angle_growth * since, c.loop_max_angle)

@@ -50,12 +50,46 @@ class DistanceField:
         self._recompute((0, 0, self.shape[1], self.shape[0]))
 
     def refresh(self, window):
-        """Update after the grid changed inside window (i0, j0, i1, j1) [cells, exclusive ends]."""
+        """Update after the grid changed inside window (i0, j0, i1, j1) [cells, exclusive ends] (and maybe grew)."""
         g = self.grid
         if g.shape != self.shape or not np.array_equal(g.origin, self.origin):
-            self.regrow()
-        else:
-            self._recompute(window)
+            if not self._grow():
+                self.regrow()
+                return
+        self._recompute(window)
+
+    def _grow(self):
+        """After the grid grew by whole cells: move the cached fields into the new shape and recompute only the
+        new cells within reach of the old area (the rest of the new area has no wall yet: the caller's window
+        recomputes the walls just added). False when the grid changed otherwise (then regrow)."""
+        g = self.grid
+        shift = (self.origin - g.origin) / self.resolution
+        di, dj = (int(v) for v in np.round(shift))
+        h, w = self.shape
+        nh, nw = g.shape
+        if (g.resolution != self.resolution or not np.allclose(shift, (di, dj), atol=1e-6) or di < 0 or dj < 0
+                or di + w > nw or dj + h > nh):
+            return False
+        old_nearest = self.nearest
+        self.nearest = np.full((nh, nw), -1, dtype=np.int64)
+        self.nearest[dj:dj + h, di:di + w] = np.where(old_nearest >= 0, (old_nearest // w + dj) * nw
+                                                      + old_nearest % w + di, -1)
+        for name, fill in (('mean_xy', 0.0), ('wall_normal', np.nan), ('wall_point', 0.0)):
+            old = getattr(self, name)
+            new = np.full((nh, nw, 2), fill)
+            new[dj:dj + h, di:di + w] = old
+            setattr(self, name, new)
+        self.shape = g.shape
+        self.origin = g.origin.copy()
+        pad = int(np.ceil(self.cap / self.resolution)) + 1
+        # bands of new cells along the old area's sides (each _recompute also pads its window by the cap)
+        bands = ((di - pad, dj - pad, di, dj + h + pad), (di + w, dj - pad, di + w + pad, dj + h + pad),
+                 (di, dj - pad, di + w, dj), (di, dj + h, di + w, dj + h + pad))
+        for i0, j0, i1, j1 in bands:
+            i0, j0, i1, j1 = max(i0, 0), max(j0, 0), min(i1, nw), min(j1, nh)
+            if i0 < i1 and j0 < j1:
+                self._recompute((i0, j0, i1, j1))
+        return True
 
     def _recompute(self, window):
         h, w = self.shape
@@ -63,7 +97,9 @@ class DistanceField:
         i0, j0, i1, j1 = window
         # cells whose nearest wall may change, and the walls that can be nearest to them
         ri0, rj0, ri1, rj1 = max(i0 - pad, 0), max(j0 - pad, 0), min(i1 + pad, w), min(j1 + pad, h)
-        si0, sj0, si1, sj1 = max(ri0 - pad, 0), max(rj0 - pad, 0), min(ri1 + pad, w), min(rj1 + pad, h)
+        # (the walls' normals need their WALL_NORMAL_SIZE neighbourhood inside too)
+        spad = pad + WALL_NORMAL_SIZE // 2
+        si0, sj0, si1, sj1 = max(ri0 - spad, 0), max(rj0 - spad, 0), min(ri1 + spad, w), min(rj1 + spad, h)
         if ri0 >= ri1 or rj0 >= rj1:
             return
         sub = self.grid.logodds[sj0:sj1, si0:si1] > self.lo_wall

@@ -46,8 +46,9 @@ shared map cannot do by itself. Every update's best pose and scan become a keyfr
 weighted by the scan match's information; when the car comes back near a keyframe from far back along the
 trajectory, the scan is searched exhaustively against a submap of the old keyframes, and a distinctive,
 well-conditioned match adds a loop edge; the graph is optimized (sparse Levenberg-Marquardt, Huber on loop
-edges), the particles are moved by the latest keyframe's correction and the map is rebuilt from all keyframes
-at their optimized poses, so the walls of the first and the second pass coincide again. The trajectory is
+edges), the particles are moved by the latest keyframe's correction and the scans of the keyframes that moved are
+moved in the map (their beams subtracted at the old pose and added at the new one, all keyframes in a few
+vectorized passes: update_map), so the walls of the first and the second pass coincide again. The trajectory is
 then the keyframes' optimized poses.
 
 Frames: poses are base_link in the map frame; odometry poses are base_link in the odom frame; the laser
@@ -124,7 +125,9 @@ class ParticleSlam:
         self._history = []             # per update: (stamp, poses (N, 3), parent index (N,) into the previous)
         self._ancestor = np.arange(c.particles)
         self.loop = LoopCloser(c) if c.loop_closure else None
-        self.map_rebuilds = 0          # maps rebuilt from the keyframes after a loop closure
+        self.map_rebuilds = 0          # map updates from the keyframes after a loop closure
+        self.retraced = 0              # keyframe scans moved in the map by those updates
+        self._traced = []              # per keyframe: the pose (3,) its scan is in the grid at
 
     # ---- queries -------------------------------------------------------------------------------------
     @property
@@ -239,7 +242,7 @@ class ParticleSlam:
 
     def _keyframe(self, stamp, pts, hit, match, normals, fine, delta):
         """Loop closure (config.loop_closure): the update's best pose becomes a keyframe; on a closure the
-        particles follow the latest keyframe's correction and the map is rebuilt from the keyframes."""
+        particles follow the latest keyframe's correction and the keyframes that moved are moved in the map."""
         c = self.config
         pose = self.particles[self.best]
         if fine.shape[0] > 0 and self.field is not None:
@@ -247,21 +250,70 @@ class ParticleSlam:
         else:
             info = np.zeros((3, 3))
         self.loop.add_keyframe(pose, stamp, pts, hit, match, normals, info, motion_std(delta, c))
+        self._traced.append(pose.copy())            # _integrate traced this scan from this very pose
         closure = self.loop.try_close()
         if closure is None:
             return
         self.particles = compose(closure.correction, self.particles)
         if closure.max_shift > c.loop_rebuild_tolerance:
-            self.rebuild_map()
+            {'moved': self.update_map, 'rebuild': self.rebuild_sequential}[c.loop_map_update]()
+
+    def _scan_rays(self, poses, members):
+        """Rays of the keyframes members seen from poses (K, 3): (sensors (K, 2) [m], world endpoints:
+        K arrays (B_k, 2) [m], hits: K bool arrays)."""
+        sensors = compose(poses, self.laser_pose)[:, :2]
+        ends = [endpoints_in_world(p, self.loop.scans[k][0])[0] for p, k in zip(poses, members)]
+        return sensors, ends, [self.loop.scans[k][1] for k in members]
+
+    def update_map(self):
+        """Move the scans of the keyframes whose optimized pose is more than loop_rebuild_tolerance [m] (yaw x
+        degeneracy_length) from the pose they were traced at: subtract their beams at the old pose and add them
+        at the new one (LogOddsGrid.add_scans: exact counts; the changed cells' log-odds from the counts), then
+        refresh the distance field only where cells changed. Returns the number of keyframes moved."""
+        c = self.config
+        poses = self.loop.poses
+        traced = np.asarray(self._traced)
+        shift = (np.hypot(*(poses[:, :2] - traced[:, :2]).T)
+                 + np.abs(wrap_angle(poses[:, 2] - traced[:, 2])) * c.degeneracy_length)
+        moved = np.flatnonzero(shift > c.loop_rebuild_tolerance)
+        if moved.size == 0:
+            return 0
+        windows = self.grid.add_scans(*self._scan_rays(traced[moved], moved), sign=-1)
+        windows += self.grid.add_scans(*self._scan_rays(poses[moved], moved), sign=1)
+        for k in moved:
+            self._traced[k] = poses[k].copy()
+        if windows:
+            box = np.array(windows)
+            self.field.refresh((box[:, 0].min(), box[:, 1].min(), box[:, 2].max(), box[:, 3].max()))
+        self.map_rebuilds += 1
+        self.retraced += int(moved.size)
+        return int(moved.size)
+
+    def rebuild_sequential(self):
+        """Re-trace every keyframe's scan at its optimized pose, in order, with integrate (the incremental map's
+        clamp after every scan; cost grows with the number of keyframes), then the whole distance field."""
+        c = self.config
+        for name in ('logodds', 'hits', 'visits', 'hit_w', 'hit_x', 'hit_y'):
+            getattr(self.grid, name)[:] = 0
+        poses = self.loop.poses
+        for pose, (pts, hit) in zip(poses, self.loop.scans):
+            self._add_scan(pose, pts, hit)
+        self._traced = [p.copy() for p in poses]
+        self.field = DistanceField(self.grid, (c.kernelSize + 1) * c.delta, c.lo_wall)
+        self.map_rebuilds += 1
+        self.retraced += len(poses)
+        return len(poses)
 
     def rebuild_map(self):
         """Rebuild the log-odds grid (and its distance field) from every keyframe's scan at its optimized pose,
-        in order (the same grid as the incremental one when no pose moved)."""
+        all at once (LogOddsGrid.add_scans): when no pose moved, the same hits, visits and hit sums as the
+        incremental grid, with the log-odds from the counts."""
         c = self.config
-        self.grid = LogOddsGrid(c.delta, (c.xmin, c.ymin, c.xmax, c.ymax), c.lo_occ, c.lo_free, c.lo_min, c.lo_max)
-        self.field = None
-        for pose, (pts, hit) in zip(self.loop.poses, self.loop.scans):
-            self._add_scan(pose, pts, hit)
+        for name in ('logodds', 'hits', 'visits', 'hit_w', 'hit_x', 'hit_y'):
+            getattr(self.grid, name)[:] = 0
+        poses = self.loop.poses
+        self.grid.add_scans(*self._scan_rays(poses, np.arange(len(poses))), sign=1)
+        self._traced = [p.copy() for p in poses]
         self.field = DistanceField(self.grid, (c.kernelSize + 1) * c.delta, c.lo_wall)
         self.map_rebuilds += 1
 

@@ -10,6 +10,7 @@ from dataclasses import dataclass, fields
 import numpy as np
 
 SLAM_PARAM_ALIASES = {'str': 'str_'}
+LOOP_MAP_UPDATES = ('moved', 'rebuild')   # loop_map_update: ParticleSlam.update_map / rebuild_sequential
 
 
 @dataclass(frozen=True)
@@ -64,6 +65,7 @@ class SlamConfig:
     loop_search_radius: float = 5.0      # [m] keyframes this close to the current pose are candidates
     loop_max_window: float = 2.5         # [m] cap of the translation half-window
     loop_min_travel: float = 20.0        # [m] ... if at least this far back along the trajectory
+    loop_max_graph_travel: float = 0.0   # [m] ... and at most this far through the pose graph (0: no limit)
     loop_check_distance: float = 1.0     # [m] of travel between two detection attempts
     loop_submap_travel: float = 10.0     # [m] the submap: the candidate's chain of keyframes within this travel
     loop_search_window: float = 0.5      # [m] half-window of the translation search ...
@@ -81,7 +83,9 @@ class SlamConfig:
     loop_huber: float = 3.0              # [sigmas] Huber threshold on loop edges
     loop_max_residual: float = 6.0       # [sigmas] a closure still this far off after optimizing is removed
     loop_optimize_iterations: int = 10   # Levenberg-Marquardt iterations per closure
-    loop_rebuild_tolerance: float = 0.02  # [m] rebuild the map when a keyframe moved more (yaw x degeneracy_length)
+    loop_rebuild_tolerance: float = 0.02  # [m] re-trace a keyframe scan when it moved more (yaw x degeneracy_length)
+    loop_map_update: str = 'moved'       # after a closure: 'moved' re-traces the moved keyframes (log-odds from the
+    #                                      counts there); 'rebuild' re-traces every keyframe in order (integrate's rule)
     # motion model noise (std of a sampled increment, as gmapping's srr/srt/str/stt)
     srr: float = 0.1                     # [m/m] translation error from translation
     srt: float = 0.2                     # [m/rad] translation error from rotation
@@ -129,8 +133,8 @@ class SlamConfig:
         non_negative = ('srr', 'srt', 'str_', 'stt', 'linearUpdate', 'angularUpdate', 'lskip',
                         'kernelSize', 'iterations', 'map_update_interval', 'transform_publish_period',
                         'refine_iterations', 'refine_skip', 'degeneracy_min_eigenvalue',
-                        'wide_angle', 'loop_min_travel', 'loop_window_growth', 'loop_angle_growth',
-                        'loop_min_eigenvalue', 'loop_rebuild_tolerance', 'loop_min_correction')
+                        'wide_angle', 'loop_min_travel', 'loop_max_graph_travel', 'loop_window_growth',
+                        'loop_angle_growth', 'loop_min_eigenvalue', 'loop_rebuild_tolerance', 'loop_min_correction')
         for name in non_negative:
             if not getattr(self, name) >= 0:
                 raise ValueError(f'{SlamConfig.param_name(name)} must be >= 0, got {getattr(self, name)!r}')
@@ -140,6 +144,8 @@ class SlamConfig:
         for name in ('loop_min_score', 'loop_alias_ratio'):
             if not 0.0 <= getattr(self, name) <= 1.0:
                 raise ValueError(f'{name} must be in [0, 1], got {getattr(self, name)!r}')
+        if self.loop_map_update not in LOOP_MAP_UPDATES:
+            raise ValueError(f'loop_map_update must be one of {LOOP_MAP_UPDATES}, got {self.loop_map_update!r}')
         if self.particles < 1:
             raise ValueError(f'particles must be >= 1, got {self.particles!r}')
         if self.throttle_scans < 1:
