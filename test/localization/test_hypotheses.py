@@ -71,3 +71,18 @@ def test_new_cluster_starts_level_with_the_best_and_diffuse_clouds_are_not_hypot
     assert np.hypot(*(hyp[0].pose[:2] - b[:2])) < 0.1 and abs(hyp[1].score + 1.0) < 1e-9
     assert tracker.labels.shape == (9000,)
 
+
+
+def test_margin_inside_the_tie_is_refused_and_nan_fits_do_not_hide_a_cluster():
+    import pytest
+    from project4.localization.config import AmclConfig
+    with pytest.raises(ValueError, match='global_hypothesis_margin'):
+        AmclConfig(global_hypothesis_margin=1.0).validate()
+    AmclConfig(global_hypothesis_margin=20.0).validate()
+    rng = np.random.default_rng(0)
+    particles = np.concatenate([rng.normal([0, 0, 0], [0.05, 0.05, 0.02], (300, 3)),
+                                rng.normal([5, 0, 1], [0.05, 0.05, 0.02], (300, 3))])
+    fit = np.full(600, -10.0)
+    fit[:5] = np.nan                                      # a few bad beams' sums: the cluster still counts
+    hyp = HypothesisTracker().update(particles, np.full(600, 1 / 600), fit, None, None, 0.0, rng)
+    assert len(hyp) == 2

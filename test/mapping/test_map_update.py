@@ -139,3 +139,41 @@ def test_sequential_rebuild_with_no_pose_moved_gives_the_incremental_grid():
 def test_loop_map_update_is_validated():
     with pytest.raises(ValueError, match='loop_map_update'):
         SlamConfig(loop_map_update='sometimes').validate()
+
+
+def test_adding_scans_keeps_the_log_odds_of_cells_they_do_not_cross():
+    rng = np.random.default_rng(8)
+    sensors, ends, hits = random_scans(rng, 8, spread=1.0)
+    g = LogOddsGrid(0.05, (-8, -8, 8, 8))
+    for s, e, h in zip(sensors, ends, hits):
+        g.integrate(s, e, h)
+    before = g.logodds.copy()
+    far = np.array([[20.0, 20.0]])
+    g.add_scans(far, [far + rng.uniform(-1, 1, (50, 2))], [np.ones(50, bool)])
+    old = (slice(0, before.shape[0]), slice(0, before.shape[1]))      # the grid grew up and right only
+    np.testing.assert_array_equal(g.logodds[old], before)
+
+
+def test_update_map_that_grows_the_grid_low_refreshes_the_field_where_walls_left():
+    log, truth = simulate_lap(np.random.default_rng(5), laps=0.05)
+    slam = ParticleSlam(SlamConfig(particles=2, loop_closure=True), log.laser_pose, np.random.default_rng(0),
+                        initial_pose=truth[0])
+    for k in range(len(log)):
+        slam.process_scan(log.odom_poses[k], log.ranges[k], log.angles, log.range_min, log.range_max, log.times[k])
+    moved = slam.loop.poses.copy()
+    moved[len(moved) // 2:] += [-12.0, -9.0, 0.0]               # beyond the grid's low corner: it grows there
+    shape = slam.grid.shape
+    slam.loop.graph.set_poses(moved)
+    assert slam.update_map() > 0 and slam.grid.shape != shape
+    fresh = DistanceField(slam.grid, slam.field.cap, slam.config.lo_wall)
+    found = fresh.nearest >= 0
+    np.testing.assert_array_equal(slam.field.nearest >= 0, found)
+    np.testing.assert_allclose(slam.field.mean_xy[found], fresh.mean_xy[found], atol=1e-9)
+    pts = np.random.default_rng(1).uniform(-20, 20, (3000, 2))
+    np.testing.assert_allclose(slam.field.distance(pts), fresh.distance(pts), atol=1e-9)
+
+
+def test_graph_travel_limit_below_min_travel_is_refused():
+    with pytest.raises(ValueError, match='loop_max_graph_travel'):
+        SlamConfig(loop_min_travel=20.0, loop_max_graph_travel=10.0).validate()
+    SlamConfig(loop_min_travel=20.0, loop_max_graph_travel=0.0).validate()

@@ -7,6 +7,8 @@ Defaults are those of amcl_node.cpp (Noetic), which differ from the wiki for rec
 import math
 from dataclasses import dataclass, fields
 
+from project4.localization.hypotheses import HYPOTHESIS_TIE
+
 ODOM_MODEL_TYPES = ('diff', 'omni', 'diff-corrected', 'omni-corrected')
 LASER_MODEL_TYPES = ('likelihood_field', 'beam', 'likelihood_field_prob')
 
@@ -148,6 +150,9 @@ class AmclConfig:
                      'standstill_roughening_xy', 'standstill_roughening_a'):
             _check(getattr(self, name) >= 0.0 and math.isfinite(getattr(self, name)), name,
                    getattr(self, name), 'must be finite and >= 0')
+        _check(self.global_hypothesis_margin == 0.0 or self.global_hypothesis_margin >= HYPOTHESIS_TIE,
+               'global_hypothesis_margin', self.global_hypothesis_margin,
+               f'must be 0 (off) or >= {HYPOTHESIS_TIE} (the tie within which the heavier cluster is chosen)')
         _check(0.0 <= self.global_lost_fraction <= 1.0, 'global_lost_fraction', self.global_lost_fraction,
                'must be in [0, 1]')
         _check(self.recovery_candidates >= 0, 'recovery_candidates', self.recovery_candidates, 'must be >= 0')

@@ -27,6 +27,8 @@ from project4.geometry import compose, relative, wrap_angle
 from project4.localization.clustering import cluster_labels, cluster_stats
 
 MAX_GAIN = 2.0   # one scan's peak fit counts at most this many `step`s of travel
+HYPOTHESIS_TIE = 2.0   # [nats] peak-fit scores this close are a tie (the estimate takes the heavier cluster)
+HYPOTHESIS_STEP = 0.05  # [m] travel per unit of evidence when the filter has no global_tempering_step
 
 
 class Hypothesis(NamedTuple):
@@ -47,6 +49,10 @@ class HypothesisTracker:
 
     def __init__(self, max_std_xy=1.0, max_std_a=0.3, min_weight=0.002, sample=1000, match_xy=1.0, match_a=0.5,
                  step=0.05):
+        for name, value in (('max_std_xy', max_std_xy), ('max_std_a', max_std_a), ('sample', sample),
+                            ('match_xy', match_xy), ('match_a', match_a)):
+            if not value > 0:
+                raise ValueError(f'{name} must be > 0, got {value!r}')
         self.max_std_xy = float(max_std_xy)
         self.max_std_a = float(max_std_a)
         self.min_weight = float(min_weight)
@@ -93,7 +99,8 @@ class HypothesisTracker:
             members = order[bounds[c]:bounds[c + 1]]
             if members.size > self.sample:
                 members = rng.choice(members, self.sample, replace=False)
-            peak = float(np.max(total_fit[members]))
+            fits = total_fit[members]
+            peak = float(np.max(np.where(np.isnan(fits), -np.inf, fits)))
             if not np.isfinite(peak):
                 continue
             score = level

@@ -113,7 +113,7 @@ from project4.localization.beam_model import BeamModel
 from project4.localization.beams import Beams, select_beams
 from project4.localization.clustering import clusters
 from project4.localization.config import AmclConfig
-from project4.localization.hypotheses import HypothesisTracker
+from project4.localization.hypotheses import HYPOTHESIS_STEP, HYPOTHESIS_TIE, HypothesisTracker
 from project4.localization.kld import adaptive_count
 from project4.localization.likelihood_field import LikelihoodFieldModel, LikelihoodFieldProbModel
 from project4.localization.motion_models import make_odometry_model
@@ -129,7 +129,6 @@ LASER_MODELS = {
 LOG_W_FLOOR = -700.0      # log w_avg fed to the recovery averages when every particle has likelihood 0
 MAX_TEMPERING_FACTOR = 4.0  # after global_localization an update weighs at most this many global_tempering_step's
 #                             of lost-regime power
-HYPOTHESIS_TIE = 2.0     # [nats] peak-fit scores this close are a tie (the estimate takes the heavier cluster)
 CONVERGED_DISTANCE = 0.5  # [m] amcl's pf dist_threshold: converged when every particle is this close to the mean
 
 
@@ -184,7 +183,7 @@ class AmclFilter:
         c = self.config
         # scores of the compact clusters while lost (global_hypothesis_margin; set before set_map uses it)
         self.hypotheses = HypothesisTracker(c.global_exit_std_xy, c.global_exit_std_a,
-                                            step=c.global_tempering_step if c.global_tempering_step > 0 else 0.05)
+                                            step=c.global_tempering_step if c.global_tempering_step > 0 else HYPOTHESIS_STEP)
         self.set_map(occupancy_map)
 
     # -- set-up -----------------------------------------------------------------------------------
@@ -526,10 +525,11 @@ class AmclFilter:
             # while lost: the cluster of the best-scored hypothesis (hypotheses.py), not the heaviest
             # (hypotheses within HYPOTHESIS_TIE nats of the best are tied: the heaviest of them)
             q = max((h for h in hyp if h.score >= -HYPOTHESIS_TIE), key=lambda h: h.weight).pose
-            d = [np.hypot(c.mean[0] - q[0], c.mean[1] - q[1]) + abs(wrap_angle(c.mean[2] - q[2])) for c in cl]
-            k = int(np.argmin(d))
-            if d[k] <= self.hypotheses.match_xy + self.hypotheses.match_a:
-                best = cl[k]
+            h = self.hypotheses
+            near = [k for k, c in enumerate(cl) if np.hypot(c.mean[0] - q[0], c.mean[1] - q[1]) <= h.match_xy
+                    and abs(wrap_angle(c.mean[2] - q[2])) <= h.match_a]
+            if near:
+                best = cl[min(near, key=lambda k: np.hypot(cl[k].mean[0] - q[0], cl[k].mean[1] - q[1]))]
         return Estimate(best.mean, best.cov, best.weight, len(cl))
 
     def _refresh_estimate(self):

@@ -17,7 +17,7 @@ Many scans at once (add_scans, for rebuilding the map after a loop closure moved
 of chunks of scans are traced together into one np.bincount, and a scan can be removed again (sign=-1):
 hits, visits and the hit sums are counts and sums, so adding K scans gives exactly what K calls of
 integrate give, and removing a scan exactly undoes adding it. Log-odds cannot be un-clamped, so there the
-log-odds of the changed cells are set from the counts: clamp(hits * lo_occ + (visits - hits) * lo_free)
+log-odds of the cells the added or removed beams cross are set from the counts: clamp(hits * lo_occ + (visits - hits) * lo_free)
 (the clamp of the sum, not integrate's clamp after every scan: a cell is a wall when hits / visits >
 -lo_free / (lo_occ - lo_free), 0.32 with the defaults, like gmapping's occ_thresh rule; the sequential
 clamp instead lets the newest scans override an old wall, e.g. a person who walked away).
@@ -195,7 +195,7 @@ class LogOddsGrid:
 
         Traces chunks of consecutive scans (about max_samples beam samples each) in one pass each. Hits,
         visits and hit sums change exactly as K calls of integrate would change them (removal: exactly back);
-        the log-odds of the changed windows are then set from the counts (relog). Grows the grid as needed
+        the log-odds of the cells they cross are then set from the counts (relog). Grows the grid as needed
         (when adding). Returns the list of changed windows (i0, j0, i1, j1), exclusive ends.
         """
         if sign not in (1, -1):
@@ -215,9 +215,7 @@ class LogOddsGrid:
         if not scans:
             return []
         if sign > 0:
-            lo = np.min([np.minimum(e.min(axis=0), s) for s, e, _ in scans], axis=0)
-            hi = np.max([np.maximum(e.max(axis=0), s) for s, e, _ in scans], axis=0)
-            self.ensure_contains(lo, hi)
+            self.reserve([s for s, _, _ in scans], [e for _, e, _ in scans])
         # chunks of scans by their number of beam samples
         samples = np.array([np.sum(np.hypot(*(e - s).T)) / (self.resolution * self.step) + e.shape[0]
                             for s, e, _ in scans])
@@ -229,20 +227,38 @@ class LogOddsGrid:
             hit = np.concatenate([hm for _, _, hm in part])
             start = np.repeat(self._cells(np.array([s for s, _, _ in part])), [e.shape[0] for _, e, _ in part], axis=0)
             free_i, free_j, hit_i, hit_j, length = self._trace(start, self._cells(ends), hit)
-            window, _, _ = self._count(free_i, free_j, hit_i, hit_j, ends[hit], self._hit_weight(length[hit]), sign)
-            self.relog(window)
+            window, free_count, hit_count = self._count(free_i, free_j, hit_i, hit_j, ends[hit],
+                                                        self._hit_weight(length[hit]), sign)
+            self.relog(window, (free_count + hit_count) > 0)
             windows.append(window)
         return windows
 
-    def relog(self, window=None):
+    def reserve(self, sensors, endpoints):
+        """Grow the grid so the beams from sensors (K, 2) [m] to endpoints (K arrays (B_k, 2) [m]) fit (before a
+        removal whose windows must stay valid while the matching addition grows the grid)."""
+        pts = [np.vstack([np.reshape(s, (1, 2)), np.reshape(e, (-1, 2))]) for s, e in zip(sensors, endpoints)]
+        pts = np.vstack(pts) if pts else np.zeros((0, 2))
+        pts = pts[np.isfinite(pts).all(axis=1)]
+        if pts.shape[0]:
+            self.ensure_contains(pts.min(axis=0), pts.max(axis=0))
+
+    def clear(self):
+        """Empty every cell (the grid keeps its size and frame)."""
+        for name in ('logodds', 'hits', 'visits', 'hit_w', 'hit_x', 'hit_y'):
+            getattr(self, name)[:] = 0
+
+    def relog(self, window=None, touched=None):
         """Set the log-odds in window (i0, j0, i1, j1) (None: everywhere) from the counts:
-        clamp(hits * lo_occ + (visits - hits) * lo_free); cells without hits get empty hit sums."""
+        clamp(hits * lo_occ + (visits - hits) * lo_free), only in the cells where touched (window-shaped bool;
+        None: all); cells without hits get empty hit sums."""
         i0, j0, i1, j1 = window if window is not None else (0, 0, self.shape[1], self.shape[0])
         win = (slice(j0, j1), slice(i0, i1))
         hits = self.hits[win]
-        value = hits * self.lo_occ + (self.visits[win] - hits) * self.lo_free
-        self.logodds[win] = np.clip(value, self.lo_min, self.lo_max)
-        none = hits <= 0
+        value = np.clip(hits * self.lo_occ + (self.visits[win] - hits) * self.lo_free, self.lo_min, self.lo_max)
+        if touched is None:
+            touched = np.ones(hits.shape, dtype=bool)
+        self.logodds[win][touched] = value[touched]
+        none = touched & (hits <= 0)
         for name in ('hit_w', 'hit_x', 'hit_y'):
             getattr(self, name)[win][none] = 0.0
 

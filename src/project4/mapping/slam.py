@@ -278,8 +278,10 @@ class ParticleSlam:
         moved = np.flatnonzero(shift > c.loop_rebuild_tolerance)
         if moved.size == 0:
             return 0
+        new = self._scan_rays(poses[moved], moved)
+        self.grid.reserve(new[0], new[1])     # grow first: the removal's windows must not shift
         windows = self.grid.add_scans(*self._scan_rays(traced[moved], moved), sign=-1)
-        windows += self.grid.add_scans(*self._scan_rays(poses[moved], moved), sign=1)
+        windows += self.grid.add_scans(*new, sign=1)
         for k in moved:
             self._traced[k] = poses[k].copy()
         if windows:
@@ -293,8 +295,7 @@ class ParticleSlam:
         """Re-trace every keyframe's scan at its optimized pose, in order, with integrate (the incremental map's
         clamp after every scan; cost grows with the number of keyframes), then the whole distance field."""
         c = self.config
-        for name in ('logodds', 'hits', 'visits', 'hit_w', 'hit_x', 'hit_y'):
-            getattr(self.grid, name)[:] = 0
+        self.grid.clear()
         poses = self.loop.poses
         for pose, (pts, hit) in zip(poses, self.loop.scans):
             self._add_scan(pose, pts, hit)
@@ -309,13 +310,13 @@ class ParticleSlam:
         all at once (LogOddsGrid.add_scans): when no pose moved, the same hits, visits and hit sums as the
         incremental grid, with the log-odds from the counts."""
         c = self.config
-        for name in ('logodds', 'hits', 'visits', 'hit_w', 'hit_x', 'hit_y'):
-            getattr(self.grid, name)[:] = 0
+        self.grid.clear()
         poses = self.loop.poses
         self.grid.add_scans(*self._scan_rays(poses, np.arange(len(poses))), sign=1)
         self._traced = [p.copy() for p in poses]
         self.field = DistanceField(self.grid, (c.kernelSize + 1) * c.delta, c.lo_wall)
         self.map_rebuilds += 1
+        self.retraced += len(poses)
 
     def _record(self, stamp):
         self._history.append((stamp, self.particles.copy(), self._ancestor.copy()))

@@ -144,6 +144,9 @@ class SlamConfig:
         for name in ('loop_min_score', 'loop_alias_ratio'):
             if not 0.0 <= getattr(self, name) <= 1.0:
                 raise ValueError(f'{name} must be in [0, 1], got {getattr(self, name)!r}')
+        if 0 < self.loop_max_graph_travel < self.loop_min_travel:
+            raise ValueError(f'loop_max_graph_travel must be 0 (no limit) or >= loop_min_travel '
+                             f'({self.loop_min_travel}), got {self.loop_max_graph_travel!r}: no candidate could pass')
         if self.loop_map_update not in LOOP_MAP_UPDATES:
             raise ValueError(f'loop_map_update must be one of {LOOP_MAP_UPDATES}, got {self.loop_map_update!r}')
         if self.particles < 1:
