@@ -64,4 +64,8 @@ global_lost_particles: 20000
 # for 6.5 m: a tie by geometry); at the real-node runs' 20 start places 20 of 20 (without: 18 of 20).
 # Real nodes (tools/eval_amcl_recovery --seeds 10, 2026-12-13): 9, 8, 8, 10 of 10 (before: 7, 8, 8); the
 # misses are the two starts in in-corridor mirror stretches (seeds 1 and 7, in 2 of the 4 runs) and once seed 8.
+# The ceiling there (tools/alias_evidence, 2026-12-13: untempered 60-beam log-likelihood ratio of the true path
+# against the best rigid rival, sim noise): seed 1's start is told from its mirror after 7.05 m, seed 7's after
+# 6.10 m; the other 8 real-node starts within 1.5 m (seed 6: 4.3 m). No filter can be sure at seeds 1 and 7
+# within 5 m: 9 of 10 needs one of those two coin flips to fall right.
 global_hypothesis_margin: 20.0

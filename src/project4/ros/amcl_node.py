@@ -18,8 +18,14 @@ time going backwards (a bag looping: the tf buffer is cleared and the odometry r
 give a throttled warning, and the scan is skipped or used as far as it is valid. "Backwards" is judged
 against the latest scan whose odom tf was found, so one scan stamped in the future without tf does not
 reset the filter.
+
+Diagnostics (ours): with the environment variable P4_AMCL_TRACE=FILE the node appends one CSV line per
+filter update to FILE (TRACE_FIELDS: wall clock, scan stamp and ROS time [s], update duration [ms],
+particles, lost / global-lost flags, injection probability, travel while lost [m], estimate and clusters).
 """
+import os
 import threading
+import time
 
 import numpy as np
 import rospy
@@ -41,6 +47,8 @@ TF_TIMEOUT = 0.3        # [s] (ROS time) wait for the odom tf at a scan's stamp:
 #                         a scan comes after its match, 0.1 s and more behind on a loaded machine (amcl's
 #                         tf MessageFilter waits too); waiting less dropped ~5 % of the scans
 BACKWARDS_SLACK = 0.5   # [s] a scan this much older than the previous one means time went backwards
+TRACE_FIELDS = ('wall', 'stamp', 'ros_now', 'update_ms', 'particles', 'lost', 'global_lost', 'random_fraction',
+                'lost_travel', 'resampled', 'x', 'y', 'a', 'cluster_weight', 'clusters')
 
 
 class AmclNode:
@@ -58,6 +66,15 @@ class AmclNode:
         self.last_cloud_time = None
         self.last_scan_wall = None
         self.map_received = False
+        self.trace = None
+        trace = os.environ.get('P4_AMCL_TRACE')
+        if trace:
+            try:
+                self.trace = open(trace, 'a', encoding='utf-8', buffering=1)
+                self.trace.write(','.join(TRACE_FIELDS) + '\n')
+            except OSError as e:
+                rospy.logwarn(f'amcl: cannot write P4_AMCL_TRACE {trace!r}: {e}')
+                self.trace = None
         self.tf_buffer = tf2_ros.Buffer(cache_time=rospy.Duration(30.0))
         self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
         self.tf_broadcaster = tf2_ros.TransformBroadcaster()
@@ -236,12 +253,15 @@ class AmclNode:
         # (tf buffer cleared, odometry reference taken again a scan or two later) loses the motion
         # driven meanwhile (0.4 m at 0.8 m/s in test/rostest/extended/amcl_bad_input_accuracy.test).
         self.last_stamp = t
+        t0 = time.perf_counter()
         try:
             result = self.filter.update(odom, np.asarray(msg.ranges, dtype=np.float64), msg.angle_min,
                                         msg.angle_increment, msg.range_min, msg.range_max, laser)
         except ValueError as e:
             rospy.logwarn_throttle(WARN_PERIOD, f'amcl: scan ignored: {e}')
             return
+        if self.trace is not None and result.updated:
+            self.write_trace(t, 1000.0 * (time.perf_counter() - t0), result)
         if result.updated and result.n_beams == 0:
             rospy.logwarn_throttle(WARN_PERIOD, 'amcl: scan has no valid range (NaN, inf or out of limits)')
         if result.updated:
@@ -255,6 +275,18 @@ class AmclNode:
                                                                  c.odom_frame_id, tf_stamp))
 
     # -- output -------------------------------------------------------------------------------------
+    def write_trace(self, stamp, update_ms, result):
+        f = self.filter
+        est = f.estimate
+        row = (time.time(), stamp, rospy.get_time(), update_ms, result.n_particles, int(f.lost),
+               int(f._global_lost), f.recovery.random_fraction, f._lost_travel, int(result.resampled),
+               est.pose[0], est.pose[1], est.pose[2], est.weight, est.n_clusters)
+        try:
+            self.trace.write(','.join(f'{v:.6f}' if isinstance(v, float) else str(v) for v in row) + '\n')
+        except (OSError, ValueError) as e:   # a full disk or a closed file must not stop localization
+            rospy.logwarn(f'amcl: P4_AMCL_TRACE disabled: {e}')
+            self.trace = None
+
     def publish_pose(self, estimate, stamp):
         msg = PoseWithCovarianceStamped()
         msg.header.stamp = stamp
