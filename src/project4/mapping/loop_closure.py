@@ -23,6 +23,14 @@ As Karto's and Cartographer's back ends do, next to the filter's one shared map:
   loop_max_residual sigmas (else the edge is removed and the graph restored). A match that moves the current
   pose by less than loop_min_correction (the old and the new map already agree) adds no edge: it would only
   add the submap match's own noise (and a map rebuild);
+- the wide search (loop_wide_growth > 0): for a keyframe far back through the graph the drift may be metres, so
+  each old keyframe is a candidate within a radius that grows with its graph travel t from the newest
+  (min(loop_wide_growth * t, loop_wide_max_window), at least loop_search_radius); when the nearest candidate is
+  beyond loop_max_graph_travel (if that is set; else when its window exceeds loop_max_window), its submap is searched over that whole window (and +-min(loop_wide_angle_growth
+  * t, loop_wide_max_angle) of yaw) by branch and bound (project4.mapping.wide_search), refined by search_submap
+  in a small window around the best pose, and accepted by the checks above plus the wide alias test: no pose
+  farther than loop_wide_alias_distance from the best scoring loop_wide_alias_ratio of its score anywhere in
+  the window (a corridor slid along itself, a repeated structure, a parallel corridor);
 - optimization: project4.mapping.pose_graph (sparse Levenberg-Marquardt, Huber kernel on loop edges).
 The caller (ParticleSlam) moves its particles by the correction of the latest keyframe and rebuilds its map
 from all keyframes at their optimized poses.
@@ -40,6 +48,7 @@ from project4.mapping.log_odds_grid import LogOddsGrid
 from project4.mapping.pose_graph import PoseGraph
 from project4.mapping.scan_correlation import (DistanceField, endpoints_in_world, gauss_newton, match_information,
                                                score)
+from project4.mapping.wide_search import wide_search
 
 COARSE_LEVELS = 3          # levels of the coarse-to-fine search (each a quarter of the last's steps)
 ALIAS_STEPS = 2            # the peak's neighbourhood in the alias test: +-this many coarse steps
@@ -59,13 +68,15 @@ class LoopMatch(NamedTuple):
 class Closure(NamedTuple):
     """An accepted loop closure: edge from keyframe `anchor` to keyframe `node`, the match, the correction
     (3,) of the latest keyframe (new pose = compose(correction, old pose)), the largest shift of a keyframe
-    [m] (yaw x degeneracy_length included) and the keyframe poses (node + 1, 3) before the optimization."""
+    [m] (yaw x degeneracy_length included), the keyframe poses (node + 1, 3) before the optimization, and whether
+    the wide search found it."""
     anchor: int
     node: int
     match: LoopMatch
     correction: np.ndarray
     max_shift: float
     before: np.ndarray
+    wide: bool = False
 
 
 def rotate_information(info, theta):
@@ -205,7 +216,9 @@ class LoopCloser:
         self.match_points = []            # per keyframe: (points (M, 2), normals (M, 2)) to match with
         self.closures = []                # accepted Closure records
         self.attempts = 0
-        self.rejected = {'far': 0, 'score': 0, 'eigenvalue': 0, 'alias': 0, 'agrees': 0, 'residual': 0}
+        self.rejected = {'far': 0, 'score': 0, 'eigenvalue': 0, 'alias': 0, 'wide_alias': 0, 'agrees': 0,
+                         'residual': 0}
+        self.wide_attempts = 0            # attempts that used the wide search
         self._last_check = 0.0
         self._last_closure = 0.0          # travel [m] at the last accepted closure
 
@@ -253,12 +266,14 @@ class LoopCloser:
         adjacency = coo_matrix((w, (i, j)), shape=(n, n)).tocsr()
         return dijkstra(adjacency, directed=False, indices=source, limit=limit)
 
-    def _submap(self, anchor, newest):
-        """Indices of the submap's keyframes: anchor's chain within loop_submap_travel, all older than newest."""
+    def _submap(self, anchor, newest, travel=None):
+        """Indices of the submap's keyframes: anchor's chain within travel (default loop_submap_travel) [m], all
+        older than newest."""
         c = self.config
         s = np.asarray(self.travel)
         old = s <= s[newest] - c.loop_min_travel
-        chain = np.flatnonzero(old & (np.abs(s - s[anchor]) <= c.loop_submap_travel))
+        reach = c.loop_submap_travel if travel is None else travel
+        chain = np.flatnonzero(old & (np.abs(s - s[anchor]) <= reach))
         # the contiguous run of that chain around the anchor (another pass through the area is another chain)
         breaks = np.flatnonzero(np.diff(chain) > 1)
         starts = np.concatenate([[0], breaks + 1])
@@ -282,29 +297,38 @@ class LoopCloser:
             return None
         dist = np.hypot(*(poses[old, :2] - poses[k, :2]).T)
         near = dist <= c.loop_search_radius
+        travel_through = wide_ones = None
+        if c.loop_wide_growth > 0:
+            travel_through = self.graph_travel(k)[old]
+            wide_ones = (travel_through > c.loop_max_graph_travel if c.loop_max_graph_travel > 0
+                         else c.loop_wide_growth * travel_through > c.loop_max_window)
+            radius = np.maximum(c.loop_search_radius,
+                                np.minimum(c.loop_wide_growth * travel_through, c.loop_wide_max_window))
+            near = np.where(wide_ones, dist <= radius, near)
         if not near.any():
             return None
-        anchor = int(old[near][np.argmin(dist[near])])
-        members = self._submap(anchor, k)
+        pick = int(np.flatnonzero(near)[np.argmin(dist[near])])
+        anchor = int(old[pick])
+        wide = wide_ones is not None and bool(wide_ones[pick])
+        members = self._submap(anchor, k, c.loop_wide_submap_travel if wide else None)
         points, normals = self.match_points[k]
         if points.shape[0] < 10 or members.size == 0:
             return None
         self.attempts += 1
-        if c.loop_max_graph_travel > 0 and not np.isfinite(self.graph_travel(k, c.loop_max_graph_travel)[anchor]):
-            self.rejected['far'] += 1
-            return None
-        since = s[k] - max(s[anchor], self._last_closure)
-        window = min(c.loop_search_window + c.loop_window_growth * since, c.loop_max_window)
-        angle = min(c.loop_search_angle + c.loop_angle_growth * since, c.loop_max_angle)
-        margin = max(float(np.hypot(points[:, 0], points[:, 1]).max()), 1.0) + window + 1.0
-        bounds = (poses[k, 0] - margin, poses[k, 1] - margin, poses[k, 0] + margin, poses[k, 1] + margin)
-        grid = hit_grid(poses[members], [self.hits[m] for m in members], c.delta, c.lo_occ, bounds)
-        if grid is None:
-            return None
-        coarse = DistanceField(grid, c.loop_coarse_cap, 0.0)
-        fine = DistanceField(grid, (c.kernelSize + 1) * c.delta, 0.0)
-        match = search_submap(coarse, fine, poses[k], points, normals, window, angle, 0.5 * c.loop_inlier_distance,
-                              c.loop_inlier_distance, c.degeneracy_length)
+        if wide:
+            match = self._wide_match(k, members, points, normals, travel_through[pick])
+            if match is None:
+                return None
+        else:
+            if c.loop_max_graph_travel > 0 and not np.isfinite(self.graph_travel(k, c.loop_max_graph_travel)[anchor]):
+                self.rejected['far'] += 1
+                return None
+            since = s[k] - max(s[anchor], self._last_closure)
+            window = min(c.loop_search_window + c.loop_window_growth * since, c.loop_max_window)
+            angle = min(c.loop_search_angle + c.loop_angle_growth * since, c.loop_max_angle)
+            match = self._match(k, members, poses[k], points, normals, window, angle)
+            if match is None:
+                return None
         reason = rejection(match, c)
         if reason is not None:
             self.rejected[reason] += 1
@@ -328,6 +352,41 @@ class LoopCloser:
         shift = float(np.max(np.hypot(*(after[:, :2] - before[:, :2]).T)
                              + np.abs(wrap_angle(after[:, 2] - before[:, 2])) * c.degeneracy_length))
         self._last_closure = s[k]
-        closure = Closure(anchor, k, match, correction, shift, before)
+        closure = Closure(anchor, k, match, correction, shift, before, wide)
         self.closures.append(closure)
         return closure
+
+    def _match(self, k, members, guess, points, normals, window, angle):
+        """search_submap of keyframe k's points (M, 2) against the submap of members around guess (3,) within
+        +-window [m], +-angle [rad]: a LoopMatch, or None if no submap hit is in reach."""
+        c = self.config
+        poses = self.graph.poses
+        margin = max(float(np.hypot(points[:, 0], points[:, 1]).max()), 1.0) + window + 1.0
+        bounds = (guess[0] - margin, guess[1] - margin, guess[0] + margin, guess[1] + margin)
+        grid = hit_grid(poses[members], [self.hits[m] for m in members], c.delta, c.lo_occ, bounds)
+        if grid is None:
+            return None
+        coarse = DistanceField(grid, c.loop_coarse_cap, 0.0)
+        fine = DistanceField(grid, (c.kernelSize + 1) * c.delta, 0.0)
+        return search_submap(coarse, fine, guess, points, normals, window, angle, 0.5 * c.loop_inlier_distance,
+                             c.loop_inlier_distance, c.degeneracy_length)
+
+    def _wide_match(self, k, members, points, normals, travel_through):
+        """The wide search (module docstring) for keyframe k against the submap of members, its window from the
+        graph travel [m] between them: the refined LoopMatch, or None (counted as rejected) if it aliases."""
+        c = self.config
+        self.wide_attempts += 1
+        poses = self.graph.poses
+        window = min(c.loop_wide_growth * travel_through, c.loop_wide_max_window)
+        angle = min(max(c.loop_wide_angle_growth * travel_through, c.loop_search_angle), c.loop_wide_max_angle)
+        world = np.concatenate([endpoints_in_world(poses[m], self.hits[m])[0] for m in members])
+        margin = float(np.hypot(points[:, 0], points[:, 1]).max()) + window + 1.0
+        world = world[np.all(np.abs(world - poses[k, :2]) <= margin, axis=1)]
+        if world.shape[0] < 10:
+            return None
+        found = wide_search(world, poses[k], points, window, angle, c.loop_wide_resolution, c.loop_wide_sigma,
+                            c.loop_wide_alias_distance, 0.5 * c.loop_wide_alias_ratio)
+        if found.runner_up > c.loop_wide_alias_ratio * found.score:
+            self.rejected['wide_alias'] += 1
+            return None
+        return self._match(k, members, found.pose, points, normals, c.loop_search_window, c.loop_search_angle)

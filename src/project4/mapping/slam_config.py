@@ -83,6 +83,20 @@ class SlamConfig:
     loop_huber: float = 3.0              # [sigmas] Huber threshold on loop edges
     loop_max_residual: float = 6.0       # [sigmas] a closure still this far off after optimizing is removed
     loop_optimize_iterations: int = 10   # Levenberg-Marquardt iterations per closure
+    # the wide search (project4.mapping.wide_search, branch and bound): for a candidate far back through the pose
+    # graph, whose drift may exceed loop_max_window, the candidate radius and the search window grow with the
+    # graph travel t between it and the newest keyframe: window = min(loop_wide_growth * t, loop_wide_max_window);
+    # it replaces the search above for candidates beyond loop_max_graph_travel (when that is set; else once the
+    # window exceeds loop_max_window): the narrow search stays where it is known to be safe
+    loop_wide_growth: float = 0.0        # [m/m] translation half-window per metre of graph travel (0: off)
+    loop_wide_angle_growth: float = 0.001  # [rad/m] yaw half-window per metre of graph travel ...
+    loop_wide_max_window: float = 15.0   # [m] ... capped here
+    loop_wide_max_angle: float = 0.175   # [rad] ... and here (10 deg)
+    loop_wide_resolution: float = 0.1    # [m] likelihood grid cell and translation step of the wide search
+    loop_wide_sigma: float = 0.1         # [m] width of its likelihood exp(-d^2 / (2 sigma^2))
+    loop_wide_alias_distance: float = 1.0  # [m] accept only if no pose farther than this from the best ...
+    loop_wide_alias_ratio: float = 0.8   # ... scores this share of the best's score, anywhere in the window
+    loop_wide_submap_travel: float = 10.0  # [m] its submap: the candidate's chain of keyframes within this travel
     loop_rebuild_tolerance: float = 0.02  # [m] re-trace a keyframe scan when it moved more (yaw x degeneracy_length)
     loop_map_update: str = 'moved'       # after a closure: 'moved' re-traces the moved keyframes (log-odds from the
     #                                      counts there); 'rebuild' re-traces every keyframe in order (integrate's rule)
@@ -126,7 +140,8 @@ class SlamConfig:
                     'loop_submap_travel', 'loop_search_window', 'loop_search_angle', 'loop_max_angle',
                     'loop_max_window',
                     'loop_coarse_cap', 'loop_inlier_distance', 'loop_point_sigma', 'loop_huber',
-                    'loop_max_residual', 'loop_optimize_iterations')
+                    'loop_max_residual', 'loop_optimize_iterations', 'loop_wide_max_window', 'loop_wide_max_angle',
+                    'loop_wide_resolution', 'loop_wide_sigma', 'loop_wide_alias_distance', 'loop_wide_submap_travel')
         for name in positive:
             if not getattr(self, name) > 0:
                 raise ValueError(f'{name} must be > 0, got {getattr(self, name)!r}')
@@ -134,14 +149,15 @@ class SlamConfig:
                         'kernelSize', 'iterations', 'map_update_interval', 'transform_publish_period',
                         'refine_iterations', 'refine_skip', 'degeneracy_min_eigenvalue',
                         'wide_angle', 'loop_min_travel', 'loop_max_graph_travel', 'loop_window_growth',
-                        'loop_angle_growth', 'loop_min_eigenvalue', 'loop_rebuild_tolerance', 'loop_min_correction')
+                        'loop_angle_growth', 'loop_min_eigenvalue', 'loop_rebuild_tolerance', 'loop_min_correction',
+                        'loop_wide_growth', 'loop_wide_angle_growth')
         for name in non_negative:
             if not getattr(self, name) >= 0:
                 raise ValueError(f'{SlamConfig.param_name(name)} must be >= 0, got {getattr(self, name)!r}')
         for name in ('initial_pose_x', 'initial_pose_y', 'initial_pose_a'):
             if not math.isfinite(getattr(self, name)):
                 raise ValueError(f'{name} must be finite, got {getattr(self, name)!r}')
-        for name in ('loop_min_score', 'loop_alias_ratio'):
+        for name in ('loop_min_score', 'loop_alias_ratio', 'loop_wide_alias_ratio'):
             if not 0.0 <= getattr(self, name) <= 1.0:
                 raise ValueError(f'{name} must be in [0, 1], got {getattr(self, name)!r}')
         if 0 < self.loop_max_graph_travel < self.loop_min_travel:
