@@ -128,6 +128,14 @@ def test_wide_config_validate_names_the_parameter(field, value):
         SlamConfig(**{field: value}).validate()
 
 
+def test_wide_config_refuses_a_wide_window_below_the_narrow_one():
+    with pytest.raises(ValueError, match='loop_wide_max_window'):
+        SlamConfig(loop_wide_growth=0.05, loop_wide_max_window=2.0, loop_max_window=2.5).validate()
+    with pytest.raises(ValueError, match='loop_wide_max_angle'):
+        SlamConfig(loop_wide_max_angle=4.0).validate()
+    SlamConfig(loop_wide_growth=0.0, loop_wide_max_window=2.0, loop_max_window=2.5).validate()   # off: not checked
+
+
 def test_wide_search_rejects_empty_input():
     with pytest.raises(ValueError, match='scan point'):
         ws.wide_search(np.ones((5, 2)), np.zeros(3), np.zeros((0, 2)), 1.0, 0.1)

@@ -14,6 +14,8 @@ filter's lost regime and its hypothesis scores use; likelihood_field.py) and the
 ceiling at travel s is the LLR against the *best* rival for that travel (the maximum of sum log p(z_j | r_j)
 over every rigid start r_0 outside the truth's own neighbourhood: within `exclude_xy` and `exclude_a` of x_0):
 when it stays below a few nats, no filter fed these scans can be sure which of the two is true.
+The search is a heuristic (a coarse grid, then a local refinement): a rival it misses would only lower the
+ratio, so the figures are an upper bound of the evidence, and the place may be even harder than they say.
 
 Search (best_rivals): a coarse grid of start poses over every free cell of the map (coarse_xy metres,
 coarse_a radians of yaw) scored on every `coarse_every`-th scan; for each travel horizon the best few

@@ -25,7 +25,8 @@ As Karto's and Cartographer's back ends do, next to the filter's one shared map:
   add the submap match's own noise (and a map rebuild);
 - the wide search (loop_wide_growth > 0): for a keyframe far back through the graph the drift may be metres, so
   each old keyframe is a candidate within a radius that grows with its graph travel t from the newest
-  (min(loop_wide_growth * t, loop_wide_max_window), at least loop_search_radius); when the nearest candidate is
+  (min(loop_wide_growth * t, loop_wide_max_window), at least loop_search_radius; the window at least
+  2 loop_wide_alias_distance, so that the alias test below always has poses to compare); when the nearest candidate is
   beyond loop_max_graph_travel (if that is set; else when its window exceeds loop_max_window), its submap is searched over that whole window (and +-min(loop_wide_angle_growth
   * t, loop_wide_max_angle) of yaw) by branch and bound (project4.mapping.wide_search), refined by search_submap
   in a small window around the best pose, and accepted by the checks above plus the wide alias test: no pose
@@ -377,7 +378,9 @@ class LoopCloser:
         c = self.config
         self.wide_attempts += 1
         poses = self.graph.poses
-        window = min(c.loop_wide_growth * travel_through, c.loop_wide_max_window)
+        # at least 2 alias distances wide, so that the alias test always has poses to compare with
+        window = max(min(c.loop_wide_growth * travel_through, c.loop_wide_max_window),
+                     2.0 * c.loop_wide_alias_distance)
         angle = min(max(c.loop_wide_angle_growth * travel_through, c.loop_search_angle), c.loop_wide_max_angle)
         world = np.concatenate([endpoints_in_world(poses[m], self.hits[m])[0] for m in members])
         margin = float(np.hypot(points[:, 0], points[:, 1]).max()) + window + 1.0

@@ -160,6 +160,11 @@ class SlamConfig:
         for name in ('loop_min_score', 'loop_alias_ratio', 'loop_wide_alias_ratio'):
             if not 0.0 <= getattr(self, name) <= 1.0:
                 raise ValueError(f'{name} must be in [0, 1], got {getattr(self, name)!r}')
+        if self.loop_wide_growth > 0 and self.loop_wide_max_window < self.loop_max_window:
+            raise ValueError(f'loop_wide_max_window ({self.loop_wide_max_window!r}) must be >= loop_max_window '
+                             f'({self.loop_max_window!r}): the wide search would search less than the narrow one')
+        if self.loop_wide_max_angle > math.pi:
+            raise ValueError(f'loop_wide_max_angle must be <= pi, got {self.loop_wide_max_angle!r}')
         if 0 < self.loop_max_graph_travel < self.loop_min_travel:
             raise ValueError(f'loop_max_graph_travel must be 0 (no limit) or >= loop_min_travel '
                              f'({self.loop_min_travel}), got {self.loop_max_graph_travel!r}: no candidate could pass')

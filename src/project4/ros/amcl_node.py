@@ -260,8 +260,7 @@ class AmclNode:
         except ValueError as e:
             rospy.logwarn_throttle(WARN_PERIOD, f'amcl: scan ignored: {e}')
             return
-        if self.trace is not None and result.updated:
-            self.write_trace(t, 1000.0 * (time.perf_counter() - t0), result)
+        update_ms = 1000.0 * (time.perf_counter() - t0)
         if result.updated and result.n_beams == 0:
             rospy.logwarn_throttle(WARN_PERIOD, 'amcl: scan has no valid range (NaN, inf or out of limits)')
         if result.updated:
@@ -273,6 +272,8 @@ class AmclNode:
             tf_stamp = stamp + rospy.Duration(c.transform_tolerance)
             self.tf_broadcaster.sendTransform(array_to_transform(self.latest_map_to_odom, c.global_frame_id,
                                                                  c.odom_frame_id, tf_stamp))
+        if self.trace is not None and result.updated:   # after publishing: diagnostics never delay the pose
+            self.write_trace(t, update_ms, result)
 
     # -- output -------------------------------------------------------------------------------------
     def write_trace(self, stamp, update_ms, result):
