@@ -12,7 +12,7 @@ import time
 
 import numpy as np
 
-from project4.geometry import compose
+from project4.geometry import compose, ray_segment_ranges
 from project4.mapping.wide_search import wide_search
 
 ANGLES = np.linspace(-np.pi, np.pi, 360, endpoint=False)
@@ -27,16 +27,7 @@ ROOM = np.vstack([box(-12, -8, 14, 9), box(-2, 1, -1, 2.5), box(3, -3, 4.5, -2),
 
 
 def cast(pose, rng, noise=0.01):
-    a = ANGLES + pose[2]
-    d = np.stack([np.cos(a), np.sin(a)], axis=1)
-    p, e = ROOM[:, :2], ROOM[:, 2:] - ROOM[:, :2]
-    den = d[:, None, 0] * e[None, :, 1] - d[:, None, 1] * e[None, :, 0]
-    w = p[None, :, :] - pose[None, None, :2]
-    with np.errstate(divide='ignore', invalid='ignore'):
-        t = (w[..., 0] * e[None, :, 1] - w[..., 1] * e[None, :, 0]) / den
-        u = (w[..., 0] * d[:, None, 1] - w[..., 1] * d[:, None, 0]) / den
-    r = np.where((np.abs(den) > 1e-12) & (t > 0) & (u >= 0) & (u <= 1), t, np.inf).min(axis=1)
-    r = r + rng.normal(0.0, noise, r.size)
+    r = ray_segment_ranges(pose[:2], ANGLES + pose[2], ROOM) + rng.normal(0.0, noise, ANGLES.size)
     return np.stack([r * np.cos(ANGLES), r * np.sin(ANGLES)], axis=1)[np.isfinite(r)]
 
 

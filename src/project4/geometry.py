@@ -43,3 +43,19 @@ def transform_points(pose, points):
     points = np.asarray(points, dtype=float)
     c, s = np.cos(pose[2]), np.sin(pose[2])
     return points @ np.array([[c, s], [-s, c]]) + pose[:2]
+
+
+def ray_segment_ranges(origin, angles, segments):
+    """Ranges (B,) [m] from origin (x, y) along the world-frame directions angles (B,) [rad] to the nearest of the
+    line segments (S, 4) = (x0, y0, x1, y1) [m]; inf where a ray meets none (exact ray casting, for synthetic scans)."""
+    origin = np.asarray(origin, dtype=float)[:2]
+    segments = np.asarray(segments, dtype=float).reshape(-1, 4)
+    d = np.stack([np.cos(angles), np.sin(angles)], axis=1)             # (B, 2) ray directions
+    p, e = segments[:, :2], segments[:, 2:] - segments[:, :2]          # (S, 2) start, direction
+    den = d[:, None, 0] * e[None, :, 1] - d[:, None, 1] * e[None, :, 0]
+    w = p[None, :, :] - origin[None, None, :]
+    with np.errstate(divide='ignore', invalid='ignore'):
+        t = (w[..., 0] * e[None, :, 1] - w[..., 1] * e[None, :, 0]) / den   # along the ray [m]
+        u = (w[..., 0] * d[:, None, 1] - w[..., 1] * d[:, None, 0]) / den   # along the segment (0..1)
+    hit = (np.abs(den) > 1e-12) & (t > 0) & (u >= 0) & (u <= 1)
+    return np.where(hit, t, np.inf).min(axis=1)

@@ -1,7 +1,7 @@
 """Loop closure: scan-to-submap search finds a distinctive place and refuses an aliased one (synthetic scans)."""
 import numpy as np
 
-from project4.geometry import compose
+from project4.geometry import compose, ray_segment_ranges
 from project4.mapping.loop_closure import LoopCloser, hit_grid, rejection, search_submap
 from project4.mapping.scan_correlation import DistanceField, scan_normals
 from project4.mapping.slam_config import SlamConfig
@@ -11,17 +11,7 @@ ANGLES = np.linspace(-np.pi, np.pi, 720, endpoint=False)
 
 def cast(pose, segments, max_range=15.0, rng=None, noise=0.0):
     """Hit points (B, 2) in the robot frame of a 360-degree scan from pose (3,) against segments (S, 4)."""
-    a = ANGLES + pose[2]
-    d = np.stack([np.cos(a), np.sin(a)], axis=1)                       # (B, 2)
-    p, q = segments[:, :2], segments[:, 2:]
-    e = q - p                                                          # (S, 2)
-    denom = d[:, None, 0] * e[None, :, 1] - d[:, None, 1] * e[None, :, 0]
-    w = p[None, :, :] - pose[None, None, :2]
-    with np.errstate(divide='ignore', invalid='ignore'):
-        t = (w[..., 0] * e[None, :, 1] - w[..., 1] * e[None, :, 0]) / denom
-        u = (w[..., 0] * d[:, None, 1] - w[..., 1] * d[:, None, 0]) / denom
-    t = np.where((np.abs(denom) > 1e-12) & (t > 0) & (u >= 0) & (u <= 1), t, np.inf)
-    r = t.min(axis=1)
+    r = ray_segment_ranges(pose[:2], ANGLES + pose[2], segments)
     if rng is not None:
         r = r + rng.normal(0.0, noise, r.size)
     ok = r < max_range

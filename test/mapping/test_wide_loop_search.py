@@ -3,7 +3,7 @@ and its alias test flags a repeated corridor; a LoopCloser closes a loop that ca
 import numpy as np
 import pytest
 
-from project4.geometry import compose, relative
+from project4.geometry import compose, ray_segment_ranges, relative
 from project4.mapping import wide_search as ws
 from project4.mapping.loop_closure import LoopCloser
 from project4.mapping.scan_correlation import scan_normals
@@ -14,15 +14,7 @@ ANGLES = np.linspace(-np.pi, np.pi, 360, endpoint=False)
 
 def cast(pose, segments, rng, noise=0.01, max_range=20.0):
     """Hit points (B, 2) in the robot frame of a 360-beam scan from pose (3,) against segments (S, 4) [m]."""
-    a = ANGLES + pose[2]
-    d = np.stack([np.cos(a), np.sin(a)], axis=1)
-    p, e = segments[:, :2], segments[:, 2:] - segments[:, :2]
-    den = d[:, None, 0] * e[None, :, 1] - d[:, None, 1] * e[None, :, 0]
-    w = p[None, :, :] - pose[None, None, :2]
-    with np.errstate(divide='ignore', invalid='ignore'):
-        t = (w[..., 0] * e[None, :, 1] - w[..., 1] * e[None, :, 0]) / den
-        u = (w[..., 0] * d[:, None, 1] - w[..., 1] * d[:, None, 0]) / den
-    r = np.where((np.abs(den) > 1e-12) & (t > 0) & (u >= 0) & (u <= 1), t, np.inf).min(axis=1)
+    r = ray_segment_ranges(pose[:2], ANGLES + pose[2], segments)
     r = r + rng.normal(0.0, noise, r.size)
     ok = r < max_range
     return np.stack([r[ok] * np.cos(ANGLES[ok]), r[ok] * np.sin(ANGLES[ok])], axis=1)
