@@ -90,8 +90,12 @@ class AmclConfig:
     #                                     poses aside) whose position std sqrt(cov_xx + cov_yy) is at most this,
     global_exit_std_a: float = 0.3      # [rad] ... whose yaw std is at most this, after a resampling that
     #                                     injected less than global_lost_fraction
-    global_lost_fraction: float = 0.05  # an injection with probability max(0, 1 - w_fast / w_slow) at least
-    #                                     this makes the filter lost (smaller: the trickle of w_fast's noise)
+    global_lost_fraction: float = 0.1   # an injection with probability max(0, 1 - w_fast / w_slow) at least
+    #                                     this makes the filter lost (smaller: the trickle of w_fast's noise).
+    #                                     Real nodes, course track, alpha 0.001 / 0.1: tracking reached 0.097
+    #                                     at most (99th percentile 0.064), kidnaps 0.10-0.42; at 0.05 the
+    #                                     tracking filter was falsely lost in 17-41 % of its updates
+    #                                     (docs/BENCHMARKS.md, session 6)
     recovery_candidates: int = 10000    # sensor resetting: free-space poses scored per injection (0: uniform)
     laser_field_subdivide: int = 4      # likelihood field on cells 1/4 of the map's (likelihood_field.py)
     standstill_roughening_xy: float = 0.005  # [m] std of the x, y jitter after a resampling the odometry moved

@@ -2,4 +2,13 @@
 
 Only this subpackage imports rospy. Each `<name>_node.py` holds one node class and a `main()` that the
 matching `scripts/<name>` entry calls.
+
+Importing it makes numpy's BLAS single-threaded in this process (unless the caller's environment says
+otherwise): the nodes share 2 cores, and an idle OpenBLAS worker thread spins between the small matrix
+products of every scan (measured: the scan matcher node used 105 % CPU, 80 % of it that spinning thread).
+This has to run before numpy is first imported, which is why it lives here and not in the nodes.
 """
+import os as _os
+
+for _name in ('OPENBLAS_NUM_THREADS', 'OMP_NUM_THREADS', 'MKL_NUM_THREADS'):
+    _os.environ.setdefault(_name, '1')
