@@ -4,11 +4,14 @@ An idle OpenBLAS worker thread spins between small matrix products: with it, the
 whole core of the two. Checked in a fresh interpreter, as a node starts: import the node module, then count
 the process's threads (OpenBLAS starts its workers when numpy is imported).
 """
+import glob
 import os
 import subprocess
 import sys
 
 import pytest
+
+SCRIPTS = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), 'scripts')
 
 PROBE = ("import os, {module}, numpy; "
          "print(os.environ.get('OPENBLAS_NUM_THREADS'), len(os.listdir('/proc/self/task')))")
@@ -32,6 +35,15 @@ def test_node_modules_keep_numpy_on_one_thread(module):
     assert threads == 1
 
 
+@pytest.mark.parametrize('script', sorted(glob.glob(os.path.join(SCRIPTS, '*'))), ids=os.path.basename)
+def test_every_node_entry_imports_project4_ros_first(script):
+    """Nothing before the node module's import may load numpy (rospy does, through genpy)."""
+    with open(script, encoding='utf-8') as f:
+        imports = [line for line in f if line.startswith(('import ', 'from '))]
+    assert imports and imports[0].startswith('from project4.ros.'), imports[:1]
+
+
+@pytest.mark.skipif(not os.path.isdir('/proc/self/task'), reason='needs /proc')
 def test_a_users_setting_is_kept():
     value, _ = probe('project4.ros', {'OPENBLAS_NUM_THREADS': '2'})
     assert value == '2'

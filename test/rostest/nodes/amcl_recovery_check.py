@@ -17,6 +17,7 @@ import threading
 import time
 import unittest
 
+import project4.ros  # noqa: F401  (first: numpy's BLAS on one thread, project4/ros/__init__.py)
 import numpy as np
 import rospy
 import rostest

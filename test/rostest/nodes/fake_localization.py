@@ -4,6 +4,7 @@
 map -> odom = ground truth (+) (-)(odom -> base_link at the same stamp), so the tree map -> odom -> base_link
 matches the true pose. For wiring tests of slam_main only: nothing that drives reads ground truth itself.
 """
+import project4.ros  # noqa: F401  (first: numpy's BLAS on one thread, project4/ros/__init__.py)
 import rospy
 import tf2_ros
 from geometry_msgs.msg import PoseWithCovarianceStamped
