@@ -354,3 +354,69 @@ def test_hypothesis_margin_drops_the_worse_cluster_and_the_estimate_follows_the_
             assert len(amcl.hypotheses.hypotheses) == 2 and amcl.hypotheses.hypotheses[1].score < -5.0
         else:
             assert on_true and not near_wrong.any() and not amcl.lost
+
+
+@pytest.mark.parametrize('strong', [False, True])
+def test_recovery_power_tempers_the_lost_regime_after_a_strong_injection_only(room, scan_sim, strong):
+    """Lost after an injection of at least recovery_power_fraction (a kidnap) the tempered power's base is
+    recovery_likelihood_power (here 0.1, 5 x global_likelihood_power 0.02); lost after global_localization,
+    or after weaker injections only (the false losses of a tracking filter), it stays global_likelihood_power."""
+    rng = np.random.default_rng(3)
+    odom = np.array([[5.0, -3.0, 1.0], compose(np.array([5.0, -3.0, 1.0]), np.array([0.05, 0.0, 0.0]))])
+    true = np.array([PATH_START, compose(PATH_START, np.array([0.05, 0.0, 0.0]))])
+    scans = [scan_sim.scan(p, rng) for p in true]
+
+    def log_weight_change(**kw):
+        amcl = AmclFilter(room, _config(max_particles=2000, global_particles=2000, global_lost_particles=2000,
+                                        resample_interval=3, global_likelihood_power=0.02, **kw),
+                          rng=np.random.default_rng(0))
+        amcl.global_localization()
+        assert amcl.lost and not amcl._strong_loss
+        amcl._global_lost, amcl._strong_loss = False, strong   # as after such an injection
+        logs = []
+        for o, z in zip(odom, scans):
+            r = amcl.update(o, z, scan_sim.angle_min, scan_sim.angle_increment, 0.05, scan_sim.range_max,
+                            scan_sim.laser_pose)
+            assert r.updated and not r.resampled and amcl.lost
+            with np.errstate(divide='ignore'):
+                logs.append(np.log(amcl.weights))
+        d = logs[1] - logs[0]
+        ok = np.isfinite(d)
+        return d[ok] - d[ok].mean()
+
+    plain = log_weight_change()
+    recovery = log_weight_change(recovery_likelihood_power=0.1)
+    assert plain.std() > 0.01
+    np.testing.assert_allclose(recovery, (5.0 if strong else 1.0) * plain, rtol=1e-6, atol=1e-6)
+
+
+def test_a_kidnap_opens_the_recovery_power_gate_and_the_exit_closes_it(room, scan_sim):
+    """The room kidnap of test_recovery_from_kidnapping: the injection after it reaches recovery_power_fraction
+    (0.2), so the lost episode weighs with recovery_likelihood_power; the flag is off while tracking before
+    the kidnap and after the filter found the car again, and never on with a gate no injection reaches."""
+    rng = np.random.default_rng(11)
+    true = _drive(160)
+    true[40:, :2] += np.array([1.0, 0.0])
+    odom = _odometry(np.vstack([true[:40], true[40:] - np.array([1.0, 0.0, 0.0])]), rng)
+    scans = [scan_sim.scan(p, rng) for p in true]
+    for fraction in (0.2, 1.0):
+        cfg = _config(recovery_alpha_slow=0.001, recovery_alpha_fast=0.1, max_particles=3000,
+                      recovery_likelihood_power=0.1, recovery_power_fraction=fraction,
+                      initial_pose_x=PATH_START[0], initial_pose_y=PATH_START[1], initial_pose_a=PATH_START[2],
+                      initial_cov_xx=0.01, initial_cov_yy=0.01, initial_cov_aa=0.01)
+        amcl = AmclFilter(room, cfg, rng=np.random.default_rng(2))
+        strong, lost, peak = [], [], []
+        for o, z in zip(odom, scans):
+            amcl.update(o, z, scan_sim.angle_min, scan_sim.angle_increment, 0.05, scan_sim.range_max,
+                        scan_sim.laser_pose)
+            strong.append(amcl._strong_loss)
+            lost.append(amcl.lost)
+            peak.append(amcl.recovery.random_fraction)
+        strong, lost = np.array(strong), np.array(lost)
+        assert not lost[:40].any() and lost[40:].any() and not lost[-10:].any()
+        if fraction < 1.0:
+            first = int(np.argmax(strong))
+            assert strong.any() and first >= 40 and max(peak[40:first + 1]) >= fraction
+            assert not (strong & ~lost).any()
+        else:
+            assert not strong.any()

@@ -78,6 +78,11 @@ class AmclConfig:
     #                                     (hypotheses.py) falls this far below the best one's is dropped,
     #                                     and the estimate is the best one's cluster (0: off)
     global_likelihood_power: float = 0.02 # while unconverged: weight = (prod_k pz_k)^power (0: laser model)
+    recovery_likelihood_power: float = 0.0  # while lost after an injection of at least recovery_power_fraction
+    #                                     (a kidnap): the tempered power's base instead of
+    #                                     global_likelihood_power (0: the same)
+    recovery_power_fraction: float = 0.2  # ... an injection probability this large: a kidnap, not the
+    #                                     false losses of a tracking filter (0.100-0.12 in real-node traces)
     global_anneal_distance: float = 0.0  # [m] while lost the power grows by global_likelihood_power per
     #                                      this much odometry travel, up to 1 (0: constant power; the
     #                                      course's track: 0.5, config/localization.yaml)
@@ -148,7 +153,8 @@ class AmclConfig:
             _check(getattr(self, name) >= 0, name, getattr(self, name), 'must be >= 0')
         _check(self.laser_field_subdivide >= 1, 'laser_field_subdivide', self.laser_field_subdivide, 'must be >= 1')
         _check(self.global_particles >= 0, 'global_particles', self.global_particles, 'must be >= 0')
-        for name in ('global_likelihood_power', 'global_hypothesis_margin', 'global_anneal_distance',
+        for name in ('global_likelihood_power', 'recovery_likelihood_power', 'global_hypothesis_margin',
+                     'global_anneal_distance',
                      'global_tempering_step',
                      'global_roughening_xy', 'global_roughening_a', 'global_exit_std_xy', 'global_exit_std_a',
                      'standstill_roughening_xy', 'standstill_roughening_a'):
@@ -157,6 +163,8 @@ class AmclConfig:
         _check(self.global_hypothesis_margin == 0.0 or self.global_hypothesis_margin >= HYPOTHESIS_TIE,
                'global_hypothesis_margin', self.global_hypothesis_margin,
                f'must be 0 (off) or >= {HYPOTHESIS_TIE} (the tie within which the heavier cluster is chosen)')
+        _check(0.0 <= self.recovery_power_fraction <= 1.0, 'recovery_power_fraction', self.recovery_power_fraction,
+               'must be in [0, 1]')
         _check(0.0 <= self.global_lost_fraction <= 1.0, 'global_lost_fraction', self.global_lost_fraction,
                'must be in [0, 1]')
         _check(self.recovery_candidates >= 0, 'recovery_candidates', self.recovery_candidates, 'must be >= 0')

@@ -94,6 +94,14 @@ the straights (2 of 10 global runs, 0 of 5 kidnaps):
 - Recovery signal: w_avg is the weighted mean of exp(mean_k log pz_k), the per-beam geometric-mean
   likelihood, not amcl's total p (1 + sum pz^3 is dominated by the constant and hardly drops when the
   car is kidnapped); injection probability max(0, 1 - w_fast / w_slow) as Prob. Rob. Table 8.3.
+- Kidnap power (recovery_likelihood_power > 0; config/localization.yaml: 0.1): once an injection of the
+  lost episode had probability >= recovery_power_fraction (0.2), the tempered power's base is
+  recovery_likelihood_power instead of global_likelihood_power (annealed the same way). Kidnapped into
+  the right corridor heading south, the first scans tell the place from the track's 180 deg mirror; at
+  0.02 that evidence counted for little and the two modes shared the weight for 6-7 m, until the scans
+  told them apart again. The gate: a tracking filter is falsely lost now and then (injection probability
+  0.100-0.12), and at 0.1 ungated the estimate left the true pose again (real nodes: no kidnap back for
+  good within 5 s in 7 seeds).
 - Standing still (ours): with update_min_d < 0 (the course's: an update on every scan) a standing car
   resamples 40 times a second with no motion noise, so the cloud collapses by chance onto a few
   duplicates (sample impoverishment, Prob. Rob. 4.3.4) 5-10 cm off within seconds, and stays there
@@ -239,6 +247,7 @@ class AmclFilter:
         self._lost_travel = 0.0   # [m] odometry travel since the lost regime began
         self._lost_particles = self.config.recovery_lost_particles   # particles kept while lost
         self._global_lost = False   # lost since global_localization (not since an injection)
+        self._strong_loss = False   # lost since an injection, one of which reached recovery_power_fraction
         self._step = 0.0          # [m] odometry travel of the current update
         self.hypotheses.reset()
         self._estimate = self._compute_estimate()
@@ -321,6 +330,7 @@ class AmclFilter:
             # (every particle within 0.5 m) could take for ever (Wean Hall: 99.9 % within 0.9 m, max 1.5 m)
             self.lost = False
             self._global_lost = False
+            self._strong_loss = False
             self._lost_travel = 0.0
             self.hypotheses.reset()
         return UpdateResult(True, resampled, estimate, self.n_particles, n_beams)
@@ -355,7 +365,10 @@ class AmclFilter:
         Particles off free space (free_space_only) get -inf in both.
         """
         model = self.laser_model
-        power = self.config.global_likelihood_power * self._anneal_factor()
+        c = self.config
+        base = c.recovery_likelihood_power if (c.recovery_likelihood_power > 0.0 and self._strong_loss) \
+            else c.global_likelihood_power
+        power = base * self._anneal_factor()
         if self.config.global_tempering_step > 0.0:
             # the power is per global_tempering_step of travel: an update that covers more ground (scans
             # skipped by a busy node, a slow scan rate) carries proportionally more evidence
@@ -440,6 +453,9 @@ class AmclFilter:
                         self._lost_travel = 0.0
                         self._lost_particles = c.recovery_lost_particles
                         self._global_lost = False
+                        self._strong_loss = False
+                    if not self._global_lost and w_diff >= c.recovery_power_fraction:
+                        self._strong_loss = True
                     self.lost = True
                     self._lost_injection = True
             if self.recovery.reset_after_injection:
