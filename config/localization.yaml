@@ -35,8 +35,8 @@ gui_publish_rate: 4.0
 odom_frame_id: odom
 base_frame_id: base_link
 # ours (not the course's, not ROS amcl's; particle_filter.py). While lost after global_localization or a
-# kidnap the scan likelihood is tempered, (prod_k pz_k)^power: the power grows by global_likelihood_power
-# per global_anneal_distance metres driven, an update that covers more than global_tempering_step metres
+# kidnap the scan likelihood is tempered, (prod_k pz_k)^power: the power is global_likelihood_power times
+# 1 + (metres driven) / global_anneal_distance, an update that covers more than global_tempering_step metres
 # (scans skipped by a busy node) counts in proportion, and the roughened poses climb the likelihood
 # (global_hill_climb). Offline, 10 starts spread over the lap at 2 m/s (tools/eval_localization
 # --scenario global --spread-starts --speed 2.0 --laps 0.3): converged within 5 m in 9 of 10 (8 without
@@ -69,9 +69,9 @@ global_lost_particles: 20000
 # 6.10 m; the other 8 real-node starts within 1.5 m (seed 6: 4.3 m). No filter can be sure at seeds 1 and 7
 # within 5 m: 9 of 10 needs one of those two coin flips to fall right.
 global_hypothesis_margin: 20.0
-# Once an injection reached probability recovery_power_fraction (0.2; a kidnap, not the false losses of a
-# tracking filter, which peak at 0.100-0.12), the lost regime's tempered power starts at
-# recovery_likelihood_power instead of global_likelihood_power (and grows the same way): the first scans after
-# the kidnap tell the true place from the track's 180-degree mirror; at 0.02 their evidence counted for little,
-# and the two modes shared the weight for 6-7 m (docs/BENCHMARKS.md, AMCL, session 7).
+# From an injection of probability recovery_power_fraction (0.2) on, a lost episode's tempered power has the base
+# recovery_likelihood_power instead of global_likelihood_power (times the same anneal factor). Half the kidnaps
+# reach 0.2, no false loss of the tracking filter did (0.100-0.123). The first scans after a kidnap tell the true
+# place from the track's 180-degree mirror; at 0.02 their evidence counted for little, and the two modes shared
+# the weight for 6-7 m (docs/BENCHMARKS.md, AMCL, session 7).
 recovery_likelihood_power: 0.1

@@ -358,9 +358,9 @@ def test_hypothesis_margin_drops_the_worse_cluster_and_the_estimate_follows_the_
 
 @pytest.mark.parametrize('strong', [False, True])
 def test_recovery_power_tempers_the_lost_regime_after_a_strong_injection_only(room, scan_sim, strong):
-    """Lost after an injection of at least recovery_power_fraction (a kidnap) the tempered power's base is
-    recovery_likelihood_power (here 0.1, 5 x global_likelihood_power 0.02); lost after global_localization,
-    or after weaker injections only (the false losses of a tracking filter), it stays global_likelihood_power."""
+    """In a lost episode flagged strong (an injection reached recovery_power_fraction) the tempered power's base
+    is recovery_likelihood_power (here 0.1, 5 x global_likelihood_power 0.02); unflagged it stays
+    global_likelihood_power."""
     rng = np.random.default_rng(3)
     odom = np.array([[5.0, -3.0, 1.0], compose(np.array([5.0, -3.0, 1.0]), np.array([0.05, 0.0, 0.0]))])
     true = np.array([PATH_START, compose(PATH_START, np.array([0.05, 0.0, 0.0]))])
@@ -392,8 +392,9 @@ def test_recovery_power_tempers_the_lost_regime_after_a_strong_injection_only(ro
 
 def test_a_kidnap_opens_the_recovery_power_gate_and_the_exit_closes_it(room, scan_sim):
     """The room kidnap of test_recovery_from_kidnapping: the injection after it reaches recovery_power_fraction
-    (0.2), so the lost episode weighs with recovery_likelihood_power; the flag is off while tracking before
-    the kidnap and after the filter found the car again, and never on with a gate no injection reaches."""
+    (0.2), so the lost episode is flagged strong (weighs with recovery_likelihood_power); the flag is off while
+    tracking before the kidnap and after the filter found the car again, never on with a gate no injection
+    reaches, and never on while lost after global_localization, however large the injection."""
     rng = np.random.default_rng(11)
     true = _drive(160)
     true[40:, :2] += np.array([1.0, 0.0])
@@ -416,7 +417,18 @@ def test_a_kidnap_opens_the_recovery_power_gate_and_the_exit_closes_it(room, sca
         assert not lost[:40].any() and lost[40:].any() and not lost[-10:].any()
         if fraction < 1.0:
             first = int(np.argmax(strong))
-            assert strong.any() and first >= 40 and max(peak[40:first + 1]) >= fraction
+            assert strong.any() and first >= 40 and peak[first] >= fraction     # the injection that opened it
             assert not (strong & ~lost).any()
         else:
             assert not strong.any()
+    # after global_localization: an injection of probability 0.5 while lost does not flag the episode
+    amcl = AmclFilter(room, _config(recovery_alpha_slow=0.001, recovery_alpha_fast=0.1, max_particles=3000,
+                                    recovery_likelihood_power=0.1, global_particles=3000,
+                                    global_lost_particles=3000), rng=np.random.default_rng(2))
+    amcl.global_localization()
+    for o, z in zip(odom[:5], scans[:5]):
+        amcl.recovery.log_w_slow, amcl.recovery.log_w_fast = 0.0, np.log(0.5)
+        assert amcl.recovery.random_fraction >= 0.5 - 1e-9
+        r = amcl.update(o, z, scan_sim.angle_min, scan_sim.angle_increment, 0.05, scan_sim.range_max,
+                        scan_sim.laser_pose)
+        assert r.resampled and amcl.lost and amcl._lost_injection and not amcl._strong_loss

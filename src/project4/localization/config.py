@@ -78,14 +78,15 @@ class AmclConfig:
     #                                     (hypotheses.py) falls this far below the best one's is dropped,
     #                                     and the estimate is the best one's cluster (0: off)
     global_likelihood_power: float = 0.02 # while unconverged: weight = (prod_k pz_k)^power (0: laser model)
-    recovery_likelihood_power: float = 0.0  # while lost after an injection of at least recovery_power_fraction
-    #                                     (a kidnap): the tempered power's base instead of
-    #                                     global_likelihood_power (0: the same)
-    recovery_power_fraction: float = 0.2  # ... an injection probability this large: a kidnap, not the
-    #                                     false losses of a tracking filter (0.100-0.12 in real-node traces)
-    global_anneal_distance: float = 0.0  # [m] while lost the power grows by global_likelihood_power per
-    #                                      this much odometry travel, up to 1 (0: constant power; the
-    #                                      course's track: 0.5, config/localization.yaml)
+    recovery_likelihood_power: float = 0.0  # while lost after an injection of probability at least
+    #                                     recovery_power_fraction (a strong loss): the tempered power's base
+    #                                     instead of global_likelihood_power (0: the same)
+    recovery_power_fraction: float = 0.2  # ... (no false loss of a tracking filter reached it: 0.100-0.123 in
+    #                                     real-node traces; half the kidnaps did; below global_lost_fraction it
+    #                                     acts as global_lost_fraction)
+    global_anneal_distance: float = 0.0  # [m] while lost the power's base is multiplied by 1 + travel / this
+    #                                      (odometry travel since the loss), up to power 1 (0: constant power;
+    #                                      the course's track: 0.5, config/localization.yaml)
     global_tempering_step: float = 0.0  # [m] the lost-regime power holds for this much travel per update;
     #                                     an update covering more is weighted up in proportion (0: per update)
     global_hill_climb: bool = False     # while lost, keep a roughened pose only if it fits the scan no worse
@@ -154,8 +155,7 @@ class AmclConfig:
         _check(self.laser_field_subdivide >= 1, 'laser_field_subdivide', self.laser_field_subdivide, 'must be >= 1')
         _check(self.global_particles >= 0, 'global_particles', self.global_particles, 'must be >= 0')
         for name in ('global_likelihood_power', 'recovery_likelihood_power', 'global_hypothesis_margin',
-                     'global_anneal_distance',
-                     'global_tempering_step',
+                     'global_anneal_distance', 'global_tempering_step',
                      'global_roughening_xy', 'global_roughening_a', 'global_exit_std_xy', 'global_exit_std_a',
                      'standstill_roughening_xy', 'standstill_roughening_a'):
             _check(getattr(self, name) >= 0.0 and math.isfinite(getattr(self, name)), name,

@@ -94,14 +94,14 @@ the straights (2 of 10 global runs, 0 of 5 kidnaps):
 - Recovery signal: w_avg is the weighted mean of exp(mean_k log pz_k), the per-beam geometric-mean
   likelihood, not amcl's total p (1 + sum pz^3 is dominated by the constant and hardly drops when the
   car is kidnapped); injection probability max(0, 1 - w_fast / w_slow) as Prob. Rob. Table 8.3.
-- Kidnap power (recovery_likelihood_power > 0; config/localization.yaml: 0.1): once an injection of the
-  lost episode had probability >= recovery_power_fraction (0.2), the tempered power's base is
-  recovery_likelihood_power instead of global_likelihood_power (annealed the same way). Kidnapped into
-  the right corridor heading south, the first scans tell the place from the track's 180 deg mirror; at
-  0.02 that evidence counted for little and the two modes shared the weight for 6-7 m, until the scans
-  told them apart again. The gate: a tracking filter is falsely lost now and then (injection probability
-  0.100-0.12), and at 0.1 ungated the estimate left the true pose again (real nodes: no kidnap back for
-  good within 5 s in 7 seeds).
+- Kidnap power (recovery_likelihood_power > 0; config/localization.yaml: 0.1): from the first injection of
+  a lost episode with probability >= recovery_power_fraction on, the tempered power's base is
+  recovery_likelihood_power instead of global_likelihood_power (times the same anneal factor; the
+  sensor-resetting candidates of later injections are scored with it too). Kidnapped into the right
+  corridor heading south, the first scans tell the place from the track's 180 deg mirror, but at 0.02 that
+  evidence counted for little and the two modes shared the weight for 6-7 m. The gate, because a tracking
+  filter is falsely lost now and then (injection probability 0.100-0.123): ungated, those episodes too
+  weighed at 0.1 and the estimate left the true pose again.
 - Standing still (ours): with update_min_d < 0 (the course's: an update on every scan) a standing car
   resamples 40 times a second with no motion noise, so the cloud collapses by chance onto a few
   duplicates (sample impoverishment, Prob. Rob. 4.3.4) 5-10 cm off within seconds, and stays there
@@ -366,10 +366,9 @@ class AmclFilter:
         """
         model = self.laser_model
         c = self.config
-        base = c.recovery_likelihood_power if (c.recovery_likelihood_power > 0.0 and self._strong_loss) \
-            else c.global_likelihood_power
-        power = base * self._anneal_factor()
-        if self.config.global_tempering_step > 0.0:
+        strong = c.recovery_likelihood_power > 0.0 and self._strong_loss
+        power = (c.recovery_likelihood_power if strong else c.global_likelihood_power) * self._anneal_factor()
+        if c.global_tempering_step > 0.0:
             # the power is per global_tempering_step of travel: an update that covers more ground (scans
             # skipped by a busy node, a slow scan rate) carries proportionally more evidence
             # (after global_localization at most MAX_TEMPERING_FACTOR steps: the real node's first update
