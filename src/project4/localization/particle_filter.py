@@ -100,7 +100,7 @@ the straights (2 of 10 global runs, 0 of 5 kidnaps):
   sensor-resetting candidates of later injections are scored with it too). Kidnapped into the right
   corridor heading south, the first scans tell the place from the track's 180 deg mirror, but at 0.02 that
   evidence counted for little and the two modes shared the weight for 6-7 m. The gate, because a tracking
-  filter is falsely lost now and then (injection probability 0.100-0.123): ungated, those episodes too
+  filter is falsely lost now and then (injection probability 0.100-0.147): ungated, those episodes too
   weighed at 0.1 and the estimate left the true pose again.
 - Standing still (ours): with update_min_d < 0 (the course's: an update on every scan) a standing car
   resamples 40 times a second with no motion noise, so the cloud collapses by chance onto a few
