@@ -69,9 +69,9 @@ global_lost_particles: 20000
 # 6.10 m; the other 8 real-node starts within 1.5 m (seed 6: 4.3 m). No filter can be sure at seeds 1 and 7
 # within 5 m: 9 of 10 needs one of those two coin flips to fall right.
 global_hypothesis_margin: 20.0
-# From an injection of probability recovery_power_fraction (0.2) on, a lost episode's tempered power has the base
-# recovery_likelihood_power instead of global_likelihood_power (times the same anneal factor). About half the
-# kidnaps reach 0.2, no false loss of the tracking filter did (0.100-0.147). The first scans after a kidnap tell the true
-# place from the track's 180-degree mirror; at 0.02 their evidence counted for little, and the two modes shared
-# the weight for 6-7 m (docs/BENCHMARKS.md, AMCL, session 7).
+# From an injection of probability recovery_power_fraction (0.2) on, a lost episode's tempered power has the
+# base recovery_likelihood_power instead of global_likelihood_power (times the same anneal factor). About half
+# the kidnaps reach 0.2; no false loss of the tracking filter did (0.100-0.147). The first scans after a kidnap
+# tell the true place from the track's 180-degree mirror; at 0.02 their evidence counted for little, and the
+# two modes shared the weight for 6-7 m (docs/BENCHMARKS.md, AMCL, session 7).
 recovery_likelihood_power: 0.1

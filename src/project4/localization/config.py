@@ -81,9 +81,9 @@ class AmclConfig:
     recovery_likelihood_power: float = 0.0  # while lost after an injection of probability at least
     #                                     recovery_power_fraction (a strong loss): the tempered power's base
     #                                     instead of global_likelihood_power (0: the same)
-    recovery_power_fraction: float = 0.2  # ... (no false loss of a tracking filter reached it: 0.100-0.147 in
-    #                                     real-node traces; about half the kidnaps did; below global_lost_fraction it
-    #                                     acts as global_lost_fraction)
+    recovery_power_fraction: float = 0.2  # ... (no false loss of a tracking filter reached it: 0.100-0.147
+    #                                     in real-node traces; about half the kidnaps did; below
+    #                                     global_lost_fraction it acts as global_lost_fraction)
     global_anneal_distance: float = 0.0  # [m] while lost the power's base is multiplied by 1 + travel / this
     #                                      (odometry travel since the loss), up to power 1 (0: constant power;
     #                                      the course's track: 0.5, config/localization.yaml)
