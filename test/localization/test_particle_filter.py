@@ -214,31 +214,39 @@ def test_lost_regime_ends_with_one_cluster_even_when_not_converged(room, scan_si
     assert np.hypot(*(amcl.estimate.pose[:2] - true[-1, :2])) < 0.1
 
 
+def _lost_log_weight_change(room, scan_sim, travel, prepare=None, **kw):
+    """Lost after global_localization (2000 particles, no resampling), two scans `travel` [m] apart: the change of
+    each particle's log weight from the first to the second update, less its mean, and which particles are on
+    free space (finite). prepare(amcl) runs after global_localization."""
+    rng = np.random.default_rng(3)
+    odom = np.array([[5.0, -3.0, 1.0], compose(np.array([5.0, -3.0, 1.0]), np.array([travel, 0.0, 0.0]))])
+    true = np.array([PATH_START, compose(PATH_START, np.array([travel, 0.0, 0.0]))])
+    scans = [scan_sim.scan(p, rng) for p in true]
+    amcl = AmclFilter(room, _config(max_particles=2000, global_particles=2000, global_lost_particles=2000,
+                                    resample_interval=3, **kw), rng=np.random.default_rng(0))
+    amcl.global_localization()
+    if prepare:
+        prepare(amcl)
+    logs = []
+    for o, z in zip(odom, scans):
+        r = amcl.update(o, z, scan_sim.angle_min, scan_sim.angle_increment, 0.05, scan_sim.range_max,
+                        scan_sim.laser_pose)
+        assert r.updated and not r.resampled and amcl.lost
+        with np.errstate(divide='ignore'):      # particles off free space weigh 0
+            logs.append(np.log(amcl.weights))
+    d = logs[1] - logs[0]
+    ok = np.isfinite(d)
+    return d[ok] - d[ok].mean(), ok
+
+
 @pytest.mark.parametrize('step, anneal, factor', [(0.05, 0.0, 4.0), (0.0, 0.1, 3.0), (0.05, 0.1, 12.0),
                                                   (0.025, 0.0, 4.0)])   # 8 steps, capped at 4 (MAX_TEMPERING_FACTOR)
 def test_lost_regime_power_grows_with_travel_and_update_length(room, scan_sim, step, anneal, factor):
     """While lost the log weights of an update scale with the power: x (1 + travel / global_anneal_distance)
     and x (update's travel / global_tempering_step), after global_localization at most x 4 (here one update
     of 0.2 m after a standing one)."""
-    rng = np.random.default_rng(3)
-    odom = np.array([[5.0, -3.0, 1.0], compose(np.array([5.0, -3.0, 1.0]), np.array([0.2, 0.0, 0.0]))])
-    true = np.array([PATH_START, compose(PATH_START, np.array([0.2, 0.0, 0.0]))])
-    scans = [scan_sim.scan(p, rng) for p in true]
-
     def log_weight_change(**kw):
-        amcl = AmclFilter(room, _config(max_particles=2000, global_particles=2000, global_lost_particles=2000,
-                                        resample_interval=3, **kw), rng=np.random.default_rng(0))
-        amcl.global_localization()
-        logs = []
-        for o, z in zip(odom, scans):
-            r = amcl.update(o, z, scan_sim.angle_min, scan_sim.angle_increment, 0.05, scan_sim.range_max,
-                            scan_sim.laser_pose)
-            assert r.updated and not r.resampled and amcl.lost
-            with np.errstate(divide='ignore'):      # particles off free space weigh 0
-                logs.append(np.log(amcl.weights))
-        d = logs[1] - logs[0]
-        ok = np.isfinite(d)
-        return d[ok] - d[ok].mean(), ok
+        return _lost_log_weight_change(room, scan_sim, 0.2, **kw)
 
     plain, ok_plain = log_weight_change()
     scaled, ok_scaled = log_weight_change(global_tempering_step=step, global_anneal_distance=anneal)
@@ -361,28 +369,12 @@ def test_recovery_power_tempers_the_lost_regime_after_a_strong_injection_only(ro
     """In a lost episode flagged strong (an injection reached recovery_power_fraction) the tempered power's base
     is recovery_likelihood_power (here 0.1, 5 x global_likelihood_power 0.02); unflagged it stays
     global_likelihood_power."""
-    rng = np.random.default_rng(3)
-    odom = np.array([[5.0, -3.0, 1.0], compose(np.array([5.0, -3.0, 1.0]), np.array([0.05, 0.0, 0.0]))])
-    true = np.array([PATH_START, compose(PATH_START, np.array([0.05, 0.0, 0.0]))])
-    scans = [scan_sim.scan(p, rng) for p in true]
-
-    def log_weight_change(**kw):
-        amcl = AmclFilter(room, _config(max_particles=2000, global_particles=2000, global_lost_particles=2000,
-                                        resample_interval=3, global_likelihood_power=0.02, **kw),
-                          rng=np.random.default_rng(0))
-        amcl.global_localization()
+    def flag(amcl):
         assert amcl.lost and not amcl._strong_loss
         amcl._global_lost, amcl._strong_loss = False, strong   # as after such an injection
-        logs = []
-        for o, z in zip(odom, scans):
-            r = amcl.update(o, z, scan_sim.angle_min, scan_sim.angle_increment, 0.05, scan_sim.range_max,
-                            scan_sim.laser_pose)
-            assert r.updated and not r.resampled and amcl.lost
-            with np.errstate(divide='ignore'):
-                logs.append(np.log(amcl.weights))
-        d = logs[1] - logs[0]
-        ok = np.isfinite(d)
-        return d[ok] - d[ok].mean()
+
+    def log_weight_change(**kw):
+        return _lost_log_weight_change(room, scan_sim, 0.05, flag, global_likelihood_power=0.02, **kw)[0]
 
     plain = log_weight_change()
     recovery = log_weight_change(recovery_likelihood_power=0.1)
