@@ -52,7 +52,6 @@ class ScanMatcherCheck(unittest.TestCase):
         deadline = rospy.Time.now() + rospy.Duration(30.0)
         while cls.scan_pub.get_num_connections() == 0 and rospy.Time.now() < deadline:
             rospy.sleep(0.05)
-        rospy.sleep(0.5)
         cls.drive()
 
     @classmethod
@@ -73,6 +72,12 @@ class ScanMatcherCheck(unittest.TestCase):
         rng = np.random.default_rng(1)
         start = np.array([2.0, 2.5, 0.1])
         rate = rospy.Rate(RATE)
+        # Hold still until the node answers: on a loaded machine its tf (base_link -> laser) can arrive late,
+        # and scans before that are skipped, which would shorten the measured drive.
+        deadline = rospy.Time.now() + rospy.Duration(30.0)
+        while not cls.odoms and rospy.Time.now() < deadline:
+            cls.scan_pub.publish(cls.scan_msg(lidar.scan(compose(start, B2L), rng), model))
+            rate.sleep()
         for k in range(SCANS):
             if k == 20:   # malformed: a different beam count, NaNs: the node must warn and go on
                 bad = np.full(100, np.nan, dtype=np.float32)
