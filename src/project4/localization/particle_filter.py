@@ -102,6 +102,13 @@ the straights (2 of 10 global runs, 0 of 5 kidnaps):
   evidence counted for little and the two modes shared the weight for 6-7 m. The gate, because a tracking
   filter is falsely lost now and then (injection probability 0.100-0.147): ungated, those episodes too
   weighed at 0.1 and the estimate left the true pose again.
+- Injection while lost (lost_injection_floor > 0; config/localization.yaml: 0.02): while lost, after
+  global_localization or an injection, poses are injected with at least this probability per resampling
+  (amcl's max(0, 1 - w_fast / w_slow) alone stops as soon as a wrong cloud fits again). Kidnapped 5 m
+  along a corridor, or localized globally in one, the scans fit every place along the corridor until its
+  end comes into range; by then the 40 resamplings a second had let the poses at the true place die out
+  (genetic drift), and the filter settled on a rival. The floor alone neither makes the filter lost nor
+  counts as the injection after which an episode cannot end.
 - Standing still (ours): with update_min_d < 0 (the course's: an update on every scan) a standing car
   resamples 40 times a second with no motion noise, so the cloud collapses by chance onto a few
   duplicates (sample impoverishment, Prob. Rob. 4.3.4) 5-10 cm off within seconds, and stays there
@@ -438,10 +445,12 @@ class AmclFilter:
         cand = self.particles[idx]
         cand_fit = fit[idx]
         w_diff = self.recovery.random_fraction
+        # while lost, a floor keeps the place's rivals populated until the scans tell them apart
+        inject = max(w_diff, c.lost_injection_floor) if self.lost else w_diff
         rand = None
         self._lost_injection = False
-        if w_diff > 0.0:
-            rand = self.rng.random(m) < w_diff
+        if inject > 0.0:
+            rand = self.rng.random(m) < inject
             k = int(np.count_nonzero(rand))
             if k:
                 cand[rand] = self._random_poses(k, beams, laser_pose)
