@@ -75,14 +75,14 @@ global_hypothesis_margin: 20.0
 # tell the true place from the track's 180-degree mirror; at 0.02 their evidence counted for little, and the
 # two modes shared the weight for 6-7 m (docs/BENCHMARKS.md, AMCL, session 7).
 recovery_likelihood_power: 0.1
-# While lost (after global_localization or an injection) poses are injected with probability at least
-# lost_injection_floor per resampling; amcl's 1 - w_fast / w_slow stops once a wrong cloud fits again. In a
-# corridor every along-track place fits until the corridor's end comes into range, and by then the poses at
-# the true place had died out in the resamplings. Real nodes (tools/eval_amcl_recovery, 2026-12-13), seed 9's
-# kidnap (5 m along the right corridor) alone: back after 2.00-6.02 s, 4 of 9 runs over 5 s, without the floor;
-# 2.12-4.77 s, 8 of 8 within 5 s, with 0.02. Six 10-seed runs with it: every kidnap within 5 s (60 of 60, the
-# slowest 4.66 s); global localization 7, 10, 8 of 10 (the floor after kidnaps only), 9, 8, 8 of 10 (this
-# config). This config's global misses: the mirror starts (seeds 1, 7; 4 of the 6 coin flips fell wrong) and
-# seed 2 once (the other corridor, 7 m aside; 3 of 3 runs without the floor after global_localization failed
-# seed 2 twice).
+# In a lost episode that an injection began (a kidnap; not after global_localization) each resampled particle is a
+# random (sensor-reset) pose with probability at least lost_injection_floor: amcl's 1 - w_fast / w_slow stops
+# once the old cloud fits again. In a corridor every along-track place fits until the corridor's end comes into
+# range, and by then the poses injected at the kidnap had died out in the resamplings. This file has recovery
+# off, so it acts only with recovery_alpha_slow / _fast > 0 (amcl_recovery.test: 0.001 / 0.1). Real nodes
+# (tools/eval_amcl_recovery, 2026-12-13), seed 9's kidnap (5 m along the right corridor) alone: back after
+# 2.00-6.02 s, 4 of 9 runs over 5 s, without; 2.12-4.77 s, 8 of 8 within 5 s, with 0.02. Five 10-seed runs with
+# it: every kidnap within 5 s (50 of 50); global localization 7, 10, 8, 9, 8 of 10, as before. After
+# global_localization too it fed the rivals that the hypothesis scores had dropped back in (docs/BENCHMARKS.md,
+# AMCL, session 8).
 lost_injection_floor: 0.02

@@ -426,12 +426,12 @@ def test_a_kidnap_opens_the_recovery_power_gate_and_the_exit_closes_it(room, sca
         assert r.resampled and amcl.lost and amcl._lost_injection and not amcl._strong_loss
 
 
-@pytest.mark.parametrize('floor', [0.0, 0.05])
+@pytest.mark.parametrize('floor', [0.0, 0.3])
 def test_a_lost_filter_keeps_injecting_at_lost_injection_floor(room, scan_sim, floor):
     """Lost after a kidnap-sized injection, then the averages agree again (the wrong cloud fits the scans): amcl's
-    1 - w_fast / w_slow injects nothing more, lost_injection_floor keeps injecting that share of the poses, and
-    so it does while lost after global_localization. The floor alone neither makes a tracking filter lost nor
-    counts as a lost injection (the episode may end)."""
+    1 - w_fast / w_slow injects nothing more, lost_injection_floor keeps injecting that share of the poses. The
+    floor alone (here above global_lost_fraction 0.1) neither makes a tracking filter lost nor holds an episode
+    open: a compact cloud still ends it. Not while lost after global_localization."""
     def agree(amcl):   # w_fast will exceed w_slow after this update: random_fraction 0
         amcl.recovery.log_w_fast = amcl.recovery.log_w_slow = -50.0
 
@@ -439,12 +439,12 @@ def test_a_lost_filter_keeps_injecting_at_lost_injection_floor(room, scan_sim, f
         return 0.0 if amcl._injected is None else float(amcl._injected.mean())
 
     rng = np.random.default_rng(12)
-    true = _drive(4)
+    true = _drive(5)
     odom = _odometry(true, rng)
     cfg = _config(initial_pose_x=PATH_START[0], initial_pose_y=PATH_START[1], initial_pose_a=PATH_START[2],
                   initial_cov_xx=0.05 ** 2, initial_cov_yy=0.05 ** 2, initial_cov_aa=0.02 ** 2,
                   recovery_alpha_slow=0.001, recovery_alpha_fast=0.1, recovery_candidates=0,
-                  recovery_lost_particles=4000, lost_injection_floor=floor)
+                  recovery_lost_particles=4000, global_lost_fraction=0.1, lost_injection_floor=floor)
     amcl = AmclFilter(room, cfg, rng=np.random.default_rng(4))
     scan_sim.update(amcl, odom[0], true[0], rng)
     agree(amcl)
@@ -456,7 +456,12 @@ def test_a_lost_filter_keeps_injecting_at_lost_injection_floor(room, scan_sim, f
     agree(amcl)
     r = scan_sim.update(amcl, odom[3], true[3], rng)
     assert r.resampled and amcl.recovery.random_fraction == 0.0 and not amcl._lost_injection
-    assert injected_share(amcl) == pytest.approx(floor, abs=0.015)
+    assert injected_share(amcl) == pytest.approx(floor, abs=0.03)
+    # the cloud found the car again (all on the true pose): the floor's poses aside, the episode ends
+    amcl.particles = true[3] + rng.normal(0.0, [0.02, 0.02, 0.01], (amcl.n_particles, 3))
+    agree(amcl)
+    r = scan_sim.update(amcl, odom[4], true[4], rng)
+    assert r.resampled and not amcl.lost and injected_share(amcl) == pytest.approx(floor, abs=0.03)
     amcl = AmclFilter(room, _config(recovery_alpha_slow=0.001, recovery_alpha_fast=0.1, recovery_candidates=0,
                                     global_particles=3000, global_lost_particles=3000,
                                     lost_injection_floor=floor), rng=np.random.default_rng(4))
@@ -464,5 +469,4 @@ def test_a_lost_filter_keeps_injecting_at_lost_injection_floor(room, scan_sim, f
     for k in range(2):
         agree(amcl)
         r = scan_sim.update(amcl, odom[k], true[k], rng)
-        assert r.resampled and amcl.lost and not amcl._lost_injection
-        assert injected_share(amcl) == pytest.approx(floor, abs=0.015)
+        assert r.resampled and amcl.lost and injected_share(amcl) == 0.0

@@ -102,13 +102,16 @@ the straights (2 of 10 global runs, 0 of 5 kidnaps):
   evidence counted for little and the two modes shared the weight for 6-7 m. The gate, because a tracking
   filter is falsely lost now and then (injection probability 0.100-0.147): ungated, those episodes too
   weighed at 0.1 and the estimate left the true pose again.
-- Injection while lost (lost_injection_floor > 0; config/localization.yaml: 0.02): while lost, after
-  global_localization or an injection, poses are injected with at least this probability per resampling
-  (amcl's max(0, 1 - w_fast / w_slow) alone stops as soon as a wrong cloud fits again). Kidnapped 5 m
-  along a corridor, or localized globally in one, the scans fit every place along the corridor until its
-  end comes into range; by then the 40 resamplings a second had let the poses at the true place die out
-  (genetic drift), and the filter settled on a rival. The floor alone neither makes the filter lost nor
-  counts as the injection after which an episode cannot end.
+- Injection floor while lost after a kidnap (lost_injection_floor > 0; config/localization.yaml: 0.02): in a
+  lost episode that an injection began, each resampled particle is a sensor-reset pose with probability
+  at least this (amcl's max(0, 1 - w_fast / w_slow) alone stops as soon as the old cloud fits again).
+  Kidnapped 5 m along a corridor, the scans fit every along-track place until the corridor's end comes
+  into range; by then the 40 resamplings a second had let the poses injected at the kidnap die out, and
+  the filter settled on a rival. The floor alone does not make the filter lost, and its poses are not an
+  injection that holds the episode open at that resampling; their survivors can form small clusters that
+  keep it lost longer. Not after global_localization: there every resampling put a fresh cluster back at
+  the rivals the hypothesis scores had dropped (they start level with the best), and the mirror starts
+  fell wrong more often.
 - Standing still (ours): with update_min_d < 0 (the course's: an update on every scan) a standing car
   resamples 40 times a second with no motion noise, so the cloud collapses by chance onto a few
   duplicates (sample impoverishment, Prob. Rob. 4.3.4) 5-10 cm off within seconds, and stays there
@@ -244,7 +247,8 @@ class AmclFilter:
         self.particles = np.ascontiguousarray(particles, dtype=np.float64)
         self.weights = np.full(len(particles), 1.0 / len(particles))
         self._injected = None   # (N,) bool: particles that the last resampling drew at random
-        self._lost_injection = False   # the last resampling injected >= global_lost_fraction at random
+        self._lost_injection = False   # the last resampling injected with 1 - w_fast / w_slow >= global_lost_fraction
+        #                                (the floor's poses do not count)
         self._odom = None
         self._resample_count = 0
         self.recovery.reset()
@@ -330,8 +334,7 @@ class AmclFilter:
         if self._resample_count % self.config.resample_interval == 0:
             resampled = self._resample(beams, laser_pose, fit)
         estimate = self._refresh_estimate() if (resampled or first) else None
-        if (resampled and self.lost and not self._lost_injection and self._compact(estimate)
-                and self._one_hypothesis(estimate)):
+        if resampled and self.lost and not self._lost_injection and self._one_compact_hypothesis(estimate):
             # one hypothesis left: back to the laser model's weighting. The tempered weighting spreads
             # that mode ~1/sqrt(power) times wider than its posterior, so waiting for `converged`
             # (every particle within 0.5 m) could take for ever (Wean Hall: 99.9 % within 0.9 m, max 1.5 m)
@@ -445,8 +448,8 @@ class AmclFilter:
         cand = self.particles[idx]
         cand_fit = fit[idx]
         w_diff = self.recovery.random_fraction
-        # while lost, a floor keeps the place's rivals populated until the scans tell them apart
-        inject = max(w_diff, c.lost_injection_floor) if self.lost else w_diff
+        # lost after an injection: a floor keeps the place's rivals populated until the scans tell them apart
+        inject = max(w_diff, c.lost_injection_floor) if (self.lost and not self._global_lost) else w_diff
         rand = None
         self._lost_injection = False
         if inject > 0.0:
@@ -455,7 +458,7 @@ class AmclFilter:
             if k:
                 cand[rand] = self._random_poses(k, beams, laser_pose)
                 cand_fit[rand] = -np.inf
-                if w_diff >= c.global_lost_fraction:
+                if w_diff > 0.0 and w_diff >= c.global_lost_fraction:
                     # a real drop of the likelihood (kidnap), not the trickle of w_fast's noise
                     if not self.lost:
                         self._lost_travel = 0.0
@@ -466,7 +469,7 @@ class AmclFilter:
                         self._strong_loss = True
                     self.lost = True
                     self._lost_injection = True
-            if self.recovery.reset_after_injection:
+            if self.recovery.reset_after_injection and w_diff > 0.0:
                 self.recovery.reset()
         # while unconverged the cloud keeps max_particles: KLD on a multi-modal cloud whose modes are
         # compact drops to a few hundred particles and starves the true mode before the scans decide
@@ -519,18 +522,19 @@ class AmclFilter:
         w = np.exp(log_w - m)
         return cand[systematic_resample(w / w.sum(), k, self.rng)]
 
-    def _one_hypothesis(self, estimate):
-        """One cluster, not counting the trickle of random poses the last resampling injected (below
-        global_lost_fraction: w_fast's noise; a 1 % mode must not be dropped, it can be the true one)."""
-        if estimate.n_clusters == 1:
-            return True
+    def _one_compact_hypothesis(self, estimate):
+        """One compact cluster (_compact), not counting the random poses the last resampling injected (w_fast's
+        noise below global_lost_fraction, or lost_injection_floor's poses; a 1 % mode must not be dropped, it
+        can be the true one)."""
         if self._injected is None or not self._injected.any():
-            return False
-        return len(clusters(self.particles[~self._injected], self.weights[~self._injected])) == 1
+            return estimate.n_clusters == 1 and self._compact(estimate)
+        kept = ~self._injected
+        cl = clusters(self.particles[kept], self.weights[kept])
+        return len(cl) == 1 and self._compact(cl[0])
 
     def _compact(self, estimate):
-        """The single cluster is one hypothesis, not a dense cloud whose bins all touch: position std
-        (sqrt of the xy covariance's trace) <= global_exit_std_xy and yaw std <= global_exit_std_a.
+        """The cluster (an Estimate or a Cluster) is one hypothesis, not a dense cloud whose bins all touch:
+        position std (sqrt of the xy covariance's trace) <= global_exit_std_xy and yaw std <= global_exit_std_a.
 
         (50000 uniform poses over the course's free space occupy every bin and form one cluster.)"""
         cov = estimate.cov
