@@ -81,8 +81,8 @@ recovery_likelihood_power: 0.1
 # range, and by then the poses injected at the kidnap had died out in the resamplings. This file has recovery
 # off, so it acts only with recovery_alpha_slow / _fast > 0 (amcl_recovery.test: 0.001 / 0.1). Real nodes
 # (tools/eval_amcl_recovery, 2026-12-13), seed 9's kidnap (5 m along the right corridor) alone: back after
-# 2.00-6.02 s, 4 of 9 runs over 5 s, without; 2.12-4.77 s, 8 of 8 within 5 s, with 0.02. Five 10-seed runs with
-# it: every kidnap within 5 s (50 of 50); global localization 7, 10, 8, 9, 8 of 10, as before. After
+# 2.00-6.02 s, 4 of 9 runs over 5 s, without; 2.12-4.77 s, 8 of 8 within 5 s, with 0.02. Six 10-seed runs with
+# it: every kidnap within 5 s (60 of 60); global localization 7, 10, 8, 9, 8, 8 of 10, as before. After
 # global_localization too it fed the rivals that the hypothesis scores had dropped back in (docs/BENCHMARKS.md,
 # AMCL, session 8).
 lost_injection_floor: 0.02
