@@ -145,6 +145,21 @@ def test_beam_count_change_reinitialises(room):
     assert up.status == MATCHED and abs(up.pose[0] - 0.15) < 0.01
 
 
+def test_a_blind_scan_of_another_beam_count_keeps_the_keyframe(room):
+    # a NaN scan of 100 beams between two good ones: predicted over, and the next scan is matched against
+    # the old keyframe, so the prediction's error (2 intervals for 1 step here) does not stay in the pose
+    odo = KeyframeOdometry(CFG, B2L)
+    a = np.array([3.0, 3.0, 0.0])
+    odo.process(base_scan(room, a, B2L), 0.0)
+    odo.process(base_scan(room, compose(a, [0.025, 0, 0]), B2L), 0.05)
+    blind = base_scan(room, a, B2L, beams=100)._replace(ranges=np.full(100, np.nan))
+    up = odo.process(blind, 0.1)
+    assert up.status == FALLBACK and 'kept (scan blind)' in up.reason and not up.keyframe
+    assert odo.stats.reinitialisations == 0
+    up = odo.process(base_scan(room, compose(a, [0.05, 0, 0]), B2L), 0.15)
+    assert up.status == MATCHED and abs(up.pose[0] - 0.05) < 0.003
+
+
 def test_time_going_backwards_resets_and_duplicates_are_skipped(room):
     odo = KeyframeOdometry(CFG, B2L)
     a = np.array([3.0, 3.0, 0.0])

@@ -19,7 +19,7 @@ Per scan (`KeyframeOdometry.process`):
    the current keyframe.
 Special cases, each flagged in the returned update: the first scan (or a scan after a reset) only becomes
 the keyframe; a scan whose beam count differs from the keyframe's re-initialises the keyframe (pose
-kept); a time stamp earlier than the previous scan's (a bag loop) resets the odometry to the initial
+kept; a blind one is a fallback that keeps the old keyframe); a time stamp earlier than the previous scan's (a bag loop) resets the odometry to the initial
 pose; a stamp equal to the previous one is skipped.
 """
 from dataclasses import dataclass, field
@@ -158,17 +158,20 @@ class KeyframeOdometry:
         dt = stamp - self._last_stamp
         inc = self.predict_increment(dt, imu_yaw_delta, odom_delta)
         predicted_base = compose(self.pose, inc)
+        points, beams_idx = scan_points(scan)
         if beams != self._keyframe.beams:
-            self.stats.reinitialisations += 1
             reason = f'scan has {beams} beams, keyframe {self._keyframe.beams}: keyframe re-initialised'
+            if len(points) < cfg.min_correspondences:   # a blind scan would make a useless keyframe
+                return self._fall_back(predicted_base, scan, stamp, dt, points, beams_idx,
+                                       reason.replace('re-initialised', 'kept (scan blind)'), None)
+            self.stats.reinitialisations += 1
             self._accept(predicted_base, dt, matched=False)
-            self._start_keyframe(scan, stamp)
+            self._start_keyframe(scan, stamp, points, beams_idx)
             return self._update(stamp, REINITIALISED, reason, True, 0, None)
 
         kf = self._keyframe
         predicted_laser = compose(predicted_base, self.base_to_laser)
         guess = relative(kf.laser_pose, predicted_laser)
-        points, beams_idx = scan_points(scan)
         # the prediction's own uncertainty (for directions the scan cannot fix): 10 % of the step + 5 mm
         guess_std = 0.1 * np.hypot(inc[0], inc[1]) + 0.005
         result = match(kf.reference, points, guess, cfg, guess_std)
@@ -182,14 +185,7 @@ class KeyframeOdometry:
                 reason = (f'correction {np.degrees(abs(correction[2])):.1f} deg from the prediction '
                           f'exceeds max_angular_correction_deg {cfg.max_angular_correction_deg} deg')
         if reason:
-            self.stats.fallbacks += 1
-            self.stats.last_fallback_reason = reason
-            self._accept(predicted_base, dt, matched=False)
-            if len(points) >= cfg.min_correspondences:
-                self._start_keyframe(scan, stamp, points, beams_idx)
-            else:  # a blind scan would make a useless keyframe: keep the old one
-                self._last_stamp = stamp
-            return self._update(stamp, FALLBACK, reason, len(points) >= cfg.min_correspondences, 0, result)
+            return self._fall_back(predicted_base, scan, stamp, dt, points, beams_idx, reason, result)
 
         self.stats.matched += 1
         if result.degenerate:
@@ -206,6 +202,18 @@ class KeyframeOdometry:
         return self._update(stamp, MATCHED, '', new_kf, result.degenerate, result)
 
     # -- helpers -------------------------------------------------------------------------------------
+    def _fall_back(self, predicted_base, scan, stamp, dt, points, beams_idx, reason, result):
+        """Take the prediction; the scan becomes the keyframe unless it is blind (too few valid readings)."""
+        self.stats.fallbacks += 1
+        self.stats.last_fallback_reason = reason
+        self._accept(predicted_base, dt, matched=False)
+        new_kf = len(points) >= self.config.min_correspondences
+        if new_kf:
+            self._start_keyframe(scan, stamp, points, beams_idx)
+        else:
+            self._last_stamp = stamp
+        return self._update(stamp, FALLBACK, reason, new_kf, 0, result)
+
     def _base_covariance(self, kf_laser_pose, result):
         """Covariance (3, 3) in the fixed frame of the base pose from the match (laser pose in keyframe).
 
