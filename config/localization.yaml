@@ -75,14 +75,14 @@ global_hypothesis_margin: 20.0
 # tell the true place from the track's 180-degree mirror; at 0.02 their evidence counted for little, and the
 # two modes shared the weight for 6-7 m (docs/BENCHMARKS.md, AMCL, session 7).
 recovery_likelihood_power: 0.1
-# In a lost episode that an injection began (a kidnap; not after global_localization) each resampled particle is a
-# random (sensor-reset) pose with probability at least lost_injection_floor: amcl's 1 - w_fast / w_slow stops
-# once the old cloud fits again. In a corridor every along-track place fits until the corridor's end comes into
-# range, and by then the poses injected at the kidnap had died out in the resamplings. This file has recovery
-# off, so it acts only with recovery_alpha_slow / _fast > 0 (amcl_recovery.test: 0.001 / 0.1). Real nodes
-# (tools/eval_amcl_recovery, 2026-12-13), seed 9's kidnap (5 m along the right corridor) alone: back after
-# 2.00-6.02 s, 4 of 9 runs over 5 s, without; 2.12-4.77 s, 8 of 8 within 5 s, with 0.02. Six 10-seed runs with
-# it: every kidnap within 5 s (60 of 60); global localization 7, 10, 8, 9, 8, 8 of 10, as before. After
-# global_localization too it fed the rivals that the hypothesis scores had dropped back in (docs/BENCHMARKS.md,
-# AMCL, session 8).
+# While lost (after a kidnap's injection or global_localization) each resampled particle is a random
+# (sensor-reset) pose with probability at least lost_injection_floor: amcl's 1 - w_fast / w_slow stops once the
+# old cloud fits again. In a corridor every along-track place fits until the corridor's end comes into range,
+# and by then the poses injected at the kidnap had died out in the resamplings; after global_localization the
+# true place's poses died out the same way although the hypothesis scores put it ahead. With this file's
+# recovery off it acts only after global_localization. Real nodes (tools/eval_amcl_recovery, docs/BENCHMARKS.md,
+# AMCL, sessions 8 and 9): seed 9's kidnap alone back after 2.00-6.02 s (4 of 9 runs over 5 s) without, 2.12-4.77 s
+# (8 of 8 within 5 s) with 0.02; seed 2's global localization from (3.5, 3.3) heading south within 5 m in 2 of 6
+# runs without it after global_localization, 7 of 8 with it (and hypothesis scores that remember the rivals they
+# dropped). Global localization overall did not change: 85 % of seeds within 5 m, against 83 %.
 lost_injection_floor: 0.02

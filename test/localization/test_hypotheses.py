@@ -86,3 +86,33 @@ def test_margin_inside_the_tie_is_refused_and_nan_fits_do_not_hide_a_cluster():
     fit[:5] = np.nan                                      # a few bad beams' sums: the cluster still counts
     hyp = HypothesisTracker().update(particles, np.full(600, 1 / 600), fit, None, None, 0.0, rng)
     assert len(hyp) == 2
+
+
+def test_a_cluster_that_forms_where_a_hypothesis_died_inherits_its_score():
+    # A leads B by 10 nats and c (alive throughout) by 4; then A and B die out and the odometry moves on 1.5 m
+    # (more than match_xy); clusters form again at A and B (injected poses): B's 6 behind c, not level with
+    # the best; A's level with c (a lead is not kept unobserved), and ahead once it fits better
+    rng = np.random.default_rng(2)
+    tracker = HypothesisTracker(sample=100000, step=0.05)
+    c = np.array([-5.0, 4.0, 1.0])
+    p = np.vstack([_cloud(rng, A, 300), _cloud(rng, B, 300), _cloud(rng, c, 300)])
+    fit = np.concatenate([np.full(300, -30.0), np.full(300, -40.0), np.full(300, -34.0)])
+    odom = np.zeros(3)
+    tracker.update(p, np.full(900, 1 / 900), fit, None, odom, 0.0, rng)
+    step = np.array([1.5, 0.0, 0.0])
+    a, b, c = compose(A, step), compose(B, step), compose(c, step)
+    q = _cloud(rng, c, 300)
+    hyp = tracker.update(q, np.full(300, 1 / 300), np.full(300, -30.0), odom, step, 0.05, rng)
+    assert len(hyp) == 1 and hyp[0].score == 0.0
+    assert sorted(round(h.score, 9) for h in tracker.remembered) == [-6.0, 0.0]
+    for h in tracker.remembered:
+        assert min(np.abs(h.pose - a).max(), np.abs(h.pose - b).max()) < 0.02   # moved with the odometry
+    r = np.vstack([_cloud(rng, a, 300), _cloud(rng, b, 300), _cloud(rng, c, 300)])
+    fit = np.concatenate([np.full(300, -29.0), np.full(300, -30.0), np.full(300, -30.0)])
+    hyp = tracker.update(r, np.full(900, 1 / 900), fit, step, step, 0.05, rng)
+    assert len(hyp) == 3
+    places = (a, b, c)
+    by_place = {min(range(3), key=lambda k: np.hypot(*(h.pose[:2] - places[k][:2]))): h.score for h in hyp}
+    assert sorted(by_place) == [0, 1, 2]
+    assert by_place[0] == 0.0 and abs(by_place[2] + 1.0) < 1e-9 and abs(by_place[1] + 7.0) < 1e-9
+    assert not tracker.remembered

@@ -431,7 +431,7 @@ def test_a_lost_filter_keeps_injecting_at_lost_injection_floor(room, scan_sim, f
     """Lost after a kidnap-sized injection, then the averages agree again (the wrong cloud fits the scans): amcl's
     1 - w_fast / w_slow injects nothing more, lost_injection_floor keeps injecting that share of the poses. The
     floor alone (here above global_lost_fraction 0.1) neither makes a tracking filter lost nor holds an episode
-    open: a compact cloud still ends it. Not while lost after global_localization."""
+    open: a compact cloud still ends it. While lost after global_localization, the same floor."""
     def agree(amcl):   # w_fast will exceed w_slow after this update: random_fraction 0
         amcl.recovery.log_w_fast = amcl.recovery.log_w_slow = -50.0
 
@@ -469,4 +469,4 @@ def test_a_lost_filter_keeps_injecting_at_lost_injection_floor(room, scan_sim, f
     for k in range(2):
         agree(amcl)
         r = scan_sim.update(amcl, odom[k], true[k], rng)
-        assert r.resampled and amcl.lost and injected_share(amcl) == 0.0
+        assert r.resampled and amcl.lost and injected_share(amcl) == pytest.approx(floor, abs=0.03)

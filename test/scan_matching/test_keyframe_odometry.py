@@ -154,7 +154,7 @@ def test_a_blind_scan_of_another_beam_count_keeps_the_keyframe(room):
     odo.process(base_scan(room, compose(a, [0.025, 0, 0]), B2L), 0.05)
     blind = base_scan(room, a, B2L, beams=100)._replace(ranges=np.full(100, np.nan))
     up = odo.process(blind, 0.1)
-    assert up.status == FALLBACK and 'kept (scan blind)' in up.reason and not up.keyframe
+    assert up.status == FALLBACK and '0 valid readings: keyframe kept' in up.reason and not up.keyframe
     assert odo.stats.reinitialisations == 0
     up = odo.process(base_scan(room, compose(a, [0.05, 0, 0]), B2L), 0.15)
     assert up.status == MATCHED and abs(up.pose[0] - 0.05) < 0.003

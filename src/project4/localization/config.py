@@ -84,7 +84,7 @@ class AmclConfig:
     recovery_power_fraction: float = 0.2  # ... (no false loss of a tracking filter reached it: 0.100-0.147
     #                                     in real-node traces; about half the kidnaps did; below
     #                                     global_lost_fraction it acts as global_lost_fraction)
-    lost_injection_floor: float = 0.0   # while lost after an injection (not after global_localization) each
+    lost_injection_floor: float = 0.0   # while lost (after an injection or global_localization) each
     #                                     resampled particle is a random pose with at least this probability
     #                                     (0: amcl's max(0, 1 - w_fast / w_slow) only)
     global_anneal_distance: float = 0.0  # [m] while lost the power's base is multiplied by 1 + travel / this

@@ -12,10 +12,16 @@ This tracker keeps, per compact cluster (a hypothesis), the sum of its *peak* lo
 updates: the best fit (sum over the beams of log pz) among `sample` particles drawn from the cluster (a fixed
 number, so that a cluster with more particles does not get a higher maximum by chance), scaled by
 min(MAX_GAIN, the update's travel / `step`) (a standing car adds nothing; the real node, busy while lost,
-updates every 0.1-0.3 m; the first scan counts once). A cluster inherits the score of the hypothesis whose
-pose, moved by the odometry increment, lies within `match_xy` / `match_a` of its mean; a new cluster starts level with the best (clusters become compact at different times, and the
-evidence before that says nothing about them; from then on the scans separate them). Scores are relative
-to the best one (the best has 0).
+updates every 0.1-0.3 m; the first scan counts once). A cluster inherits the score of the nearest hypothesis
+whose pose, moved by the odometry increment, lies within `match_xy` / `match_a` of its mean. A hypothesis
+whose cluster is gone (its particles dropped by the margin, or died out in resampling) is remembered, moved
+with the odometry, with its gap to the best but never ahead of it (it is not judged while it has no
+particles, so it is assumed to keep pace with the best): a cluster that forms there again (injected poses)
+inherits that score, so a rival the scans had ruled out does not come back level, and the true place, if
+its particles died out while it led, comes back level with the best, and ahead as the scans go on.
+A cluster where nothing was scored starts level with the best (clusters become compact at different
+times, and the evidence before that says nothing about them; from then on the scans separate them).
+Scores are relative to the best one (the best has 0).
 
 Units: poses (x [m], y [m], yaw [rad]) in the map frame; scores in nats.
 """
@@ -29,11 +35,13 @@ from project4.localization.clustering import cluster_labels, cluster_stats
 MAX_GAIN = 2.0   # one scan's peak fit counts at most this many `step`s of travel
 HYPOTHESIS_TIE = 2.0   # [nats] peak-fit scores this close are a tie (the estimate takes the heavier cluster)
 HYPOTHESIS_STEP = 0.05  # [m] travel per unit of evidence when the filter has no global_tempering_step
+MAX_REMEMBERED = 200    # hypotheses without a cluster that are remembered
 
 
 class Hypothesis(NamedTuple):
     """pose (3,) cluster mean; score [nats] relative to the best (0 = best); weight: particle mass;
-    label: the cluster's label in the last update's labelling (HypothesisTracker.labels)."""
+    label: the cluster's label in the last update's labelling (HypothesisTracker.labels). A remembered one
+    (its cluster gone) has weight 0 and label -1."""
     pose: np.ndarray
     score: float
     weight: float
@@ -64,6 +72,7 @@ class HypothesisTracker:
 
     def reset(self):
         self.hypotheses: List[Hypothesis] = []
+        self.remembered: List[Hypothesis] = []   # hypotheses whose cluster is gone (label -1)
         self.labels = None
 
     def update(self, particles, weights, total_fit, odom_old, odom_new, travel, rng):
@@ -73,7 +82,13 @@ class HypothesisTracker:
         best score first; self.labels (N,) the cluster label of each particle."""
         labels, n = cluster_labels(particles)
         self.labels = labels
+        delta = None
+        if odom_old is not None and odom_new is not None:
+            delta = relative(np.asarray(odom_old, float), np.asarray(odom_new, float))
+        prev = self.hypotheses + self.remembered          # live ones first, then the remembered
+        moved = [h.pose if delta is None else compose(h.pose, delta) for h in prev]
         if n == 0:
+            self._remember(prev, moved, set(), 0.0)
             self.hypotheses = []
             return self.hypotheses
         stats = cluster_stats(particles, weights, labels, n)
@@ -84,12 +99,10 @@ class HypothesisTracker:
         gain = 1.0 if (odom_old is None or self.step <= 0) else min(MAX_GAIN, max(float(travel), 0.0) / self.step)
         order = np.argsort(labels, kind='stable')
         bounds = np.searchsorted(labels[order], np.arange(n + 1))
-        prev = self.hypotheses
-        delta = None
-        if odom_old is not None and odom_new is not None:
-            delta = relative(np.asarray(odom_old, float), np.asarray(odom_new, float))
-        moved = [h.pose if delta is None else compose(h.pose, delta) for h in prev]
-        level = max((h.score for h in prev), default=0.0)
+        level = max((h.score for h in self.hypotheses), default=0.0)
+        poses = np.array(moved).reshape(-1, 3)
+        matched = set()
+        inherited = []   # per cluster in out: the score it inherited (before this update's fit)
         out = []
         for c, st in enumerate(stats):
             cov = st.cov
@@ -104,15 +117,33 @@ class HypothesisTracker:
             if not np.isfinite(peak):
                 continue
             score = level
-            best_d = np.inf
-            for h, q in zip(prev, moved):
-                d = np.hypot(q[0] - st.mean[0], q[1] - st.mean[1])
-                if d <= self.match_xy and abs(wrap_angle(q[2] - st.mean[2])) <= self.match_a and d < best_d:
-                    best_d, score = d, h.score
+            if prev:
+                d = np.hypot(poses[:, 0] - st.mean[0], poses[:, 1] - st.mean[1])
+                d[(d > self.match_xy) | (np.abs(wrap_angle(poses[:, 2] - st.mean[2])) > self.match_a)] = np.inf
+                near = np.flatnonzero(np.isfinite(d))
+                matched.update(near.tolist())          # a place that is alive is not remembered
+                if near.size:
+                    score = prev[int(np.argmin(d))].score
+            inherited.append(score)
             out.append(Hypothesis(st.mean, score + gain * peak, st.weight, c))
+        shift = 0.0
         if out:
-            top = max(h.score for h in out)
+            k_top = int(np.argmax([h.score for h in out]))
+            top = out[k_top].score
+            shift = -inherited[k_top]   # the new best's old score: the remembered keep their gap to it
             out = sorted((h._replace(score=h.score - top) for h in out), key=lambda h: -h.score)
+        self._remember(prev, moved, matched, shift)
         self.hypotheses = out
         return out
+
+    def _remember(self, prev, moved, matched, shift):
+        """Remember the hypotheses of prev (poses moved by the odometry) that no cluster matched. A remembered
+        one is assumed to keep pace with the best: its score keeps its gap to the new best's score before this
+        update (+ shift), but is never above the best (0): unobserved, a lead is not kept (run n5 of session 9:
+        remembered leads revived stale places and seed 1 never converged). The MAX_REMEMBERED with the
+        largest |score| are kept (one at 0 tells little: a new cluster starts level with the best anyway)."""
+        gone = [Hypothesis(q, min(h.score + shift, 0.0), 0.0, -1) for k, (h, q) in enumerate(zip(prev, moved))
+                if k not in matched]
+        gone.sort(key=lambda h: -abs(h.score))
+        self.remembered = gone[:MAX_REMEMBERED]
 

@@ -31,9 +31,10 @@ poses injected with probability max(0, 1 - w_fast / w_slow); cluster statistics 
 
 Deviations from amcl, all deliberate: the half-cell map offset is not reproduced; weights accumulate
 between resamplings (amcl's motion model resets them to 1/N); w_avg is not divided by the particle count
-and leaves out the particles the last resampling drew at random (recovery.py), nor are the averages restarted after an injection, but they are restarted when the
-filter becomes converged (amcl seeds them once, with the likelihood of the initial cloud, so w_slow
-stays far below the tracking likelihood for minutes at alpha_slow 0.001); an update with no
+and leaves out the particles the last resampling drew at random (recovery.py), nor are the averages
+restarted after an injection, but they are restarted when the filter becomes converged (amcl seeds
+them once, with the likelihood of the initial cloud, so w_slow stays far below the tracking likelihood
+for minutes at alpha_slow 0.001); an update with no
 usable beam moves the particles but does not weight or resample them (amcl would weight every
 particle by 1, which drives w_fast down and injects random poses);
 KLD with one occupied bin keeps min_particles (amcl: max_particles); with `free_space_only` (default)
@@ -102,16 +103,17 @@ the straights (2 of 10 global runs, 0 of 5 kidnaps):
   evidence counted for little and the two modes shared the weight for 6-7 m. The gate, because a tracking
   filter is falsely lost now and then (injection probability 0.100-0.147): ungated, those episodes too
   weighed at 0.1 and the estimate left the true pose again.
-- Injection floor while lost after a kidnap (lost_injection_floor > 0; config/localization.yaml: 0.02): in a
-  lost episode that an injection began, each resampled particle is a sensor-reset pose with probability
-  at least this (amcl's max(0, 1 - w_fast / w_slow) alone stops as soon as the old cloud fits again).
-  Kidnapped 5 m along a corridor, the scans fit every along-track place until the corridor's end comes
-  into range; by then the 40 resamplings a second had let the poses injected at the kidnap die out, and
-  the filter settled on a rival. The floor alone does not make the filter lost, and its poses are not an
-  injection that holds the episode open at that resampling; their survivors can form small clusters that
-  keep it lost longer. Not after global_localization: there every resampling put a fresh cluster back at
-  the rivals the hypothesis scores had dropped (they start level with the best), and the mirror starts
-  fell wrong more often.
+- Injection floor while lost (lost_injection_floor > 0; config/localization.yaml: 0.02): in a lost
+  episode, after an injection or global_localization, each resampled particle is a sensor-reset pose
+  with probability at least this (amcl's max(0, 1 - w_fast / w_slow) alone stops as soon as the old cloud
+  fits again). Kidnapped 5 m along a corridor, the scans fit every along-track place until the corridor's
+  end comes into range; by then the 40 resamplings a second had let the poses injected at the kidnap die
+  out, and the filter settled on a rival. After global_localization the true place's particles died out
+  the same way at (3.5, 3.3) heading south, 19 nats ahead of the best rival by its scores. The floor alone
+  does not make the filter lost, and its poses are not an injection that holds the episode open at that
+  resampling; their survivors can form small clusters that keep it lost longer. A cluster the floor forms
+  where the hypothesis scores had dropped a rival inherits that rival's score (hypotheses.py): without
+  that memory it started level with the best at every resampling and the scores no longer decided.
 - Standing still (ours): with update_min_d < 0 (the course's: an update on every scan) a standing car
   resamples 40 times a second with no motion noise, so the cloud collapses by chance onto a few
   duplicates (sample impoverishment, Prob. Rob. 4.3.4) 5-10 cm off within seconds, and stays there
@@ -448,8 +450,8 @@ class AmclFilter:
         cand = self.particles[idx]
         cand_fit = fit[idx]
         w_diff = self.recovery.random_fraction
-        # lost after an injection: a floor keeps the place's rivals populated until the scans tell them apart
-        inject = max(w_diff, c.lost_injection_floor) if (self.lost and not self._global_lost) else w_diff
+        # lost: a floor keeps the place's rivals populated until the scans tell them apart
+        inject = max(w_diff, c.lost_injection_floor) if self.lost else w_diff
         rand = None
         self._lost_injection = False
         if inject > 0.0:

@@ -140,7 +140,7 @@ class ScanMatcherNode:
         self.last_scan_stamp = t
         if update.status == FALLBACK:
             s = self.odometry.stats
-            self.warn(f'match refused ({update.reason}); prediction used. {s.fallbacks} fallbacks in {s.scans} scans',
+            self.warn(f'no match ({update.reason}); prediction used. {s.fallbacks} fallbacks in {s.scans} scans',
                       'fallback')
         elif update.status in (RESET, REINITIALISED):
             self.warn(update.reason, update.status)

@@ -19,7 +19,8 @@ Per scan (`KeyframeOdometry.process`):
    the current keyframe.
 Special cases, each flagged in the returned update: the first scan (or a scan after a reset) only becomes
 the keyframe; a scan whose beam count differs from the keyframe's re-initialises the keyframe (pose
-kept; a blind one is a fallback that keeps the old keyframe); a time stamp earlier than the previous scan's (a bag loop) resets the odometry to the initial
+kept; a blind one, with fewer than min_correspondences valid readings, is a fallback that keeps the old
+keyframe); a time stamp earlier than the previous scan's (a bag loop) resets the odometry to the initial
 pose; a stamp equal to the previous one is skipped.
 """
 from dataclasses import dataclass, field
@@ -162,8 +163,9 @@ class KeyframeOdometry:
         if beams != self._keyframe.beams:
             reason = f'scan has {beams} beams, keyframe {self._keyframe.beams}: keyframe re-initialised'
             if len(points) < cfg.min_correspondences:   # a blind scan would make a useless keyframe
-                return self._fall_back(predicted_base, scan, stamp, dt, points, beams_idx,
-                                       reason.replace('re-initialised', 'kept (scan blind)'), None)
+                blind = (f'scan has {beams} beams, keyframe {self._keyframe.beams}, and {len(points)} valid '
+                         'readings: keyframe kept')
+                return self._fall_back(predicted_base, scan, stamp, dt, points, beams_idx, blind, None)
             self.stats.reinitialisations += 1
             self._accept(predicted_base, dt, matched=False)
             self._start_keyframe(scan, stamp, points, beams_idx)
