@@ -139,8 +139,8 @@ class HypothesisTracker:
     def _remember(self, prev, moved, matched, shift):
         """Remember the hypotheses of prev (poses moved by the odometry) that no cluster matched. A remembered
         one is assumed to keep pace with the best: its score keeps its gap to the new best's score before this
-        update (+ shift), but is never above the best (0): unobserved, a lead is not kept (run n5 of session 9:
-        remembered leads revived stale places and seed 1 never converged). The MAX_REMEMBERED with the
+        update (+ shift), but is never above the best (0): unobserved, a lead is not kept (kept, remembered leads
+        revived stale places: docs/BENCHMARKS.md, AMCL, session 9). The MAX_REMEMBERED with the
         largest |score| are kept (one at 0 tells little: a new cluster starts level with the best anyway)."""
         gone = [Hypothesis(q, min(h.score + shift, 0.0), 0.0, -1) for k, (h, q) in enumerate(zip(prev, moved))
                 if k not in matched]
