@@ -83,6 +83,6 @@ recovery_likelihood_power: 0.1
 # recovery off it acts only after global_localization. Real nodes (tools/eval_amcl_recovery, docs/BENCHMARKS.md,
 # AMCL, sessions 8 and 9): seed 9's kidnap alone back after 2.00-6.02 s (4 of 9 runs over 5 s) without, 2.12-4.77 s
 # (8 of 8 within 5 s) with 0.02; seed 2's global localization from (3.5, 3.3) heading south within 5 m in 2 of 6
-# runs without it after global_localization, 7 of 8 with it (and hypothesis scores that remember the rivals they
-# dropped). Global localization overall did not change: 85 % of seeds within 5 m, against 83 %.
+# runs without it after global_localization, 10 of 11 with it (and hypothesis scores that remember the rivals
+# they dropped). Global localization overall hardly changed: 87 % of seeds within 5 m, against 83 %.
 lost_injection_floor: 0.02
