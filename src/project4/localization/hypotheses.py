@@ -86,7 +86,8 @@ class HypothesisTracker:
         if odom_old is not None and odom_new is not None:
             delta = relative(np.asarray(odom_old, float), np.asarray(odom_new, float))
         prev = self.hypotheses + self.remembered          # live ones first, then the remembered
-        moved = [h.pose if delta is None else compose(h.pose, delta) for h in prev]
+        poses = np.array([h.pose for h in prev], dtype=float).reshape(-1, 3)
+        moved = poses if (delta is None or not prev) else compose(poses, delta)
         if n == 0:
             self._remember(prev, moved, set(), 0.0)
             self.hypotheses = []
@@ -100,7 +101,6 @@ class HypothesisTracker:
         order = np.argsort(labels, kind='stable')
         bounds = np.searchsorted(labels[order], np.arange(n + 1))
         level = max((h.score for h in self.hypotheses), default=0.0)
-        poses = np.array(moved).reshape(-1, 3)
         matched = set()
         inherited = []   # per cluster in out: the score it inherited (before this update's fit)
         out = []
@@ -118,8 +118,8 @@ class HypothesisTracker:
                 continue
             score = level
             if prev:
-                d = np.hypot(poses[:, 0] - st.mean[0], poses[:, 1] - st.mean[1])
-                d[(d > self.match_xy) | (np.abs(wrap_angle(poses[:, 2] - st.mean[2])) > self.match_a)] = np.inf
+                d = np.hypot(moved[:, 0] - st.mean[0], moved[:, 1] - st.mean[1])
+                d[(d > self.match_xy) | (np.abs(wrap_angle(moved[:, 2] - st.mean[2])) > self.match_a)] = np.inf
                 near = np.flatnonzero(np.isfinite(d))
                 matched.update(near.tolist())          # a place that is alive is not remembered
                 if near.size:
@@ -137,11 +137,12 @@ class HypothesisTracker:
         return out
 
     def _remember(self, prev, moved, matched, shift):
-        """Remember the hypotheses of prev (poses moved by the odometry) that no cluster matched. A remembered
-        one is assumed to keep pace with the best: its score keeps its gap to the new best's score before this
-        update (+ shift), but is never above the best (0): unobserved, a lead is not kept (kept, remembered leads
-        revived stale places: docs/BENCHMARKS.md, AMCL, session 9). The MAX_REMEMBERED with the
-        largest |score| are kept (one at 0 tells little: a new cluster starts level with the best anyway)."""
+        """Remember the hypotheses of prev (moved (K, 3): their poses moved by the odometry) that no cluster
+        matched. A remembered one is assumed to keep pace with the best: its score keeps its gap to the new
+        best's score before this update (+ shift), but is never above the best (0): unobserved, a lead is not
+        kept (kept, remembered leads revived stale places: docs/BENCHMARKS.md, AMCL, session 9). The
+        MAX_REMEMBERED with the largest |score| are kept (one at 0 tells little: a new cluster starts level
+        with the best anyway)."""
         gone = [Hypothesis(q, min(h.score + shift, 0.0), 0.0, -1) for k, (h, q) in enumerate(zip(prev, moved))
                 if k not in matched]
         gone.sort(key=lambda h: -abs(h.score))
