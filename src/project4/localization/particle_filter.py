@@ -249,6 +249,7 @@ class AmclFilter:
         self.particles = np.ascontiguousarray(particles, dtype=np.float64)
         self.weights = np.full(len(particles), 1.0 / len(particles))
         self._injected = None   # (N,) bool: particles that the last resampling drew at random
+        self._heaviest_weight = 1.0   # weight of the heaviest cluster at the last estimate
         self._lost_injection = False   # the last resampling injected with 1 - w_fast / w_slow >= global_lost_fraction
         #                                (the floor's poses do not count)
         self._odom = None
@@ -531,6 +532,10 @@ class AmclFilter:
         if self._injected is None or not self._injected.any():
             return estimate.n_clusters == 1 and self._compact(estimate)
         kept = ~self._injected
+        # the kept particles' bins lie in one cluster of all the particles, which then holds at least
+        # their share of the (equal) weights: without such a cluster they cannot form one
+        if self._heaviest_weight < np.count_nonzero(kept) / kept.size - 1e-9:
+            return False
         cl = clusters(self.particles[kept], self.weights[kept])
         return len(cl) == 1 and self._compact(cl[0])
 
@@ -550,6 +555,7 @@ class AmclFilter:
     def _compute_estimate(self):
         cl = clusters(self.particles, self.weights)
         best = cl[0]
+        self._heaviest_weight = best.weight
         hyp = self.hypotheses.hypotheses if (self.lost and self._global_lost) else []
         if hyp and self.config.global_hypothesis_margin > 0.0:
             # while lost: the cluster of the best-scored hypothesis (hypotheses.py), not the heaviest
