@@ -5,7 +5,7 @@ find_package(catkin REQUIRED)
 catkin_python_setup()
 
 # Puts the project's virtual environment first on PATH in every shell that sources the workspace,
-# so `#!/usr/bin/env python3` in scripts/ resolves to it (see README, "Set-up").
+# so `#!/usr/bin/env python3` in scripts/ resolves to it (see README, "Quick start").
 # The workspace reaches this file through a link: resolve it to find the repository (and its .venv).
 get_filename_component(PROJECT4_ROOT "${CMAKE_CURRENT_LIST_FILE}" REALPATH)
 get_filename_component(PROJECT4_ROOT "${PROJECT4_ROOT}" DIRECTORY)

@@ -9,6 +9,7 @@
   <arg name="initial_pose_a" default="0.0" doc="[rad]"/>
   <arg name="gui" default="false" doc="start rviz with the particle cloud"/>
   <arg name="odom" default="scan_matcher" doc="odometry source: scan_matcher | wheel"/>
+  <arg name="random_seed" default="-1" doc="amcl's generator (-1 = from entropy)"/>
 
   <include file="$(find project4)/launch/map_server.launch">
     <arg name="map" value="$(arg map)"/>
@@ -24,6 +25,7 @@
     <param name="initial_pose_x" value="$(arg initial_pose_x)"/>
     <param name="initial_pose_y" value="$(arg initial_pose_y)"/>
     <param name="initial_pose_a" value="$(arg initial_pose_a)"/>
+    <param name="random_seed" value="$(arg random_seed)"/>
   </node>
 
   <node if="$(arg gui)" pkg="rviz" type="rviz" name="rviz" args="-d $(find project4)/rviz/project4.rviz"/>

@@ -11,7 +11,7 @@
   <arg name="laps" default="1" doc="laps to drive before stopping"/>
   <arg name="gui" default="false" doc="start rviz"/>
   <arg name="real_time_factor" default="1.0" doc="simulated / wall time; 0 = as fast as possible"/>
-  <arg name="random_seed" default="-1" doc="-1 = from entropy (simulator and slam_main)"/>
+  <arg name="random_seed" default="-1" doc="-1 = from entropy (simulator, amcl and slam_main)"/>
   <arg name="sync_topic" default="/odom" doc="the simulator waits for the odometry (scan matcher) on this topic; '' = never"/>
   <arg name="localization" default="amcl" doc="amcl | fake (test stand-in from ground truth)"/>
 
@@ -38,6 +38,7 @@
     <param name="initial_pose_x" value="$(arg x)"/>
     <param name="initial_pose_y" value="$(arg y)"/>
     <param name="initial_pose_a" value="$(arg yaw)"/>
+    <param name="random_seed" value="$(arg random_seed)"/>
   </node>
   <node if="$(eval localization == 'fake')" pkg="project4" type="fake_localization.py" name="fake_localization"
         output="screen"/>

@@ -31,11 +31,12 @@ class SlamConfig:
     # scan matching (GMapping's hill climbing: a step in x, y or theta while the score improves, else halve)
     sigma: float = 0.05                  # [m] std of an endpoint's distance to the nearest wall, for the match score
     kernelSize: int = 2                  # the distance to a wall is capped at (kernelSize + 1) * delta [cells -> m]
+    #                                      (gmapping 1)
     lstep: float = 0.05                  # [m] initial translation step
     astep: float = 0.05                  # [rad] initial rotation step
-    iterations: int = 2                  # step halvings before the search stops (~1.2 cm / 0.7 deg; the refinement
-    #                                      below does the rest: 4 halvings did no better on the lap, nor on the
-    #                                      node's recorded runs, and cost 25 % more)
+    iterations: int = 2                  # step halvings before the search stops (gmapping 5; ~1.2 cm / 0.7 deg;
+    #                                      the refinement below does the rest: 4 halvings did no better on the
+    #                                      lap, nor on the node's recorded runs, and cost 25 % more)
     lsigma: float = 0.075                # [m] std of the endpoint distance in the particle likelihood
     ogain: float = 3.0                   # the log likelihood is divided by this (smooths the weights)
     minimumScore: float = 0.0            # a match scoring below this (mean per beam, 0..1) keeps the odometry pose
