@@ -34,7 +34,10 @@ initial_pose_a: 0.0
 gui_publish_rate: 4.0
 odom_frame_id: odom
 base_frame_id: base_link
-# ours (not the course's, not ROS amcl's; particle_filter.py). While lost after global_localization or a
+# ours (not the course's, not ROS amcl's; particle_filter.py). The offline figures in these comments count a
+# run as converged once it holds for 1 s (tools/eval_localization --hold 1; its default now holds to the end of
+# the drive, as the real-node check does, which gives less at the mirror starts: docs/BENCHMARKS.md, session 10).
+# While lost after global_localization or a
 # kidnap the scan likelihood is tempered, (prod_k pz_k)^power: the power is global_likelihood_power times
 # 1 + (metres driven) / global_anneal_distance, an update that covers more than global_tempering_step metres
 # (scans skipped by a busy node) counts in proportion, and the roughened poses climb the likelihood
