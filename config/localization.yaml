@@ -77,7 +77,8 @@ global_hypothesis_margin: 20.0
 # the kidnaps reach 0.2; no false loss of the tracking filter did (0.100-0.147). The first scans after a kidnap
 # tell the true place from the track's 180-degree mirror; at 0.02 their evidence counted for little, and the
 # two modes shared the weight for 6-7 m (docs/BENCHMARKS.md, AMCL, session 7). With this file's recovery off
-# (recovery_alpha_* 0) nothing injects, so it acts only where a launch turns recovery on.
+# (recovery_alpha_* 0) there is no kidnap injection (1 - w_fast / w_slow stays 0), so this power never engages;
+# it acts only where a launch turns recovery on.
 recovery_likelihood_power: 0.1
 # While lost (after a kidnap's injection or global_localization) each resampled particle is a random
 # (sensor-reset) pose with probability at least lost_injection_floor: amcl's 1 - w_fast / w_slow stops once the

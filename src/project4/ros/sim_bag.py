@@ -4,6 +4,7 @@ The bag holds /scan (sensor_msgs/LaserScan), /ground_truth/odom (nav_msgs/Odomet
 odometry node's /odom, as test/rostest/extended/amcl_recovery.test records them with `bag:=FILE`. The offline tools
 (tools/alias_evidence, tools/eval_localization) use it to replay a place the real nodes met.
 """
+import json
 from typing import List, NamedTuple, Optional, Tuple
 
 import numpy as np
@@ -15,6 +16,7 @@ from project4.ros.conversions import quaternion_to_yaw
 SCAN_TOPIC = '/scan'
 TRUTH_TOPIC = '/ground_truth/odom'
 ODOM_TOPIC = '/odom'
+TELEPORT_SPEED = 20.0   # [m/s] between consecutive ground-truth poses: the simulator teleported the car
 
 
 class SimDrive(NamedTuple):
@@ -27,8 +29,19 @@ class SimDrive(NamedTuple):
     odom: Optional[np.ndarray]
 
 
+def read_global_at(results_file):
+    """(x, y) [m, map frame] where amcl_recovery_check.py called global_localization (`global_at` of its
+    results JSON). Raises ValueError when the file is missing or holds no such pose."""
+    try:
+        with open(results_file, 'r', encoding='utf-8') as f:
+            return tuple(float(v) for v in json.load(f)['global_at'][:2])
+    except (OSError, ValueError, KeyError, TypeError) as e:
+        raise ValueError(f'{results_file}: no global_at from the check node ({e})') from e
+
+
 def read_sim_drive(bag_file, start_xy, travel):
-    """The scans from the car's first pass at start_xy (x, y) [m, map frame] on, for `travel` metres.
+    """The scans from the car's first pass at start_xy (x, y) [m, map frame] on, for `travel` metres or until
+    the car is teleported (/simulator/teleport: ground truth moving faster than TELEPORT_SPEED).
 
     Raises ValueError when the bag lacks either topic or the car never comes within 0.5 m of start_xy.
     """
@@ -57,7 +70,11 @@ def read_sim_drive(bag_file, start_xy, travel):
     k = int(np.flatnonzero(near <= near.min() + 0.05)[0])
     while k + 1 < len(near) and near[k + 1] < near[k]:
         k += 1
-    scans = sorted((s for s in scans if gt_t[k] <= s[0] <= gt_t[-1]), key=lambda s: s[0])
+    # the drive ends where the car was teleported (the kidnap): ground truth jumps there
+    speed = np.hypot(*np.diff(gt_p[k:, :2], axis=0).T) / np.maximum(np.diff(gt_t[k:]), 1e-9)
+    jumps = np.flatnonzero(speed > TELEPORT_SPEED)
+    end = gt_t[k + jumps[0]] if jumps.size else gt_t[-1]
+    scans = sorted((s for s in scans if gt_t[k] <= s[0] <= end), key=lambda s: s[0])
     stamps = np.array([s[0] for s in scans])
     path = _interpolate(stamps, gt_t, gt_p)
     odom = None
