@@ -171,6 +171,32 @@ def test_sensor_resetting_draws_poses_that_fit_the_scan(room, scan_sim):
     assert resetting > 0.15 and resetting > 10 * uniform
 
 
+class _Uninformative:
+    """A laser model whose scans say nothing: log p = 0 for every pose."""
+
+    def log_likelihood(self, particles, beams, laser_pose, converged):
+        return np.zeros(len(particles))
+
+
+def test_resampling_without_evidence_leaves_the_kld_sized_cloud_in_place(room):
+    # KLD-sampling sizes the set, and a low-variance draw of that size keeps a cloud of equal weights as
+    # it is. (Keeping the first `keep` of max_particles permuted draws moved a 300-particle cloud's mean
+    # by a random walk: genetic drift, the course track's along-corridor error in the full stack.)
+    cfg = _config(initial_pose_x=PATH_START[0], initial_pose_y=PATH_START[1], initial_pose_a=PATH_START[2],
+                  initial_cov_xx=0.1 ** 2, initial_cov_yy=0.1 ** 2, initial_cov_aa=0.05 ** 2,
+                  standstill_roughening_xy=0.0, standstill_roughening_a=0.0)
+    amcl = AmclFilter(room, cfg, rng=np.random.default_rng(3), laser_model=_Uninformative())
+    ranges = np.full(181, 2.0)
+    odom = np.array([1.0, 2.0, 0.5])
+    means = []
+    for _ in range(150):
+        assert amcl.update(odom, ranges, -np.pi / 2, np.pi / 180, 0.05, 10.0).resampled
+        means.append(amcl.particles[:, :2].mean(axis=0))
+    assert amcl.n_particles < cfg.max_particles // 4     # KLD: a compact cloud needs few particles
+    drift = np.hypot(*(np.array(means[1:]) - means[0]).T).max()
+    assert drift < 1e-9, drift
+
+
 def test_lost_regime_keeps_particles_until_converged(room, scan_sim):
     """After global_localization the filter is lost: global_lost_particles kept, KLD only once converged."""
     rng = np.random.default_rng(5)

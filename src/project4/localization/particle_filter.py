@@ -37,7 +37,10 @@ them once, with the likelihood of the initial cloud, so w_slow stays far below t
 for minutes at alpha_slow 0.001); an update with no
 usable beam moves the particles but does not weight or resample them (amcl would weight every
 particle by 1, which drives w_fast down and injects random poses);
-KLD with one occupied bin keeps min_particles (amcl: max_particles); with `free_space_only` (default)
+KLD with one occupied bin keeps min_particles (amcl: max_particles); the resampled set is one systematic
+(low-variance) draw of the size KLD-sampling gives (amcl draws each sample independently until the bound
+is met: on its near-uniform weights a 500-particle cloud then wanders by genetic drift, which made the
+course's corridor error); with `free_space_only` (default)
 a particle whose position is not in a free map cell gets likelihood 0: without it a particle inside a
 solid block (the course's central island is drawn filled) sees "walls everywhere", scores like the
 true pose, and global localization or a kidnapped filter settles there; and the likelihood field
@@ -479,8 +482,19 @@ class AmclFilter:
         keep = m if self.lost else adaptive_count(cand, c.kld_err, c.kld_z, c.min_particles,
                                                            c.max_particles)
         self._injected = None if rand is None else rand[:keep]
-        cand = cand[:keep]
-        cand_fit = cand_fit[:keep]
+        if keep < m:
+            # KLD-sampling sized the set from the bins of the m draws; the set itself is a systematic draw
+            # of exactly `keep`. (The first `keep` of m permuted draws vary as multinomial resampling does:
+            # on amcl's near-uniform weights that random walk carried the course's 500-particle cloud 5-8 cm
+            # along a corridor, docs/BENCHMARKS.md, session 11)
+            idx = systematic_resample(self.weights, keep, self.rng)
+            fresh, fresh_fit = self.particles[idx], fit[idx]
+            if self._injected is not None:
+                fresh[self._injected] = cand[:keep][self._injected]
+                fresh_fit[self._injected] = -np.inf
+            cand, cand_fit = fresh, fresh_fit
+        else:
+            cand, cand_fit = cand[:keep], cand_fit[:keep]
         if self.lost and (c.global_roughening_xy > 0.0 or c.global_roughening_a > 0.0):
             # roughening (Gordon et al. 1993): the duplicates of a resampled pose spread out again
             moved = cand + self.rng.standard_normal(cand.shape) * np.array(
