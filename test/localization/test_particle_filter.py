@@ -4,6 +4,7 @@ import pytest
 
 from project4.geometry import compose, relative, wrap_angle
 from project4.localization import AmclConfig, AmclFilter
+from project4.localization.recovery import RecoveryAverages
 
 PATH_START = np.array([3.2, -0.4, 0.0])   # on a circle of radius 1.4 m about (3.2, 1.0), clear of the boxes
 
@@ -195,6 +196,38 @@ def test_resampling_without_evidence_leaves_the_kld_sized_cloud_in_place(room):
     assert amcl.n_particles < cfg.max_particles // 4     # KLD: a compact cloud needs few particles
     drift = np.hypot(*(np.array(means[1:]) - means[0]).T).max()
     assert drift < 1e-9, drift
+
+
+class _SteadyInjection(RecoveryAverages):
+    """Recovery averages whose injection probability is fixed (below global_lost_fraction: not lost)."""
+
+    @property
+    def random_fraction(self):
+        return 0.05
+
+
+def test_resampling_with_injection_keeps_the_random_poses_and_draws_the_rest_systematically(room):
+    cfg = _config(initial_pose_x=PATH_START[0], initial_pose_y=PATH_START[1], initial_pose_a=PATH_START[2],
+                  initial_cov_xx=0.1 ** 2, initial_cov_yy=0.1 ** 2, initial_cov_aa=0.05 ** 2,
+                  standstill_roughening_xy=0.0, standstill_roughening_a=0.0, recovery_candidates=0)
+    amcl = AmclFilter(room, cfg, rng=np.random.default_rng(4), laser_model=_Uninformative())
+    amcl.recovery = _SteadyInjection(0.001, 0.1)
+    ranges, odom = np.full(181, 2.0), np.array([1.0, 2.0, 0.5])
+    amcl.update(odom, ranges, -np.pi / 2, np.pi / 180, 0.05, 10.0)
+    prev = amcl.particles.copy()
+    assert amcl.update(odom, ranges, -np.pi / 2, np.pi / 180, 0.05, 10.0).resampled and not amcl.lost
+    inj = amcl._injected
+    n = np.count_nonzero(~inj)
+    assert len(inj) == amcl.n_particles < cfg.max_particles   # KLD sized the set below the draws
+    assert 0.02 < inj.mean() < 0.09
+    # the others are one systematic draw of the equal-weight previous set: each old particle floor or ceil
+    # of n / len(prev) times
+    same = np.all(amcl.particles[~inj][:, None, :] == prev[None, :, :], axis=2)
+    assert same.any(axis=1).all()
+    copies = same.sum(axis=0)
+    assert copies.min() >= n // len(prev) and copies.max() <= -(-n // len(prev))
+    # the injected ones are the random poses (none repeats an old particle)
+    assert not np.all(amcl.particles[inj][:, None, :] == prev[None, :, :], axis=2).any()
 
 
 def test_lost_regime_keeps_particles_until_converged(room, scan_sim):

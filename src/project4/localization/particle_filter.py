@@ -37,10 +37,11 @@ them once, with the likelihood of the initial cloud, so w_slow stays far below t
 for minutes at alpha_slow 0.001); an update with no
 usable beam moves the particles but does not weight or resample them (amcl would weight every
 particle by 1, which drives w_fast down and injects random poses);
-KLD with one occupied bin keeps min_particles (amcl: max_particles); the resampled set is one systematic
-(low-variance) draw of the size KLD-sampling gives (amcl draws each sample independently until the bound
-is met: on its near-uniform weights a 500-particle cloud then wanders by genetic drift, which made the
-course's corridor error); with `free_space_only` (default)
+KLD with one occupied bin keeps min_particles (amcl: max_particles); the resampled set is the random
+poses injected plus one systematic (low-variance) draw, of the size KLD-sampling gives (amcl draws
+multinomially, one sample at a time, until the count exceeds the KLD bound of the bins filled so far; a
+random subset of that kind let this filter's 500-particle cloud drift on amcl's near-uniform weights);
+with `free_space_only` (default)
 a particle whose position is not in a free map cell gets likelihood 0: without it a particle inside a
 solid block (the course's central island is drawn filled) sees "walls everywhere", scores like the
 true pose, and global localization or a kidnapped filter settles there; and the likelihood field
@@ -483,16 +484,17 @@ class AmclFilter:
                                                            c.max_particles)
         self._injected = None if rand is None else rand[:keep]
         if keep < m:
-            # KLD-sampling sized the set from the bins of the m draws; the set itself is a systematic draw
-            # of exactly `keep`. (The first `keep` of m permuted draws vary as multinomial resampling does:
-            # on amcl's near-uniform weights that random walk carried the course's 500-particle cloud 5-8 cm
-            # along a corridor, docs/BENCHMARKS.md, session 11)
-            idx = systematic_resample(self.weights, keep, self.rng)
-            fresh, fresh_fit = self.particles[idx], fit[idx]
-            if self._injected is not None:
-                fresh[self._injected] = cand[:keep][self._injected]
-                fresh_fit[self._injected] = -np.inf
-            cand, cand_fit = fresh, fresh_fit
+            # KLD-sampling sized the set from the bins of the m draws; the random poses among the first `keep`
+            # stay, and one systematic draw fills the other places. (The first `keep` of m permuted draws vary
+            # nearly as much as multinomial resampling: on amcl's near-uniform weights that random walk carried
+            # the course's 500-particle cloud 5-8 cm along a corridor; docs/BENCHMARKS.md, AMCL, session 11)
+            inj = np.zeros(keep, dtype=bool) if self._injected is None else self._injected
+            idx = systematic_resample(self.weights, keep - int(np.count_nonzero(inj)), self.rng)
+            fresh = np.empty((keep, 3))
+            fresh[~inj], fresh[inj] = self.particles[idx], cand[:keep][inj]
+            cand_fit = np.full(keep, -np.inf)
+            cand_fit[~inj] = fit[idx]
+            cand = fresh
         else:
             cand, cand_fit = cand[:keep], cand_fit[:keep]
         if self.lost and (c.global_roughening_xy > 0.0 or c.global_roughening_a > 0.0):
