@@ -251,7 +251,7 @@ class AmclNode:
         # Only a scan that tf can place in time moves the clock on: a single scan stamped in the future
         # (no tf for it) must not make the next good scans look like time going backwards, whose reset
         # (tf buffer cleared, odometry reference taken again a scan or two later) loses the motion
-        # driven meanwhile (0.4 m at 0.8 m/s in test/rostest/extended/amcl_bad_input_accuracy.test).
+        # driven meanwhile (0.4 m at 0.8 m/s in amcl.test's bad-input phase).
         self.last_stamp = t
         t0 = time.perf_counter()
         try:

@@ -1,7 +1,7 @@
 """A simulated drive read back from a ROS 1 bag: the real nodes' scans with the simulator's ground truth.
 
 The bag holds /scan (sensor_msgs/LaserScan), /ground_truth/odom (nav_msgs/Odometry) and, optionally, the
-odometry node's /odom, as test/rostest/extended/amcl_recovery.test records them with `bag:=FILE`. The offline tools
+odometry node's /odom, as test/rostest/amcl_recovery.test records them with `bag:=FILE`. The offline tools
 (tools/alias_evidence, tools/eval_localization) use it to replay a place the real nodes met.
 """
 import json
