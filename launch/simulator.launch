@@ -1,5 +1,6 @@
 <launch>
-  <!-- simulator: Box2D racecar world (the /clock source) + map_server + static tf base_link -> laser.
+  <!-- simulator: Box2D racecar world (the /clock source; it also publishes the static tf base_link -> laser
+       from its laser_x/y/z parameters) + map_server.
        Topics: /scan, /wheel_encoders, /imu, /ground_truth/odom (evaluation only), /ground_truth/path,
        /simulator/collisions, /simulator/footprint; drive on /vesc/high_level/ackermann_cmd_mux/input/nav_0;
        /simulator/reset (std_srvs/Empty), /simulator/teleport (geometry_msgs/Pose2D). -->
@@ -31,9 +32,6 @@
     <param name="random_seed" value="$(arg random_seed)"/>
     <param name="sync_topic" value="$(arg sync_topic)"/>
   </node>
-
-  <node pkg="project4" type="static_transform_publisher" name="base_link_to_laser"
-        args="0.265 0 0.075 0 0 0 base_link laser"/>
 
   <node if="$(arg gui)" pkg="rviz" type="rviz" name="rviz" args="-d $(find project4)/rviz/project4.rviz"/>
 </launch>

@@ -102,3 +102,55 @@ def test_replans_after_being_pushed_off_the_path():
     assert mission.replans >= 1
     assert mission.state == State.FINISH and mission.laps_completed() == 1
     assert sim.collisions == 0
+
+
+def test_braking_gets_the_profiles_deceleration():
+    """The car ramps its speed at most at the acceleration sent: while the commanded speed falls the mission
+    sends a_decel, so the car brakes as hard as the speed profile planned (sending cmd_accel, 3 m/s^2, braked
+    25 % more weakly than the profile's 4 m/s^2)."""
+    from project4.sim.config import SimulatorConfig
+    from project4.sim.simulator import Simulator
+    config = MainConfig(laps=1)
+    grid = load_map(os.path.join(COURSE, 'mymap.yaml'))
+    mission = LapMission(config, np.random.default_rng(0))
+    assert mission.plan(RotatedMap.from_occupancy(grid)), mission.error
+    sim = Simulator(dataclasses.replace(SimulatorConfig(), initial_pose_x=config.start_x,
+                                        initial_pose_y=config.start_y, initial_pose_a=config.start_yaw,
+                                        num_beams=9), grid, np.random.default_rng(0))
+    braking = []
+    for k in range(int(40.0 * config.rate)):
+        cmd = mission.tick(sim.time, sim.pose)     # the simulator's clock, as ROS time is in the node
+        if mission.state == State.FINISH:
+            break
+        before, t0 = sim.car.speed_ref, sim.time
+        sim.command(cmd.speed, cmd.steering, cmd.acceleration)
+        sim.advance(1.0 / config.rate)
+        if cmd.speed < before:
+            braking.append((before - sim.car.speed_ref, min(before - cmd.speed, config.a_decel * (sim.time - t0))))
+    assert mission.state == State.FINISH and sim.collisions == 0
+    braking = np.array(braking)
+    assert len(braking) > 60   # more than a second of braking in the lap
+    # each tick of braking takes the car's speed set-point a_decel x (the time simulated) closer to the
+    # command, or onto it
+    np.testing.assert_allclose(braking[:, 0], braking[:, 1], atol=1e-9)
+
+
+def test_the_replan_period_counts_from_the_end_of_a_slow_planning():
+    """A detour planning that takes longer than replan_period and fails is not retried at the very next tick."""
+    import time
+    config = MainConfig(laps=1, replan_period=0.2)
+    mission = LapMission(config, np.random.default_rng(0))
+    assert mission.plan(RotatedMap.from_occupancy(load_map(os.path.join(COURSE, 'mymap.yaml'))))
+    on, ahead = mission.pursuit.point_at(5.0), mission.pursuit.point_at(5.1)
+    heading = np.arctan2(*(ahead - on)[::-1])
+    mission.tick(0.0, np.array([on[0], on[1], heading]))
+
+    def slow_failure(pose):
+        time.sleep(0.3)
+        return None
+    mission._plan_detour = slow_failure
+    off = np.array([on[0] + 1.2 * np.sin(heading), on[1] - 1.2 * np.cos(heading), heading])  # 1.2 m to the right
+    for t in (1.0, 1.3, 1.45, 1.8):             # each planning takes 0.3 s of wall time (a little more if busy)
+        mission.tick(t, off)
+    # planned at 1.0 (ends at 1.3), skipped at 1.3 (0 s after) and 1.45 (0.15 s), planned at 1.8 (0.5 s after)
+    assert mission.replans == 2

@@ -42,3 +42,22 @@ def test_beam_pz_terms_and_preference_for_true_pose():
     cand = np.array([true, true + [0.2, 0, 0], true + [0, 0.1, 0], true + [0, 0, 0.1]])
     ll = m.log_likelihood(cand, beams, np.zeros(3))
     assert np.argmax(ll) == 0 and np.all(ll[1:] < ll[0] - 0.1)
+
+
+def test_fit_is_the_mean_log_pz_that_the_recovery_and_lost_regime_use():
+    """The filter's recovery signal and lost regime take the fit as a per-beam log-likelihood: for the beam
+    model it must be mean_k log pz_k (amcl's 1 + sum pz^3 divided by the beam count told poses apart by
+    hundredths of a nat and was positive)."""
+    occ = _corridor()
+    m = BeamModel(occ, z_hit=0.8, z_short=0.1, z_max=0.05, z_rand=0.05, sigma_hit=0.1, lambda_short=0.5)
+    rmax = 8.0
+    true = np.array([1.0, 0.6, 0.0])
+    angles = np.linspace(-1.2, 1.2, 15)
+    beams = Beams(GridRayCaster(occ).cast(true[0], true[1], angles, rmax), angles, rmax)
+    cand = np.array([true, true + [1.0, 0.0, 0.0]])
+    log_p, fit = m.log_likelihood_and_fit(cand, beams, np.zeros(3))
+    np.testing.assert_allclose(log_p, m.log_likelihood(cand, beams, np.zeros(3)))
+    expected = GridRayCaster(occ, unknown_blocks=True).cast(cand[:, :1], cand[:, 1:2], angles[None, :], rmax)
+    np.testing.assert_allclose(fit, np.log(m.beam_pz(beams.ranges[None, :], expected, rmax)).mean(axis=1))
+    np.testing.assert_allclose(m.mean_log_likelihood(cand, beams, np.zeros(3)), fit)
+    assert np.all(fit < 0.0) and fit[0] > fit[1] + 1.0

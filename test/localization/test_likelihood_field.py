@@ -109,6 +109,21 @@ def test_beam_skipping_drops_beams_most_particles_disagree_with():
     assert m.last_used_beams.all()
 
 
+
+def test_beam_skipping_never_counts_an_endpoint_off_the_map_as_agreeing():
+    """amcl counts a beam's agreement only for endpoints on the map: off it the distance is
+    laser_likelihood_max_dist, which may be below beam_skip_distance."""
+    data = np.zeros((40, 40), dtype=np.int8)
+    data[:, 30] = 100                                # a wall at x in [3.0, 3.1)
+    occ = OccupancyMap(data, RES, (0.0, 0.0, 0.0))
+    m = LikelihoodFieldProbModel(occ, 0.5, 0.5, 0.2, 0.2, do_beamskip=True, beam_skip_distance=0.3,
+                                 beam_skip_threshold=0.3, beam_skip_error_threshold=0.9)
+    p = np.column_stack([np.full(50, 1.0), np.linspace(1.5, 2.5, 50), np.zeros(50)])
+    # beam 0 hits the wall; beam 1 points backwards and ends 1 m beyond the map's left edge
+    beams = Beams(np.array([2.05, 2.0]), np.array([0.0, np.pi]), 10.0)
+    m.log_likelihood(p, beams, np.zeros(3), converged=True)
+    assert list(m.last_used_beams) == [True, False]
+
 def test_rotated_map_origin():
     occ = _map()
     yaw = 0.7

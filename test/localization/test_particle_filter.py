@@ -5,6 +5,7 @@ import pytest
 from project4.geometry import compose, relative, wrap_angle
 from project4.localization import AmclConfig, AmclFilter
 from project4.localization.recovery import RecoveryAverages
+from project4.maps import OccupancyMap
 
 PATH_START = np.array([3.2, -0.4, 0.0])   # on a circle of radius 1.4 m about (3.2, 1.0), clear of the boxes
 
@@ -529,3 +530,35 @@ def test_a_lost_filter_keeps_injecting_at_lost_injection_floor(room, scan_sim, f
         agree(amcl)
         r = scan_sim.update(amcl, odom[k], true[k], rng)
         assert r.resampled and amcl.lost and injected_share(amcl) == pytest.approx(floor, abs=0.03)
+
+
+def test_selective_resampling_still_publishes_an_estimate_at_every_resampling_step(room, scan_sim):
+    """amcl's resampling step computes the clusters (and amcl publishes the pose) even when selective
+    resampling keeps the particles because N_eff is high."""
+    rng = np.random.default_rng(5)
+    true = _drive(30)
+    odom = _odometry(true, rng)
+    cfg = _config(selective_resampling=True, initial_pose_x=PATH_START[0], initial_pose_y=PATH_START[1],
+                  initial_pose_a=PATH_START[2], initial_cov_xx=0.05 ** 2, initial_cov_yy=0.05 ** 2,
+                  initial_cov_aa=0.05 ** 2)
+    amcl = AmclFilter(room, cfg, rng=np.random.default_rng(2))
+    results = [scan_sim.update(amcl, odom[k], true[k], rng) for k in range(len(true))]
+    assert all(r.updated for r in results)
+    assert any(not r.resampled for r in results[1:])    # selective resampling kept the particles sometimes
+    assert all(r.estimate is not None for r in results)
+    last = results[-1].estimate
+    assert np.hypot(*(last.pose[:2] - compose(amcl.map_to_odom(odom[-1]), odom[-1])[:2])) < 1e-9
+
+
+def test_set_map_with_a_bad_pose_leaves_the_filter_as_it_was(room):
+    amcl = AmclFilter(room, _config(initial_pose_x=PATH_START[0], initial_pose_y=PATH_START[1]),
+                      rng=np.random.default_rng(0))
+    before = amcl.particles.copy()
+    other = OccupancyMap(room.data.copy(), room.resolution, room.origin)
+    for mean, cov in (([np.nan, 0.0, 0.0], np.eye(3)), ([0.0, 0.0, 0.0], -np.eye(3))):
+        with pytest.raises(ValueError):
+            amcl.set_map(other, mean, cov)
+        assert amcl.map is room
+        np.testing.assert_array_equal(amcl.particles, before)
+    amcl.set_map(other, [1.0, 1.0, 0.0], 0.01 * np.eye(3))
+    assert amcl.map is other and np.hypot(*(amcl.particles[:, :2].mean(axis=0) - 1.0)) < 0.05

@@ -6,7 +6,7 @@ from project4.geometry import compose
 from project4.mapping import scan_correlation as sc
 from project4.mapping.log_odds_grid import LogOddsGrid
 from project4.mapping.simulated_lap import simulate_lap
-from project4.mapping.slam import ParticleSlam, SlamInputError
+from project4.mapping.slam import ParticleSlam, SlamInputError, SlamTimeJump
 from project4.mapping.slam_config import SlamConfig
 
 
@@ -139,8 +139,11 @@ def test_bad_input_raises_clear_errors(lap):
     args = (log.angles, log.range_min, log.range_max)
     assert slam.process_scan(log.odom_poses[0], log.ranges[0], *args, 10.0)
     assert not slam.process_scan(log.odom_poses[0], log.ranges[0], *args, 10.1)    # did not move: skipped
-    with pytest.raises(SlamInputError, match='backwards'):
-        slam.process_scan(log.odom_poses[1], log.ranges[1], *args, 9.0)
+    with pytest.raises(SlamInputError, match='backwards') as jitter:
+        slam.process_scan(log.odom_poses[1], log.ranges[1], *args, 9.5)
+    assert not isinstance(jitter.value, SlamTimeJump)
+    with pytest.raises(SlamTimeJump, match='backwards'):                          # a bag looping
+        slam.process_scan(log.odom_poses[1], log.ranges[1], *args, 8.0)
     with pytest.raises(SlamInputError, match='not finite'):
         slam.process_scan([np.nan, 0, 0], log.ranges[1], *args, 11.0)
     with pytest.raises(SlamInputError, match='ranges'):

@@ -266,6 +266,13 @@ def test_save_map_round_trip(tmp_path):
     np.testing.assert_array_equal(img[3], [0, 0, 0, 0, 0])
 
 
+
+def test_save_map_keeps_every_digit_of_a_far_origin(tmp_path):
+    """A map in UTM-scale coordinates reads back at the same place (6 significant digits moved it 0.33 m)."""
+    far = OccupancyMap(sample_map().data, 0.05, (412345.67, -1234.5625, 0.123456789))
+    loaded = load_map(save_map(far, str(tmp_path / 'far')))
+    assert loaded.origin == far.origin and loaded.resolution == far.resolution
+
 def test_save_map_failing_write_leaves_no_partial_file(tmp_path, monkeypatch):
     old = sample_map()
     save_map(old, str(tmp_path / 'm'))

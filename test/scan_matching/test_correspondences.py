@@ -48,3 +48,29 @@ def test_projection_search_agrees_with_kd_tree():
     both = np.intersect1d(qi_p, qi_k)
     same = np.mean(rj_p[np.searchsorted(qi_p, both)] == rj_k[np.searchsorted(qi_k, both)])
     assert same > 0.9
+
+
+def test_projection_search_on_full_circle_scans_from_any_angle_min():
+    """A 360-degree lidar's scan may run 0 ... 2 pi, -pi ... pi or clockwise: the projection search finds
+    the same pairs as the k-d tree, across the seam too."""
+    rng = np.random.default_rng(6)
+    for angle_min, increment in ((0.0, 2 * np.pi / 720), (-np.pi, 2 * np.pi / 720), (np.pi, -2 * np.pi / 720)):
+        angles = angle_min + increment * np.arange(720)
+        ranges = 3.0 + 0.5 * np.sin(3 * angles)
+        pts = np.column_stack([ranges * np.cos(angles), ranges * np.sin(angles)])
+        ref = build_reference(pts, np.arange(len(pts)), angles, window=6)
+        query = pts + rng.normal(0, 0.01, pts.shape)
+        qi_p, rj_p = find_correspondences(ref, query, 0.3, projection=True)
+        qi_k, rj_k = find_correspondences(ref, query, 0.3, projection=False)
+        assert len(qi_p) == len(qi_k) == len(query)
+        assert np.mean(rj_p == rj_k) > 0.95
+
+
+def test_projection_search_sends_a_point_behind_a_270_degree_scan_to_the_nearer_end():
+    angles = np.linspace(-2.356, 2.356, 1081)
+    pts = np.column_stack([2.0 * np.cos(angles), 2.0 * np.sin(angles)])     # a circle of radius 2
+    ref = build_reference(pts, np.arange(len(pts)), angles, window=6)
+    near_first = np.array([[2.0 * np.cos(-2.40), 2.0 * np.sin(-2.40)]])       # just past the first beam
+    near_last = np.array([[2.0 * np.cos(2.40), 2.0 * np.sin(2.40)]])          # just past the last beam
+    assert find_correspondences(ref, near_first, 0.2)[1][0] < 10
+    assert find_correspondences(ref, near_last, 0.2)[1][0] > 1070

@@ -3,13 +3,14 @@
 `MainConfig` holds every parameter of the `slam_main` node (the course's names margin, K, MaxStep,
 waypoint_margin and their defaults). `LapMission` plans the circuit once (PATH_PLANNING), then at each tick
 turns the current pose into a drive command (RUNNING): pure pursuit on the closed path, laps counted by
-the distance driven along it (a lap = back past the start after every waypoint in order), a stop planned at
+the distance driven along it (a lap = one path length of progress past the start), a stop planned at
 the start after the last lap, then FINISH (speed 0, for good). When the car is farther than
 `replan_distance` from the path it plans an RRT detour from its pose back to the path `rejoin_distance`
 ahead (2x, 3x if that fails; at most once per replan_period, lost_speed meanwhile) and follows that
 until it is back. `PoseExtrapolator` composes AMCL's last pose with odometry.
 """
 import enum
+import time
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -53,7 +54,7 @@ class MainConfig:
     a_lat_max: float = 4.0          # [m/s^2]
     a_accel: float = 3.0
     a_decel: float = 4.0
-    cmd_accel: float = 3.0          # [m/s^2] AckermannDrive.acceleration sent (the car's speed ramp)
+    cmd_accel: float = 3.0          # [m/s^2] AckermannDrive.acceleration sent while not braking (then a_decel)
     lookahead_min: float = 0.6      # [m] pure pursuit
     lookahead_gain: float = 0.35    # [s]
     lookahead_max: float = 2.5      # [m]
@@ -63,7 +64,7 @@ class MainConfig:
     replan_distance: float = 0.8    # [m] farther from the path than this: plan a detour
     rejoin_distance: float = 3.0    # [m] the detour rejoins the path this far ahead (or 2x, 3x)
     finish_overshoot: float = 0.5   # [m] the car stops this far past the start after the last lap
-    replan_period: float = 0.5      # [s] at most one detour planning per period
+    replan_period: float = 0.5      # [s] between the end of one detour planning and the next
     lost_speed: float = 1.0         # [m/s] speed limit while off the path without a detour
     pose_timeout: float = 1.0       # [s] no AMCL pose for this long: stop and wait
     odom_frame: str = 'odom'
@@ -176,6 +177,8 @@ class LapMission:
         self.replans = 0
         self._last_pose = None
         self._speed = 0.0
+        self._ramp = (0.0, 0.0, 0.0, None)   # the car's speed set-point [m/s] as the commands ramp it, the
+        #                                      last command's speed [m/s] and acceleration [m/s^2], its time [s]
         self._last_replan = -np.inf
         self.rot = None
 
@@ -231,7 +234,7 @@ class LapMission:
         if self.state != State.RUNNING:
             return stop
         if pose is None or not np.isfinite(pose).all():
-            return stop
+            return Drive(0.0, 0.0, self._ramp_limit(t, 0.0))
         pose = np.asarray(pose, dtype=float)
         if self.start_time is None:
             self.start_time = self.lap_start = t
@@ -254,8 +257,10 @@ class LapMission:
         cmd = self.pursuit.command(pose, self._speed, remaining=remaining)
         off_path = cmd.lateral_error > self.config.replan_distance
         if self.detour is None and off_path and t - self._last_replan >= self.config.replan_period:
-            self._last_replan = t
+            started = time.perf_counter()
             self.detour = self._plan_detour(pose)
+            # the period counts from the end of planning: a slow failed attempt must not be retried at once
+            self._last_replan = t + (time.perf_counter() - started)
             self.replans += 1
         if self.detour is None and off_path:
             cmd = replace(cmd, speed=min(cmd.speed, self.config.lost_speed))
@@ -266,7 +271,21 @@ class LapMission:
             else:
                 cmd = dcmd
         self._speed = cmd.speed
-        return Drive(cmd.speed, cmd.steering, self.config.cmd_accel)
+        return Drive(cmd.speed, cmd.steering, self._ramp_limit(t, cmd.speed))
+
+    def _ramp_limit(self, t, speed):
+        """AckermannDrive.acceleration [m/s^2] for a command of `speed` [m/s] at time t [s]. The car ramps its
+        speed set-point towards the command at most at the acceleration sent: while the set-point (followed
+        here as the previous commands ramped it) is above the command it gets the profile's a_decel, else
+        cmd_accel."""
+        c = self.config
+        ref, last_speed, last_accel, t_ref = self._ramp
+        if t_ref is not None and t > t_ref:
+            step = last_accel * (t - t_ref)
+            ref += min(max(last_speed - ref, -step), step)
+        accel = c.a_decel if speed < ref else c.cmd_accel
+        self._ramp = (ref, speed, accel, t)
+        return accel
 
     def result(self):
         """Summary dict: state, error, laps_completed, lap_times_s, distance_m, planning_time_s, replans."""

@@ -8,7 +8,8 @@ d = z - z*:
        + z_max                                               if z == range_max
        + z_rand / range_max                                  if z < range_max
 and the beams combine as amcl does: p = 1 + sum_k pz_k^3. NaN readings count as max-range readings.
-Returns log p (N,). Costs one ray cast per particle x beam: slower than the likelihood field.
+Returns log p (N,), and as the fit the mean log pz over the beams. Costs one ray cast per particle x beam:
+slower than the likelihood field.
 """
 import numpy as np
 
@@ -43,6 +44,20 @@ class BeamModel:
         return pz
 
     def log_likelihood(self, particles, beams, laser_pose, converged=False):
+        return self.log_likelihood_and_fit(particles, beams, laser_pose, converged, fit=False)[0]
+
+    def log_likelihood_and_fit(self, particles, beams, laser_pose, converged=False, fit=True):
+        """(log p (N,), fit (N,) or None): fit = mean over the beams of log pz_k, the per-beam log-likelihood
+        the filter's recovery signal and lost regime use (as the likelihood field's)."""
+        pz = self._pz(particles, beams, laser_pose)
+        return np.log1p((pz ** 3).sum(axis=1)), (np.log(pz).mean(axis=1) if fit else None)
+
+    def mean_log_likelihood(self, particles, beams, laser_pose):
+        """(N,) the fit alone."""
+        return np.log(self._pz(particles, beams, laser_pose)).mean(axis=1)
+
+    def _pz(self, particles, beams, laser_pose):
+        """(N, B) pz of every beam from every particle's laser pose."""
         p = np.asarray(particles, dtype=np.float64)
         lp = np.asarray(laser_pose, dtype=np.float64)
         c, s = np.cos(p[:, 2]), np.sin(p[:, 2])
@@ -50,5 +65,4 @@ class BeamModel:
         ly = p[:, 1] + s * lp[0] + c * lp[1]
         angles = (p[:, 2] + lp[2])[:, None] + beams.bearings[None, :]
         expected = self.caster.cast(lx[:, None], ly[:, None], angles, beams.range_max)
-        pz = self.beam_pz(beams.ranges[None, :], expected, beams.range_max)
-        return np.log1p((pz ** 3).sum(axis=1))
+        return self.beam_pz(beams.ranges[None, :], expected, beams.range_max)

@@ -58,3 +58,21 @@ def select_beams(ranges, angle_min, angle_increment, range_min, range_max, max_b
         sel[sel > rmax] = rmax          # inf and beyond-max readings are max-range readings
     bearings = float(angle_min) + float(angle_increment) * idx
     return Beams(sel, bearings.astype(np.float64), rmax)
+
+
+def scan_problem(n_ranges, angle_min, angle_max, angle_increment):
+    """Why a LaserScan with n_ranges readings and these angles [rad] cannot be used, or None if it can.
+
+    Unusable: no readings, a non-finite angle, or a range count that differs by more than one from the
+    count the angles span ((angle_max - angle_min) / angle_increment + 1; a zero increment spans nothing).
+    """
+    if n_ranges == 0:
+        return 'empty scan'
+    if not np.all(np.isfinite([angle_min, angle_max, angle_increment])):
+        return (f'scan angles not finite (angle_min {angle_min}, angle_max {angle_max}, '
+                f'angle_increment {angle_increment})')
+    if angle_increment != 0.0:
+        spanned = int(round((angle_max - angle_min) / angle_increment)) + 1
+        if abs(spanned - n_ranges) > 1:
+            return f'scan has {n_ranges} ranges but its angles span {spanned} beams'
+    return None

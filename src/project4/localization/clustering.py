@@ -3,7 +3,8 @@
 Two occupied bins are connected when their indices differ by at most 1 in x, y and yaw (26
 neighbours), yaw bins wrapping around (+pi next to -pi). Each cluster gets its total weight, the
 weighted mean of x, y, the circular weighted mean of yaw, and the covariance: the weighted 2x2
-(x, y) covariance and the circular yaw variance -2 ln R (R the mean resultant length), as amcl.
+(x, y) covariance and the circular yaw variance -2 ln R (R the mean resultant length of the normalized
+weights; amcl takes R from the cluster's unnormalized sums, which inflates the variance by -2 ln(weight)).
 """
 from typing import NamedTuple
 

@@ -249,7 +249,9 @@ class LikelihoodFieldProbModel(LikelihoodFieldModel):
         self.beam_skip_distance = float(beam_skip_distance)
         self.beam_skip_threshold = float(beam_skip_threshold)
         self.beam_skip_error_threshold = float(beam_skip_error_threshold)
-        self._near = (self.distance < self.beam_skip_distance).ravel()
+        near = self.distance < self.beam_skip_distance
+        near[[0, -1], :] = near[:, [0, -1]] = False   # an endpoint off the map never agrees (amcl)
+        self._near = near.ravel()
         self.last_used_beams = None   # (B_valid,) bool mask of the last update (diagnostics)
 
     @classmethod

@@ -19,7 +19,8 @@ Python API (what a replay or the ROS node uses)::
     #   ranges (n,) [m] (NaN/inf allowed), angles [rad] in the laser frame, laser_pose (3,) in base_link
     #   r.updated: the filter ran (motion since the last update exceeded update_min_d / update_min_a,
     #   or a no-motion update was requested); r.resampled; r.estimate (Estimate or None): the new pose
-    #   estimate when amcl would publish one (after resampling, or the first update)
+    #   estimate when amcl would publish one (after a resampling step, even one that selective_resampling
+    #   skipped, or the first update)
     f.estimate            # Estimate(pose (3,), cov (3, 3), weight, n_clusters): heaviest cluster
     f.map_to_odom(odom_pose)  # (3,) the map->odom transform that puts odom_pose at the estimate
     f.particles, f.weights    # (N, 3), (N,) normalized
@@ -212,16 +213,25 @@ class AmclFilter:
 
     # -- set-up -----------------------------------------------------------------------------------
     def set_map(self, occupancy_map, mean=None, cov=None):
-        """Use a new map (distance field, free space) and re-initialize around mean/cov (default: config)."""
-        self.map = occupancy_map
-        self.laser_model = self._laser_model_override or make_laser_model(occupancy_map, self.config)
-        self.free_space = FreeSpaceSampler(occupancy_map)
+        """Use a new map (distance field, free space) and re-initialize around mean/cov (default: config).
+
+        A bad mean/cov or a map without free space raises ValueError and leaves the filter as it was.
+        (A laser_model passed to the constructor stays: it was built for the map it was given.)
+        """
+        particles = self._initial_cloud(self.config.initial_pose if mean is None else mean,
+                                        self.config.initial_cov if cov is None else cov)
+        free_space = FreeSpaceSampler(occupancy_map)
+        laser_model = self._laser_model_override or make_laser_model(occupancy_map, self.config)
+        self.map, self.laser_model, self.free_space = occupancy_map, laser_model, free_space
         self.recovery = RecoveryAverages(self.config.recovery_alpha_slow, self.config.recovery_alpha_fast)
-        self.initialize(self.config.initial_pose if mean is None else mean,
-                        self.config.initial_cov if cov is None else cov)
+        self._set_particles(particles)
 
     def initialize(self, mean, cov):
         """max_particles drawn from N(mean (3,), cov (3, 3)); the next update takes its odom as reference."""
+        self._set_particles(self._initial_cloud(mean, cov))
+
+    def _initial_cloud(self, mean, cov):
+        """(max_particles, 3) poses drawn from N(mean, cov); ValueError for a non-finite mean or a bad cov."""
         mean = np.asarray(mean, dtype=float)
         cov = np.asarray(cov, dtype=float)
         if mean.shape != (3,) or not np.all(np.isfinite(mean)):
@@ -236,7 +246,7 @@ class AmclFilter:
         z = self.rng.standard_normal((n, 3)) * np.sqrt(np.clip(vals, 0.0, None))
         p = mean + z @ vecs.T
         p[:, 2] = wrap_angle(p[:, 2])
-        self._set_particles(p)
+        return p
 
     def global_localization(self):
         """max(global_particles, max_particles) poses uniform over the map's free space (amcl's service).
@@ -336,11 +346,14 @@ class AmclFilter:
         self._weigh(log_p, fit)
         if self.lost and self._global_lost and self.config.global_hypothesis_margin > 0.0:
             self._prune_hypotheses(fit * n_beams, odom_old, odom)
-        resampled = False
+        resampled = stepped = False
         self._resample_count += 1
         if self._resample_count % self.config.resample_interval == 0:
+            # amcl's resampling step; with selective_resampling it may keep the particles (N_eff high), but
+            # it still refreshes the cluster statistics and amcl publishes that pose
             resampled = self._resample(beams, laser_pose, fit)
-        estimate = self._refresh_estimate() if (resampled or first) else None
+            stepped = True
+        estimate = self._refresh_estimate() if (stepped or first) else None
         if resampled and self.lost and not self._lost_injection and self._one_compact_hypothesis(estimate):
             # one hypothesis left: back to the laser model's weighting. The tempered weighting spreads
             # that mode ~1/sqrt(power) times wider than its posterior, so waiting for `converged`
@@ -399,7 +412,7 @@ class AmclFilter:
             log_p = None
         elif hasattr(model, 'log_likelihood_and_fit'):
             log_p, fit = model.log_likelihood_and_fit(particles, beams, laser_pose, converged)
-        else:   # beam model: its log p is already a product over the beams
+        else:   # a model with log_likelihood only: its log p per beam stands in for the fit
             log_p = model.log_likelihood(particles, beams, laser_pose, converged)
             fit = log_p / max(1, beams.n_valid)
         if lost and power > 0.0:
@@ -448,6 +461,7 @@ class AmclFilter:
         c = self.config
         n = self.n_particles
         if c.selective_resampling and effective_sample_size(self.weights) > 0.5 * n:
+            self._injected = None   # weighed once now: from the next update they count as tracked
             return False
         m = max(c.max_particles, self._lost_particles) if self.lost else c.max_particles
         idx = systematic_resample(self.weights, m, self.rng)

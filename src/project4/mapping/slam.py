@@ -71,6 +71,14 @@ class SlamInputError(ValueError):
     """A scan or odometry pose that cannot be used (wrong sizes, NaN pose, time going backwards)."""
 
 
+class SlamTimeJump(SlamInputError):
+    """Time went back by more than TIME_JUMP_BACK: a new timeline (a bag looping, a restarted simulation).
+    The scans that follow belong to another run; the caller may start mapping again."""
+
+
+TIME_JUMP_BACK = 1.0   # [s] a scan this much older than the last one starts a new timeline (SlamTimeJump)
+
+
 MATCH_RANGE_MARGIN = 1.0   # [m] match only endpoints this much closer than maxUrange
 NORMAL_SPAN = 0.0087       # [rad] half the angular span of the chord that gives a scan point's normal (~0.5 deg)
 MIN_STD = np.array([0.002, 0.002, 0.002])  # [m, m, rad] floor of the motion noise (no zero-width prior)
@@ -334,7 +342,8 @@ class ParticleSlam:
             raise SlamInputError(f'odometry pose is not finite: {odom_pose}')
         stamp = float(stamp)
         if self.last_scan_stamp is not None and stamp < self.last_scan_stamp:
-            raise SlamInputError(f'time went backwards: scan at {stamp:.3f} s after one at {self.last_scan_stamp:.3f} s')
+            error = SlamTimeJump if stamp < self.last_scan_stamp - TIME_JUMP_BACK else SlamInputError
+            raise error(f'time went backwards: scan at {stamp:.3f} s after one at {self.last_scan_stamp:.3f} s')
         pts, hit, match, normals, fine, fine_normals = self.scan_points(ranges, angles, range_min, range_max)
         self.last_scan_stamp = stamp
 

@@ -167,8 +167,9 @@ def save_map(occupancy_map, basename, occupied_thresh=0.65, free_thresh=0.196):
     header = f'P5\n# CREATOR: project4 map_saver {occupancy_map.resolution:.3f} m/pix\n{img.shape[1]} {img.shape[0]}\n255\n'
     _atomic_write(pgm_path, lambda f: (f.write(header.encode('ascii')), f.write(img.tobytes())))
     x, y, yaw = occupancy_map.origin
-    text = (f'image: {os.path.basename(pgm_path)}\nresolution: {occupancy_map.resolution:g}\n'
-            f'origin: [{x:g}, {y:g}, {yaw:g}]\nnegate: 0\noccupied_thresh: {occupied_thresh:g}\n'
-            f'free_thresh: {free_thresh:g}\n')
+    # repr: the shortest text that reads back as the same float (%g kept 6 digits: a UTM origin moved metres)
+    text = (f'image: {os.path.basename(pgm_path)}\nresolution: {float(occupancy_map.resolution)!r}\n'
+            f'origin: [{float(x)!r}, {float(y)!r}, {float(yaw)!r}]\nnegate: 0\n'
+            f'occupied_thresh: {occupied_thresh:g}\nfree_thresh: {free_thresh:g}\n')
     _atomic_write(yaml_path, lambda f: f.write(text.encode('ascii')))
     return yaml_path

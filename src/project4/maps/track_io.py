@@ -31,8 +31,8 @@ def save_track(occupancy_map, yaml_path, image_path=None, extra=None, occupied_t
     image_dir = os.path.dirname(os.path.abspath(image_path))
     image_name = os.path.basename(image_path) if image_dir == yaml_dir else os.path.abspath(image_path)
     x, y, yaw = occupancy_map.origin
-    lines = [f'image: {image_name}', f'resolution: {occupancy_map.resolution:g}',
-             f'origin: [{x:.6g}, {y:.6g}, {yaw:.6g}]', 'negate: 0',
+    lines = [f'image: {image_name}', f'resolution: {float(occupancy_map.resolution)!r}',
+             f'origin: [{float(x)!r}, {float(y)!r}, {float(yaw)!r}]', 'negate: 0',   # repr: reads back exactly
              f'occupied_thresh: {occupied_thresh:g}', f'free_thresh: {free_thresh:g}']
     for key, value in (extra or {}).items():
         lines.append(yaml.safe_dump({key: _plain(value)}, default_flow_style=True, width=1000).strip()[1:-1])

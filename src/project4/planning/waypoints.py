@@ -6,15 +6,16 @@ Method (all on the course's rotated matrix, `RotatedMap`, i along x, j along y):
    `speckle_area` (SLAM noise) are dropped. The clearance D (distance transform [m]) of the free space follows.
 2. The drivable set is {D >= r}, r = min(min_clearance, 0.95 D(start)). The start must lie inside the map on a
    free cell with D >= min_start_clearance, else `WaypointError`.
-3. A cut: the line through the start across the heading, walked both ways until it meets a *major* obstacle
-   component of the non-drivable set (the one holding the map border, or one of area >= island_area, or the
-   largest inner one); minor components (boxes, specks) are crossed. Both ends on the same component means the
-   start is not on a loop around an obstacle: `WaypointError`.
-4. The cut is removed from the drivable set and Dijkstra (8-connected) runs from just ahead of the start to
-   just behind it. Any such path, closed through the start, is a loop that separates the two components the
-   cut joins, i.e. a circuit around an obstacle, driven in the direction the car faces. The cost per metre is
-   (c_sat / min(D, c_sat))^2 with c_sat = waypoint_margin * res: a ridge-following of the clearance up to
-   c_sat (the course's waypoint_margin, 24 px = 1.2 m), plain shortest path where the space is wider.
+3. Islands: the components of the non-drivable set other than the one holding the map border (the largest,
+   and up to max_islands - 1 more of area >= island_area). None: `WaypointError`. From each island's deepest
+   point a ray points away from the start.
+4. A short bar (`start_bar`) across the start closes the way back, and Dijkstra (8-connected) runs from just
+   ahead of the start to just behind it over the drivable cells x one bit per ray; an edge that crosses a ray
+   flips its bit. A path that ends with every bit set crossed each ray an odd number of times: it goes around
+   every island (a circuit, driven in the direction the car faces); if there is none, the cheapest one around
+   the largest island. The cost per metre is (c_sat / min(D, c_sat))^2 with c_sat = waypoint_margin * res: a
+   ridge-following of the clearance up to c_sat (the course's waypoint_margin, 24 px = 1.2 m), plain
+   shortest path where the space is wider.
    No path: `WaypointError` (the room map ends here).
 5. The loop is smoothed (smoothing.smooth_closed_path: an elastic band keeping `path_clearance` and
    `kappa_max`, so that a car-like planner can follow it), and waypoints are placed where the integral of

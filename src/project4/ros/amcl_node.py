@@ -4,7 +4,9 @@ Subscribes
   scan (sensor_msgs/LaserScan); initialpose (geometry_msgs/PoseWithCovarianceStamped);
   map (nav_msgs/OccupancyGrid) when ~use_map_topic (else the map comes from the `static_map` service).
 Publishes
-  amcl_pose (geometry_msgs/PoseWithCovarianceStamped, frame ~global_frame_id, latched);
+  amcl_pose (geometry_msgs/PoseWithCovarianceStamped, frame ~global_frame_id, latched): the heaviest
+    cluster's weighted mean and its covariance (ROS amcl reports the whole set's covariance, which a
+    multi-modal cloud makes large; the cluster's describes the pose published);
   particlecloud (geometry_msgs/PoseArray, at most ~gui_publish_rate Hz, latched);
   tf ~global_frame_id -> ~odom_frame_id, stamped scan time + ~transform_tolerance (~tf_broadcast).
 Services
@@ -13,11 +15,11 @@ Needs tf ~odom_frame_id -> ~base_frame_id at each scan's stamp (waits up to 0.3 
 the scan's frame. Parameters: project4.localization.AmclConfig (ROS amcl's names and defaults); an
 unknown model type or an impossible value stops the node at start with one clear line.
 
-Bad input never kills the node: NaN-only or empty scans, a changing number of ranges, a missing tf and
-time going backwards (a bag looping: the tf buffer is cleared and the odometry reference reset) each
-give a throttled warning, and the scan is skipped or used as far as it is valid. "Backwards" is judged
-against the latest scan whose odom tf was found, so one scan stamped in the future without tf does not
-reset the filter.
+Bad input never kills the node: NaN-only or empty scans, a changing number of ranges, non-finite angles, a
+missing tf and time going backwards (a bag looping: the tf buffer is cleared and the odometry reference
+reset) each give a throttled warning, and the scan is skipped or used as far as it is valid. "Backwards" is
+judged against the latest scan whose odom tf was found, so one scan stamped in the future without tf does
+not reset the filter.
 
 Diagnostics (ours): with the environment variable P4_AMCL_TRACE=FILE the node appends one CSV line per
 filter update to FILE (TRACE_FIELDS: wall clock, scan stamp and ROS time [s], update duration [ms],
@@ -36,7 +38,8 @@ from nav_msgs.srv import GetMap, SetMap, SetMapResponse
 from sensor_msgs.msg import LaserScan
 from std_srvs.srv import Empty, EmptyResponse
 
-from project4.localization import AmclConfig, AmclFilter
+from project4.geometry import compose, relative
+from project4.localization import AmclConfig, AmclFilter, scan_problem
 from project4.ros.conversions import (array_to_pose, array_to_transform, covariance_3x3_to_6x6,
                                       covariance_6x6_to_3x3, msg_to_occupancy_map, pose_to_array)
 from project4.ros.params import load_config_or_exit
@@ -158,17 +161,26 @@ class AmclNode:
         return np.array(vals[:3]), np.diag(vals[3:])
 
     # -- callbacks ----------------------------------------------------------------------------------
-    def on_initial_pose(self, msg):
+    def pose_from(self, msg):
+        """(mean (3,), cov (3, 3)) of a PoseWithCovarianceStamped in the global frame, moved on to now by the
+        odometry since its stamp; None (with a warning) for another frame or NaN values."""
         frame = msg.header.frame_id.strip('/')
         if frame and frame != self.config.global_frame_id:
             rospy.logwarn(f'amcl: ignoring initial pose in frame {frame!r}; it must be in '
                           f'{self.config.global_frame_id!r}')
-            return
+            return None
         mean = pose_to_array(msg.pose.pose)
         cov = covariance_6x6_to_3x3(msg.pose.covariance)
         if not (np.all(np.isfinite(mean)) and np.all(np.isfinite(cov))):
             rospy.logwarn('amcl: ignoring an initial pose with NaN values')
+            return None
+        return self.moved_since(mean, msg.header.stamp), cov
+
+    def on_initial_pose(self, msg):
+        pose = self.pose_from(msg)
+        if pose is None:
             return
+        mean, cov = pose
         rospy.loginfo(f'amcl: setting pose: {mean[0]:.3f} {mean[1]:.3f} {mean[2]:.3f}')
         with self.lock:
             if self.filter is None:
@@ -178,6 +190,19 @@ class AmclNode:
                 self.filter.initialize(mean, cov)
             except ValueError as e:
                 rospy.logwarn(f'amcl: ignoring initial pose: {e}')
+
+    def moved_since(self, pose, stamp):
+        """pose (3,) of base_link at `stamp` (map frame) moved on by the odometry since then (as amcl does for
+        an initial pose from the past); unchanged for a zero stamp or without the tf."""
+        if stamp.is_zero():
+            return pose
+        c = self.config
+        then, error = lookup_pose(self.tf_buffer, c.odom_frame_id, c.base_frame_id, stamp, TF_TIMEOUT)
+        now, _ = lookup_pose(self.tf_buffer, c.odom_frame_id, c.base_frame_id, rospy.Time(0), 0.0)
+        if then is None or now is None:
+            rospy.logwarn(f'amcl: initial pose taken as it is: no odometry since its stamp ({error})')
+            return pose
+        return compose(pose, relative(then, now))
 
     def on_global_localization(self, _req):
         with self.lock:
@@ -193,9 +218,8 @@ class AmclNode:
         return EmptyResponse()
 
     def on_set_map(self, req):
-        mean = pose_to_array(req.initial_pose.pose.pose)
-        cov = covariance_6x6_to_3x3(req.initial_pose.pose.covariance)
-        ok = self.handle_map(req.map, mean, cov)
+        pose = self.pose_from(req.initial_pose)
+        ok = pose is not None and self.handle_map(req.map, *pose)
         return SetMapResponse(success=bool(ok))
 
     def lookup(self, target, source, stamp, timeout):
@@ -226,15 +250,10 @@ class AmclNode:
             self.last_cloud_time = None
             self.last_stamp = t     # the new timeline starts here, whether or not this scan can be used
         n = len(msg.ranges)
-        if n == 0:
-            rospy.logwarn_throttle(WARN_PERIOD, 'amcl: empty scan ignored')
+        problem = scan_problem(n, msg.angle_min, msg.angle_max, msg.angle_increment)
+        if problem is not None:
+            rospy.logwarn_throttle(WARN_PERIOD, f'amcl: {problem}; scan ignored')
             return
-        if msg.angle_increment != 0.0:
-            spanned = int(round((msg.angle_max - msg.angle_min) / msg.angle_increment)) + 1
-            if abs(spanned - n) > 1:
-                rospy.logwarn_throttle(WARN_PERIOD, f'amcl: scan has {n} ranges but its angles span {spanned} '
-                                                    'beams; malformed scan ignored')
-                return
         if self.last_count is not None and n != self.last_count:
             rospy.logwarn_throttle(WARN_PERIOD, f'amcl: scan size changed from {self.last_count} to {n} ranges')
         self.last_count = n

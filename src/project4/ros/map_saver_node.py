@@ -5,7 +5,8 @@
 Writes basename.pgm and basename.yaml (default basename `map`) with project4.maps.save_map (temporary
 files renamed into place, so an interrupted save never leaves a broken map), trinary: cells >= occ percent
 black (0), cells <= free percent white (254), unknown grey (205); the YAML carries occupied_thresh
-occ/100 and free_thresh free/100. Exits 0 after one map, 1 if none came within --timeout s of wall time (0 = wait).
+occ/100 and free_thresh free/100. Exits 0 after one map, 1 if it could not be saved (the reason is logged) or
+none came within --timeout s of wall time (0 = wait).
 """
 import argparse
 import sys
@@ -46,7 +47,12 @@ def main(argv=None):
         except ValueError as e:
             rospy.logwarn(f'map_saver: bad map ignored: {e}')
             return
-        path = save_map(occupancy, args.basename, args.occ / 100.0, args.free / 100.0)
+        try:
+            path = save_map(occupancy, args.basename, args.occ / 100.0, args.free / 100.0)
+        except (OSError, ValueError) as e:
+            rospy.logerr(f'map_saver: cannot save the map to {args.basename!r}: {e}')
+            done.set()       # nothing else will come: /map is latched
+            return
         rospy.loginfo(f'map_saver: {occupancy.width} x {occupancy.height} map at {occupancy.resolution} m/pix '
                       f'saved to {path}')
         result['path'] = path

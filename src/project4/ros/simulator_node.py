@@ -29,7 +29,8 @@ Publishes: /clock (see Speed), /scan (sensor_msgs/LaserScan, frame laser; +inf =
 base_link, no orientation), /ground_truth/odom (nav_msgs/Odometry map -> base_link, evaluation only),
 /ground_truth/path (nav_msgs/Path, latched, ~path_publish_rate), ~footprint (PolygonStamped in base_link),
 ~collisions (std_msgs/UInt32 running count, latched, on change and at 1 Hz), and with ~publish_odom_tf the
-ideal tf odom -> base_link (odom frame == map frame). Every stamp is the simulator's own time.
+ideal tf odom -> base_link (odom frame == map frame); the static tf base_link -> laser (laser_x, laser_y,
+laser_z: where the scans are taken). Every stamp is the simulator's own time.
 """
 import math
 import struct
@@ -41,7 +42,7 @@ import numpy as np
 import rospy
 import tf2_ros
 from ackermann_msgs.msg import AckermannDriveStamped
-from geometry_msgs.msg import Point32, Pose2D, PolygonStamped, PoseStamped
+from geometry_msgs.msg import Point32, Pose2D, PolygonStamped, PoseStamped, TransformStamped
 from nav_msgs.msg import Odometry, Path
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu, JointState, LaserScan
@@ -84,6 +85,8 @@ class SimulatorNode:
         self.footprint_pub = rospy.Publisher('~footprint', PolygonStamped, queue_size=1, latch=True)
         self.collision_pub = rospy.Publisher('~collisions', UInt32, queue_size=10, latch=True)
         self.tf = tf2_ros.TransformBroadcaster() if config.publish_odom_tf else None
+        self.static_tf = tf2_ros.StaticTransformBroadcaster()
+        self.static_tf.sendTransform(self._laser_mount())
         self.path = Path()
         self.path.header.frame_id = MAP_FRAME
         self._clock_msg = Clock()
@@ -168,6 +171,16 @@ class SimulatorNode:
         return EmptyResponse()
 
     # ---- publishing (one message object per topic, refilled)
+    def _laser_mount(self):
+        """Static tf base_link -> laser: where the simulated lidar's scans are taken (laser_x/y/z)."""
+        c = self.sim.config
+        msg = TransformStamped()
+        msg.header.frame_id, msg.child_frame_id = BASE_FRAME, LASER_FRAME
+        msg.transform.translation.x, msg.transform.translation.y = c.laser_x, c.laser_y
+        msg.transform.translation.z = c.laser_z
+        msg.transform.rotation.w = 1.0
+        return msg
+
     def _make_scan_msg(self):
         c = self.config
         msg = LaserScan()

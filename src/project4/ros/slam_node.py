@@ -14,6 +14,9 @@ Parameters: project4.mapping.slam_config.SlamConfig, slam_gmapping's names (`~st
   ~use_initial_pose, ~initial_pose_x/y/a (the pose [m, m, rad] of the odom frame in the map frame, i.e.
   where the car was when odometry started; default off: slam_gmapping's map frame = the odom frame at the
   first scan).
+Bad input: a scan that cannot be used (NaN odometry, a changed range count, time a little backwards) is
+skipped with a throttled warning; time more than TIME_JUMP_BACK (1 s) backwards (a bag looping) clears the
+tf buffer and starts a new map with the next scan.
 """
 import threading
 import time
@@ -28,7 +31,7 @@ from sensor_msgs.msg import LaserScan
 
 from project4.geometry import compose
 from project4.maps import save_map
-from project4.mapping.slam import ParticleSlam, SlamInputError
+from project4.mapping.slam import ParticleSlam, SlamInputError, SlamTimeJump
 from project4.mapping.slam_config import SLAM_PARAM_ALIASES, SlamConfig
 from project4.ros.conversions import array_to_pose, array_to_transform, map_metadata, occupancy_map_to_msg, \
     scan_to_data
@@ -96,6 +99,12 @@ class SlamNode:
             try:
                 updated = self.slam.process_scan(odom, scan.ranges, scan.angles, scan.range_min, scan.range_max,
                                                  scan.stamp)
+            except SlamTimeJump as e:
+                # a new timeline (a bag looping): the scans to come are another run, so mapping starts again
+                rospy.logwarn(f'slam: {e}; starting a new map (tf buffer cleared)')
+                self.tf_buffer.clear()
+                self.slam, self.map_to_odom, self.last_tf_stamp = None, np.zeros(3), None
+                return
             except SlamInputError as e:
                 rospy.logwarn_throttle(WARN_PERIOD, f'slam: scan ignored: {e}')
                 return
@@ -137,18 +146,20 @@ class SlamNode:
         self.tf_broadcaster.sendTransform(array_to_transform(self.map_to_odom, c.map_frame, c.odom_frame, stamp))
 
     def on_get_map(self, _req):
-        if self.slam is None:
+        with self.lock:     # (a time jump back resets self.slam under this lock)
+            occupancy = None if self.slam is None else self.slam.occupancy_map()
+        if occupancy is None:
             rospy.logwarn_throttle(WARN_PERIOD, 'slam: dynamic_map requested before the first scan')
             return GetMapResponse()
-        with self.lock:
-            occupancy = self.slam.occupancy_map()
         return GetMapResponse(occupancy_map_to_msg(occupancy, self.config.map_frame, rospy.Time.now()))
 
     def save(self):
         """Write the map to ~save_on_shutdown (if set)."""
-        if not self.config.save_on_shutdown or self.slam is None:
+        if not self.config.save_on_shutdown:
             return
         with self.lock:
+            if self.slam is None:
+                return
             occupancy = self.slam.occupancy_map()
             updates = getattr(self.slam, 'updates', None)
         try:

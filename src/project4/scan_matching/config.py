@@ -3,12 +3,14 @@
 Parameter names and defaults follow laser_scan_matcher (and the CSM options it forwards), so a launch or
 YAML file written for it loads here. The parameters fall in three groups:
 
-- used with the same meaning: frames, prediction switches, keyframes, outputs (publish_*),
+- used with the same meaning: frames, `use_odom`, keyframes, outputs (publish_*),
   `max_iterations`, `max_correspondence_dist`, `epsilon_xy`, `epsilon_theta`, `sigma`,
   `clustering_threshold` (a gap between consecutive points that ends a fitted line),
   `use_point_to_line_distance` (0: point-to-point ICP), `position_covariance` /
   `orientation_covariance` (floors added to the published covariance).
 - used with a documented change of meaning:
+  `use_imu` -- the yaw prediction integrates the Imu's angular_velocity.z (laser_scan_matcher differences
+  its orientation); an IMU that fills only the orientation gives no prediction here.
   `use_vel` -- constant-velocity prediction from the last matched motion (laser_scan_matcher reads a
   `vel` Twist topic instead; default True here, because a zero-motion prediction is what makes
   scan-only matching collapse in long corridors).
@@ -83,7 +85,7 @@ class LaserScanMatcherConfig:
     max_linear_correction: float = 0.50     # [m] largest accepted |match - prediction| in position
     epsilon_xy: float = 0.000001        # [m] stop when the step is below both epsilons
     epsilon_theta: float = 0.000001     # [rad]
-    sigma: float = 0.010                # [m] range noise; floor of the robust residual scale
+    sigma: float = 0.010                # [m] range noise; sigma / 2 floors the robust residual scale
     use_corr_tricks: int = 1
     restart: int = 0
     restart_threshold_mean_error: float = 0.01

@@ -159,12 +159,16 @@ def build_reference(points, beams, angles, fit_length=0.4, max_gap=0.25, sigma=0
     inc = float(steps.mean())
     if not (abs(inc) > 1e-9 and np.allclose(steps, inc, rtol=0.0, atol=1e-6 + 1e-3 * abs(inc))):
         return Reference(projected, normals, weights, tree)
-    pad = int(window)
-    table = np.full((2, len(angles) + 2 * pad), FAR)
-    row = np.full(len(angles) + 2 * pad, -1, dtype=np.intp)
+    n, pad = len(angles), int(window)
+    table = np.full((2, n + 2 * pad), FAR)
+    row = np.full(n + 2 * pad, -1, dtype=np.intp)
     kept_beams = np.asarray(beams)[keep] + pad
     table[:, kept_beams] = projected.T
     row[kept_beams] = np.arange(len(projected))
+    if n * abs(inc) >= 2.0 * np.pi - 0.5 * abs(inc) and n > 2 * pad:
+        # a full circle: the search window wraps across the seam
+        table[:, :pad], table[:, n + pad:] = table[:, n:n + pad], table[:, pad:2 * pad]
+        row[:pad], row[n + pad:] = row[n:n + pad], row[pad:2 * pad]
     return Reference(projected, normals, weights, tree, table, row, float(angles[0]), inc, pad)
 
 
@@ -179,9 +183,15 @@ def find_correspondences(reference, points, max_dist, projection=True):
         empty = np.zeros(0, dtype=np.intp)
         return empty, empty
     if projection and reference.increment is not None:
-        pad = reference.pad
+        pad, inc = reference.pad, reference.increment
+        n = reference.by_beam.shape[1] - 2 * pad
         bearing = np.arctan2(points[:, 1], points[:, 0])
-        centre = np.rint((bearing - reference.angle0) / reference.increment).astype(np.intp) + pad
+        # angle from the first beam along the scan's direction, in [0, 2 pi), then cut at the middle of the
+        # unscanned sector so that a bearing there goes to the nearer end (any angle_min, either direction)
+        along = np.mod((bearing - reference.angle0) * np.sign(inc), 2.0 * np.pi)
+        cut = 0.5 * ((n - 1) * abs(inc) + 2.0 * np.pi)
+        along = np.where(along >= cut, along - 2.0 * np.pi, along)
+        centre = np.rint(along / abs(inc)).astype(np.intp) + pad
         np.clip(centre, pad, reference.by_beam.shape[1] - pad - 1, out=centre)
         cols = centre[:, None] + np.arange(-pad, pad + 1)[None, :]       # (N, 2 pad + 1)
         dx = reference.by_beam[0][cols] - points[:, 0:1]
