@@ -167,7 +167,7 @@ def save_map(occupancy_map, basename, occupied_thresh=0.65, free_thresh=0.196):
     header = f'P5\n# CREATOR: project4 map_saver {occupancy_map.resolution:.3f} m/pix\n{img.shape[1]} {img.shape[0]}\n255\n'
     _atomic_write(pgm_path, lambda f: (f.write(header.encode('ascii')), f.write(img.tobytes())))
     x, y, yaw = occupancy_map.origin
-    # repr: the shortest text that reads back as the same float (%g kept 6 digits: a UTM origin moved metres)
+    # repr: the shortest text that reads back as the same float (%g kept 6 digits: 0.33 m at UTM scale)
     text = (f'image: {os.path.basename(pgm_path)}\nresolution: {float(occupancy_map.resolution)!r}\n'
             f'origin: [{float(x)!r}, {float(y)!r}, {float(yaw)!r}]\nnegate: 0\n'
             f'occupied_thresh: {occupied_thresh:g}\nfree_thresh: {free_thresh:g}\n')
