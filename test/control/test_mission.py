@@ -136,21 +136,18 @@ def test_braking_gets_the_profiles_deceleration():
 
 
 def test_the_replan_period_counts_from_the_end_of_a_slow_planning():
-    """A detour planning that takes longer than replan_period and fails is not retried at the very next tick."""
-    import time
+    """A detour planning that takes longer than replan_period and fails is not retried at the very next tick:
+    the period counts from the first tick after the planning (the caller's clock moved on while it ran)."""
     config = MainConfig(laps=1, replan_period=0.2)
     mission = LapMission(config, np.random.default_rng(0))
     assert mission.plan(RotatedMap.from_occupancy(load_map(os.path.join(COURSE, 'mymap.yaml'))))
     on, ahead = mission.pursuit.point_at(5.0), mission.pursuit.point_at(5.1)
     heading = np.arctan2(*(ahead - on)[::-1])
     mission.tick(0.0, np.array([on[0], on[1], heading]))
-
-    def slow_failure(pose):
-        time.sleep(0.3)
-        return None
-    mission._plan_detour = slow_failure
+    mission._plan_detour = lambda pose: None    # every planning fails
     off = np.array([on[0] + 1.2 * np.sin(heading), on[1] - 1.2 * np.cos(heading), heading])  # 1.2 m to the right
-    for t in (1.0, 1.3, 1.45, 1.8):             # each planning takes 0.3 s of wall time (a little more if busy)
+    # the planning at 1.0 took 0.5 s: the next tick comes at 1.5
+    for t in (1.0, 1.5, 1.6, 1.75):
         mission.tick(t, off)
-    # planned at 1.0 (ends at 1.3), skipped at 1.3 (0 s after) and 1.45 (0.15 s), planned at 1.8 (0.5 s after)
+    # planned at 1.0; at 1.5 (its end) and 1.6 (0.1 s after) not; at 1.75 (0.25 s after) again
     assert mission.replans == 2

@@ -10,7 +10,6 @@ ahead (2x, 3x if that fails; at most once per replan_period, lost_speed meanwhil
 until it is back. `PoseExtrapolator` composes AMCL's last pose with odometry.
 """
 import enum
-import time
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -180,6 +179,7 @@ class LapMission:
         self._ramp = (0.0, 0.0, 0.0, None)   # the car's speed set-point [m/s] as the commands ramp it, the
         #                                      last command's speed [m/s] and acceleration [m/s^2], its time [s]
         self._last_replan = -np.inf
+        self._planned_last_tick = False
         self.rot = None
 
     def plan(self, rot):
@@ -256,11 +256,13 @@ class LapMission:
             return stop
         cmd = self.pursuit.command(pose, self._speed, remaining=remaining)
         off_path = cmd.lateral_error > self.config.replan_distance
+        if self._planned_last_tick:
+            # the period counts from the end of the last planning, i.e. from the first tick after it (in the
+            # caller's clock): a slow failed attempt is not retried at once
+            self._last_replan, self._planned_last_tick = t, False
         if self.detour is None and off_path and t - self._last_replan >= self.config.replan_period:
-            started = time.perf_counter()
+            self._last_replan, self._planned_last_tick = t, True
             self.detour = self._plan_detour(pose)
-            # the period counts from the end of planning: a slow failed attempt must not be retried at once
-            self._last_replan = t + (time.perf_counter() - started)
             self.replans += 1
         if self.detour is None and off_path:
             cmd = replace(cmd, speed=min(cmd.speed, self.config.lost_speed))

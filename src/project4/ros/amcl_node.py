@@ -132,8 +132,9 @@ class AmclNode:
         with self.lock:
             try:
                 if self.filter is None:
-                    self.filter = AmclFilter(occ, self.config)
-                    self.filter.initialize(mean, cov)
+                    filt = AmclFilter(occ, self.config)
+                    filt.initialize(mean, cov)
+                    self.filter = filt
                 else:
                     self.filter.set_map(occ, mean, cov)
             except ValueError as e:
@@ -197,12 +198,16 @@ class AmclNode:
         if stamp.is_zero():
             return pose
         c = self.config
-        then, error = lookup_pose(self.tf_buffer, c.odom_frame_id, c.base_frame_id, stamp, TF_TIMEOUT)
-        now, _ = lookup_pose(self.tf_buffer, c.odom_frame_id, c.base_frame_id, rospy.Time(0), 0.0)
-        if then is None or now is None:
-            rospy.logwarn(f'amcl: initial pose taken as it is: no odometry since its stamp ({error})')
-            return pose
-        return compose(pose, relative(then, now))
+        now, error = lookup_pose(self.tf_buffer, c.odom_frame_id, c.base_frame_id, rospy.Time(0), 0.0)
+        if now is not None:
+            latest = self.tf_buffer.get_latest_common_time(c.odom_frame_id, c.base_frame_id)
+            if stamp >= latest:
+                return pose          # no odometry after the stamp yet
+            then, error = lookup_pose(self.tf_buffer, c.odom_frame_id, c.base_frame_id, stamp, 0.0)
+            if then is not None:
+                return compose(pose, relative(then, now))
+        rospy.logwarn(f'amcl: initial pose taken as it is: no odometry since its stamp ({error})')
+        return pose
 
     def on_global_localization(self, _req):
         with self.lock:
