@@ -87,13 +87,18 @@ def test_beam_selection_follows_amcl_step_and_range_rules():
         select_beams([], 0.0, 0.01, 0.1, 10.0, 30)
 
 
-def test_beam_skipping_drops_beams_most_particles_disagree_with():
+def _wall_and_skipping_model(max_dist):
+    """A 2 m x 2 m map with a wall at x in [3.0, 3.1), a beam-skipping model on it, and 50 particles in a row."""
     data = np.zeros((40, 40), dtype=np.int8)
-    data[:, 30] = 100                                # a wall at x in [3.0, 3.1)
+    data[:, 30] = 100
     occ = OccupancyMap(data, RES, (0.0, 0.0, 0.0))
-    m = LikelihoodFieldProbModel(occ, 0.5, 0.5, 0.2, 1.0, do_beamskip=True, beam_skip_distance=0.3,
+    m = LikelihoodFieldProbModel(occ, 0.5, 0.5, 0.2, max_dist, do_beamskip=True, beam_skip_distance=0.3,
                                  beam_skip_threshold=0.3, beam_skip_error_threshold=0.9)
-    p = np.column_stack([np.full(50, 1.0), np.linspace(1.5, 2.5, 50), np.zeros(50)])
+    return occ, m, np.column_stack([np.full(50, 1.0), np.linspace(1.5, 2.5, 50), np.zeros(50)])
+
+
+def test_beam_skipping_drops_beams_most_particles_disagree_with():
+    occ, m, p = _wall_and_skipping_model(1.0)
     # beam 0 hits the wall (agrees); beam 1 ends in open space 2 m from it (a person in the way)
     beams = Beams(np.array([2.05, 0.5]), np.array([0.0, 0.0]), 10.0)
     full = m.log_likelihood(p, beams, np.zeros(3), converged=False)
@@ -109,16 +114,10 @@ def test_beam_skipping_drops_beams_most_particles_disagree_with():
     assert m.last_used_beams.all()
 
 
-
 def test_beam_skipping_never_counts_an_endpoint_off_the_map_as_agreeing():
     """amcl counts a beam's agreement only for endpoints on the map: off it the distance is
     laser_likelihood_max_dist, which may be below beam_skip_distance."""
-    data = np.zeros((40, 40), dtype=np.int8)
-    data[:, 30] = 100                                # a wall at x in [3.0, 3.1)
-    occ = OccupancyMap(data, RES, (0.0, 0.0, 0.0))
-    m = LikelihoodFieldProbModel(occ, 0.5, 0.5, 0.2, 0.2, do_beamskip=True, beam_skip_distance=0.3,
-                                 beam_skip_threshold=0.3, beam_skip_error_threshold=0.9)
-    p = np.column_stack([np.full(50, 1.0), np.linspace(1.5, 2.5, 50), np.zeros(50)])
+    _, m, p = _wall_and_skipping_model(0.2)
     # beam 0 hits the wall; beam 1 points backwards and ends 1 m beyond the map's left edge
     beams = Beams(np.array([2.05, 2.0]), np.array([0.0, np.pi]), 10.0)
     m.log_likelihood(p, beams, np.zeros(3), converged=True)

@@ -35,15 +35,19 @@ def test_corner_points_take_the_line_of_their_own_side():
     assert abs(normals[62, 0]) > 0.99 and weights[62] > 0.9     # first points after it: x-wall
 
 
-def test_projection_search_agrees_with_kd_tree():
-    rng = np.random.default_rng(5)
-    angles = np.linspace(-2.3, 2.3, 1081)
+def _both_searches(angles, rng):
+    """A wavy room scanned at `angles`, its noisy copy as the query: (query, projection pairs, k-d tree pairs)."""
     ranges = 3.0 + 0.5 * np.sin(3 * angles)
     pts = np.column_stack([ranges * np.cos(angles), ranges * np.sin(angles)])
     ref = build_reference(pts, np.arange(len(pts)), angles, window=6)
     query = pts + rng.normal(0, 0.01, pts.shape)
-    qi_p, rj_p = find_correspondences(ref, query, 0.3, projection=True)
-    qi_k, rj_k = find_correspondences(ref, query, 0.3, projection=False)
+    return (query, find_correspondences(ref, query, 0.3, projection=True),
+            find_correspondences(ref, query, 0.3, projection=False))
+
+
+def test_projection_search_agrees_with_kd_tree():
+    rng = np.random.default_rng(5)
+    query, (qi_p, rj_p), (qi_k, rj_k) = _both_searches(np.linspace(-2.3, 2.3, 1081), rng)
     assert len(qi_p) > 0.95 * len(query)
     both = np.intersect1d(qi_p, qi_k)
     same = np.mean(rj_p[np.searchsorted(qi_p, both)] == rj_k[np.searchsorted(qi_k, both)])
@@ -55,13 +59,7 @@ def test_projection_search_on_full_circle_scans_from_any_angle_min():
     the same pairs as the k-d tree, across the seam too."""
     rng = np.random.default_rng(6)
     for angle_min, increment in ((0.0, 2 * np.pi / 720), (-np.pi, 2 * np.pi / 720), (np.pi, -2 * np.pi / 720)):
-        angles = angle_min + increment * np.arange(720)
-        ranges = 3.0 + 0.5 * np.sin(3 * angles)
-        pts = np.column_stack([ranges * np.cos(angles), ranges * np.sin(angles)])
-        ref = build_reference(pts, np.arange(len(pts)), angles, window=6)
-        query = pts + rng.normal(0, 0.01, pts.shape)
-        qi_p, rj_p = find_correspondences(ref, query, 0.3, projection=True)
-        qi_k, rj_k = find_correspondences(ref, query, 0.3, projection=False)
+        query, (qi_p, rj_p), (qi_k, rj_k) = _both_searches(angle_min + increment * np.arange(720), rng)
         assert len(qi_p) == len(qi_k) == len(query)
         assert np.mean(rj_p == rj_k) > 0.95
 
