@@ -151,3 +151,29 @@ def test_the_replan_period_counts_from_the_end_of_a_slow_planning():
         mission.tick(t, off)
     # planned at 1.0; at 1.5 (its end) and 1.6 (0.1 s after) not; at 1.75 (0.25 s after) again
     assert mission.replans == 2
+
+
+def test_a_stop_while_running_brakes_and_the_ramp_model_follows_it():
+    """After stops (no pose, or the node's fallback after a failed step) the mission knows the car slowed
+    down: a slower command afterwards is speeding up (cmd_accel), not braking (a_decel)."""
+    config = MainConfig(laps=1)
+
+    def running():
+        mission = LapMission(config, np.random.default_rng(0))
+        assert mission.plan(RotatedMap.from_occupancy(load_map(os.path.join(COURSE, 'mymap.yaml'))))
+        mission._plan_detour = lambda pose: None          # off the path: lost_speed, no detour
+        on, ahead = mission.pursuit.point_at(5.0), mission.pursuit.point_at(5.1)
+        heading = np.arctan2(*(ahead - on)[::-1])
+        for k in range(120):                               # 2 s of commands: the set-point ramps up
+            assert mission.tick(k / 60, np.array([on[0], on[1], heading])).speed > 2.0
+        off = np.array([on[0] + 1.2 * np.sin(heading), on[1] - 1.2 * np.cos(heading), heading])
+        return mission, off
+
+    mission, off = running()
+    slower = mission.tick(2.0, off)                        # at most lost_speed while the car is still fast
+    assert 0.0 < slower.speed <= config.lost_speed and slower.acceleration == config.a_decel
+    mission, off = running()
+    stops = [mission.stop(2.0 + k / 60) for k in range(1, 120)] + [mission.tick(4.0, None)]   # 2 s of stops
+    assert all(d.speed == 0.0 for d in stops) and stops[0].acceleration == config.a_decel
+    again = mission.tick(4.1, off)
+    assert 0.0 < again.speed <= config.lost_speed and again.acceleration == config.cmd_accel

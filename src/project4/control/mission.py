@@ -234,7 +234,7 @@ class LapMission:
         if self.state != State.RUNNING:
             return stop
         if pose is None or not np.isfinite(pose).all():
-            return Drive(0.0, 0.0, self._ramp_limit(t, 0.0))
+            return self.stop(t)
         pose = np.asarray(pose, dtype=float)
         if self.start_time is None:
             self.start_time = self.lap_start = t
@@ -274,6 +274,11 @@ class LapMission:
                 cmd = dcmd
         self._speed = cmd.speed
         return Drive(cmd.speed, cmd.steering, self._ramp_limit(t, cmd.speed))
+
+    def stop(self, t):
+        """A stop command at time t [s] while running (no pose, or a failed control step): braking at a_decel,
+        and the model of the car's speed ramp knows the car is stopping."""
+        return Drive(0.0, 0.0, self._ramp_limit(t, 0.0))
 
     def _ramp_limit(self, t, speed):
         """AckermannDrive.acceleration [m/s^2] for a command of `speed` [m/s] at time t [s]. The car ramps its

@@ -23,7 +23,7 @@ from nav_msgs.msg import Path
 from std_msgs.msg import ColorRGBA, String
 from visualization_msgs.msg import Marker, MarkerArray
 
-from project4.control.mission import Drive, LapMission, MainConfig, PoseExtrapolator, State
+from project4.control.mission import LapMission, MainConfig, PoseExtrapolator, State
 from project4.maps import MapError, load_map
 from project4.planning.map_rotation import RotatedMap
 from project4.ros.conversions import array_to_pose, pose_to_array
@@ -205,7 +205,7 @@ class MainNode:
                 self.warn(f'control step failed ({e}): stop', 'control')
                 drive = None
             if drive is None:
-                drive = Drive(0.0, 0.0, self.config.a_decel)
+                drive = self.mission.stop(t)
             self.send(drive)
             self.publish_state()
             if self.mission.state == State.FINISH:
