@@ -4,6 +4,7 @@ import os
 import cv2
 import numpy as np
 import pytest
+import yaml
 
 from project4.maps import MapError, OccupancyMap, load_map, save_map
 from project4.maps import map_io
@@ -265,6 +266,20 @@ def test_save_map_round_trip(tmp_path):
     np.testing.assert_array_equal(img[1], [254, 205, 205, 254, 254])
     np.testing.assert_array_equal(img[3], [0, 0, 0, 0, 0])
 
+
+
+def test_save_map_sorts_cells_with_map_savers_thresholds_and_reads_back_trinary(tmp_path):
+    """map_saver's defaults: >= 65 occupied, <= 25 free; the YAML reads the three greys back, not the thresholds."""
+    probabilities = OccupancyMap(np.array([[0, 10, 25, 26, 64, 65, 100, -1]], np.int8), 0.1)
+    loaded = load_map(save_map(probabilities, str(tmp_path / 'p')))
+    np.testing.assert_array_equal(loaded.data, [[0, 0, 0, -1, -1, 100, 100, -1]])
+    meta = yaml.safe_load((tmp_path / 'p.yaml').read_text())
+    assert (meta['occupied_thresh'], meta['free_thresh']) == (0.65, 0.196)
+    strict = load_map(save_map(probabilities, str(tmp_path / 's'), threshold_occupied=90, threshold_free=5))
+    np.testing.assert_array_equal(strict.data, [[0, -1, -1, -1, -1, -1, 100, -1]])
+    with pytest.raises(ValueError, match='threshold_free'):
+        save_map(probabilities, str(tmp_path / 'bad'), threshold_occupied=20, threshold_free=30)
+    assert not (tmp_path / 'bad.pgm').exists()
 
 
 def test_save_map_keeps_every_digit_of_a_far_origin(tmp_path):

@@ -129,12 +129,25 @@ def load_map(yaml_path):
     return OccupancyMap(data, meta['resolution'], meta['origin'])
 
 
-def occupancy_to_image(data, occupied_min=65, free_max=19):
-    """OccupancyGrid values -> map_saver's trinary PGM pixels (image row order: row 0 at the top)."""
+# A trinary image's YAML: 0 (p = 1) reads occupied, 205 (p = 0.196) unknown, 254 (p = 0.004) free. map_saver
+# writes these whatever thresholds sorted the cells.
+TRINARY_OCCUPIED_THRESH = 0.65
+TRINARY_FREE_THRESH = 0.196
+
+
+def occupancy_to_image(data, threshold_occupied=65, threshold_free=25):
+    """OccupancyGrid values [percent] -> map_saver's trinary PGM pixels (image row order: row 0 at the top).
+
+    Cells >= threshold_occupied are black (0), known cells <= threshold_free white (254), the rest grey (205);
+    map_saver's defaults.
+    """
+    if not 0 <= threshold_free < threshold_occupied <= 100:
+        raise ValueError(f'need 0 <= threshold_free < threshold_occupied <= 100 [percent], '
+                         f'got {threshold_free}, {threshold_occupied}')
     data = np.asarray(data)
     img = np.full(data.shape, 205, dtype=np.uint8)
-    img[(data >= 0) & (data <= free_max)] = 254
-    img[data >= occupied_min] = 0
+    img[(data >= 0) & (data <= threshold_free)] = 254
+    img[data >= threshold_occupied] = 0
     return np.flipud(img).copy()
 
 
@@ -154,22 +167,22 @@ def _atomic_write(path, write):
         raise
 
 
-def save_map(occupancy_map, basename, occupied_thresh=0.65, free_thresh=0.196):
+def save_map(occupancy_map, basename, threshold_occupied=65, threshold_free=25):
     """Write `basename`.pgm and `basename`.yaml as map_saver does; returns the YAML path.
 
-    Each file is written to a temporary name and renamed, the image before the YAML, so a reader never
-    sees a YAML pointing at a partial image.
+    threshold_occupied / threshold_free [percent] sort the cells as `occupancy_to_image` does; the YAML
+    carries the trinary thresholds that read the image back. Each file is written to a temporary name and
+    renamed, the image before the YAML, so a reader never sees a YAML pointing at a partial image.
     """
     basename = os.fspath(basename)
     pgm_path, yaml_path = basename + '.pgm', basename + '.yaml'
-    img = occupancy_to_image(occupancy_map.data, occupied_min=int(round(occupied_thresh * 100)),
-                             free_max=int(round(free_thresh * 100)))
+    img = occupancy_to_image(occupancy_map.data, threshold_occupied, threshold_free)
     header = f'P5\n# CREATOR: project4 map_saver {occupancy_map.resolution:.3f} m/pix\n{img.shape[1]} {img.shape[0]}\n255\n'
     _atomic_write(pgm_path, lambda f: (f.write(header.encode('ascii')), f.write(img.tobytes())))
     x, y, yaw = occupancy_map.origin
     # repr: the shortest text that reads back as the same float (%g kept 6 digits: 0.33 m at UTM scale)
     text = (f'image: {os.path.basename(pgm_path)}\nresolution: {float(occupancy_map.resolution)!r}\n'
             f'origin: [{float(x)!r}, {float(y)!r}, {float(yaw)!r}]\nnegate: 0\n'
-            f'occupied_thresh: {occupied_thresh:g}\nfree_thresh: {free_thresh:g}\n')
+            f'occupied_thresh: {TRINARY_OCCUPIED_THRESH}\nfree_thresh: {TRINARY_FREE_THRESH}\n')
     _atomic_write(yaml_path, lambda f: f.write(text.encode('ascii')))
     return yaml_path

@@ -10,10 +10,11 @@ import numpy as np
 import yaml
 
 from project4.maps.errors import MapError
-from project4.maps.map_io import _atomic_write, occupancy_to_image, read_map_yaml
+from project4.maps.map_io import (TRINARY_FREE_THRESH, TRINARY_OCCUPIED_THRESH, _atomic_write, occupancy_to_image,
+                                  read_map_yaml)
 
 
-def save_track(occupancy_map, yaml_path, image_path=None, extra=None, occupied_thresh=0.65, free_thresh=0.196):
+def save_track(occupancy_map, yaml_path, image_path=None, extra=None, threshold_occupied=65, threshold_free=25):
     """Write the map as a trinary PGM (254 free, 0 occupied, 205 unknown) and a map_server YAML.
 
     yaml_path: the YAML to write; image_path: the PGM (default: yaml_path with `.pgm`), named in the
@@ -22,8 +23,7 @@ def save_track(occupancy_map, yaml_path, image_path=None, extra=None, occupied_t
     """
     yaml_path = os.fspath(yaml_path)
     image_path = os.path.splitext(yaml_path)[0] + '.pgm' if image_path is None else os.fspath(image_path)
-    img = occupancy_to_image(occupancy_map.data, occupied_min=int(round(occupied_thresh * 100)),
-                             free_max=int(round(free_thresh * 100)))
+    img = occupancy_to_image(occupancy_map.data, threshold_occupied, threshold_free)
     header = (f'P5\n# CREATOR: project4 {occupancy_map.resolution:.3f} m/pix\n'
               f'{img.shape[1]} {img.shape[0]}\n255\n').encode('ascii')
     _atomic_write(image_path, lambda f: (f.write(header), f.write(img.tobytes())))
@@ -33,7 +33,7 @@ def save_track(occupancy_map, yaml_path, image_path=None, extra=None, occupied_t
     x, y, yaw = occupancy_map.origin
     lines = [f'image: {image_name}', f'resolution: {float(occupancy_map.resolution)!r}',
              f'origin: [{float(x)!r}, {float(y)!r}, {float(yaw)!r}]', 'negate: 0',   # repr: reads back exactly
-             f'occupied_thresh: {occupied_thresh:g}', f'free_thresh: {free_thresh:g}']
+             f'occupied_thresh: {TRINARY_OCCUPIED_THRESH}', f'free_thresh: {TRINARY_FREE_THRESH}']
     for key, value in (extra or {}).items():
         lines.append(yaml.safe_dump({key: _plain(value)}, default_flow_style=True, width=1000).strip()[1:-1])
     text = '\n'.join(lines) + '\n'

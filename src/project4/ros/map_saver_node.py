@@ -1,12 +1,13 @@
 """map_saver: save the `map` topic (nav_msgs/OccupancyGrid) as PGM + YAML, as map_server's map_saver.
 
-  rosrun project4 map_saver [-f basename] [--occ 65] [--free 19.6] [--timeout 0]
+  rosrun project4 map_saver [-f basename] [--occ 65] [--free 25] [--timeout 0]
 
 Writes basename.pgm and basename.yaml (default basename `map`) with project4.maps.save_map (temporary
 files renamed into place, so an interrupted save never leaves a broken map), trinary: cells >= occ percent
-black (0), cells <= free percent white (254), unknown grey (205); the YAML carries occupied_thresh
-occ/100 and free_thresh free/100. Exits 0 after one map, 1 if it could not be saved (the reason is logged) or
-none came within --timeout s of wall time (0 = wait).
+black (0), known cells <= free percent white (254), the rest grey (205). As map_saver's, the YAML carries
+the thresholds that read those three greys back (occupied_thresh 0.65, free_thresh 0.196). Exits 0 after
+one map, 1 if it could not be saved (the reason is logged) or none came within --timeout s of wall time
+(0 = wait).
 """
 import argparse
 import sys
@@ -24,7 +25,7 @@ def parse_args(argv):
     p = argparse.ArgumentParser(prog='map_saver', description='save /map as PGM + YAML')
     p.add_argument('-f', dest='basename', default='map', help='output basename (default: map)')
     p.add_argument('--occ', type=float, default=65.0, help='occupied threshold [percent] (default 65)')
-    p.add_argument('--free', type=float, default=19.6, help='free threshold [percent] (default 19.6)')
+    p.add_argument('--free', type=float, default=25.0, help='free threshold [percent] (default 25)')
     p.add_argument('--timeout', type=float, default=0.0, help='seconds to wait for a map (0: forever)')
     args = p.parse_args(argv)
     if not 0 <= args.free < args.occ <= 100:
@@ -48,7 +49,7 @@ def main(argv=None):
             rospy.logwarn(f'map_saver: bad map ignored: {e}')
             return
         try:
-            path = save_map(occupancy, args.basename, args.occ / 100.0, args.free / 100.0)
+            path = save_map(occupancy, args.basename, args.occ, args.free)
         except (OSError, ValueError) as e:
             rospy.logerr(f'map_saver: cannot save the map to {args.basename!r}: {e}')
             done.set()       # nothing else will come: /map is latched
