@@ -44,6 +44,28 @@ def test_malformed_lines_name_the_file_and_line(tmp_path):
         load_carmen(tmp_path / 'missing.log')
 
 
+@needs_data
+def test_intel_stamps_that_go_back_take_the_latest_earlier_stamp():
+    c = load_carmen(DATA)
+    assert c.held_stamps == 4 and np.all(np.diff(c.log.times) >= 0)
+    assert c.log.times[295] == pytest.approx(940.654)      # stamped 940.54, after a scan stamped 940.654
+
+
+def test_stamps_jumping_back_beyond_jitter_are_an_error(tmp_path):
+    def log_with_stamps(stamps):
+        lines = [f'FLASER 2 1.0 2.0 0 0 0 0 0 0 {t} h {t}' for t in stamps]
+        path = tmp_path / 'jump.log'
+        path.write_text('\n'.join(lines) + '\n')
+        return path
+
+    held = load_carmen(log_with_stamps([1.0, 2.0, 1.5, 3.0]))
+    np.testing.assert_array_equal(held.log.times, [1.0, 2.0, 2.0, 3.0])
+    assert held.held_stamps == 1
+    with pytest.raises(DatasetError, match='jump.log:3: .*1.500 s before'):
+        load_carmen(log_with_stamps([1.0, 2.0, 0.5, 3.0]))
+    assert load_carmen(log_with_stamps([1.0, 2.0, 0.5, 3.0]), max_time_back=2.0).held_stamps == 1
+
+
 def test_beam_angles_for_odd_and_even_counts():
     assert beam_angles(181) == pytest.approx((-np.pi / 2, np.pi / 180))
     a0, inc = beam_angles(360)

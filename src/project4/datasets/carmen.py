@@ -31,12 +31,15 @@ SICK_RANGE_MIN = 0.0
 SICK_NO_RETURN = 81.83  # [m] the smallest of the SICK's error readings (81.83, 81.91)
 CLIP_MIN = 20.0         # [m] a log's largest reading counts as a logger's clip value only from this range on
 CLIP_MIN_COUNT = 2      # ... and only if it occurs at least this many times exactly
+MAX_TIME_BACK = 1.0     # [s] the intel log's stamps go back by up to 0.86 s, four times in 910 scans
 
 
 class CarmenLog(NamedTuple):
-    """log: LaserLog with the raw-odometry poses at each scan; reference: (K, 3) corrected poses."""
+    """log: LaserLog with the raw-odometry poses at each scan; reference: (K, 3) corrected poses;
+    held_stamps: how many scans were stamped before an earlier scan and got that scan's stamp."""
     log: LaserLog
     reference: np.ndarray
+    held_stamps: int
 
 
 def _open(path):
@@ -71,13 +74,15 @@ def no_return_value(ranges):
     return np.inf
 
 
-def load_carmen(path, max_scans=None, laser_offset=0.0, no_return=None):
+def load_carmen(path, max_scans=None, laser_offset=0.0, no_return=None, max_time_back=MAX_TIME_BACK):
     """Read a CARMEN log with FLASER + ODOM lines -> CarmenLog (see the module docstring).
 
     max_scans: keep only the first this many scans. no_return [m]: readings at or beyond it become inf
-    (None: no_return_value of the scans read). Raises DatasetError (file, line, field) on bad input.
+    (None: no_return_value of the scans read). A scan stamped up to max_time_back [s] before the latest
+    earlier stamp gets that stamp (logger jitter); one further back is an error. Raises DatasetError
+    (file, line, field) on bad input.
     """
-    poses, times, scans, odom_before = [], [], [], []
+    poses, times, scans, odom_before, line_numbers = [], [], [], [], []
     last_odom = None
     n_beams = None
     try:
@@ -107,6 +112,7 @@ def load_carmen(path, max_scans=None, laser_offset=0.0, no_return=None):
                         raise DatasetError(f'{path}:{lineno}: FLASER has {n} beams, earlier scans {n_beams}')
                     poses.append(pose)
                     times.append(stamp)
+                    line_numbers.append(lineno)
                     scans.append(ranges)
                     odom_before.append(pose if last_odom is None else last_odom)
                     last_odom = pose
@@ -123,12 +129,17 @@ def load_carmen(path, max_scans=None, laser_offset=0.0, no_return=None):
     inc = relative(reference[:-1], np.array(odom_before[1:]).reshape(-1, 3))
     for k in range(1, len(reference)):  # chaining is sequential by nature
         odom[k] = compose(odom[k - 1], inc[k - 1])
-    times = np.array(times)
-    times = np.maximum.accumulate(times)  # logger clocks jitter by a few ms
+    stamps = np.array(times)
+    times = np.maximum.accumulate(stamps)
+    back = times - stamps
+    if np.any(back > max_time_back):
+        k = int(np.argmax(back > max_time_back))
+        raise DatasetError(f'{path}:{line_numbers[k]}: FLASER stamp {stamps[k]} is {back[k]:.3f} s before an '
+                           f'earlier scan\'s (more than {max_time_back} s: not jitter)')
     angle_min, angle_inc = beam_angles(n_beams)
     ranges = np.array(scans)
     limit = no_return_value(ranges) if no_return is None else float(no_return)
     ranges[ranges >= limit] = np.inf
     log = LaserLog(times, odom, ranges, angle_min, angle_inc, SICK_RANGE_MIN, SICK_RANGE_MAX,
                    np.array([laser_offset, 0.0, 0.0]), str(path))
-    return CarmenLog(log, reference)
+    return CarmenLog(log, reference, int(np.count_nonzero(back > 0)))

@@ -41,6 +41,13 @@ class Imu(NamedTuple):
     t0: float
 
 
+def _loadmat(path):
+    try:
+        return scipy.io.loadmat(str(path))
+    except (OSError, ValueError, IndexError, scipy.io.matlab.MatReadError) as e:   # scipy: IndexError if truncated
+        raise DatasetError(f'{path}: cannot read: {e}') from None
+
+
 def _field(path, data, name):
     if name not in data:
         raise DatasetError(f'{path}: no field {name!r} (has {sorted(k for k in data if not k.startswith("__"))})')
@@ -49,7 +56,7 @@ def _field(path, data, name):
 
 def load_encoders(path, t0=None):
     """Read Encoders<set>.mat. Times are relative to t0 [s, Unix] (default: the first reading)."""
-    data = scipy.io.loadmat(str(path))
+    data = _loadmat(path)
     enc = _field(path, data, 'Encoders')
     try:
         counts = np.asarray(enc['counts'][0, 0], dtype=np.int64)
@@ -66,7 +73,7 @@ def load_encoders(path, t0=None):
 
 def load_imu(path, t0=None):
     """Read imu<set>.mat. Times are relative to t0 [s, Unix] (default: the first sample)."""
-    data = scipy.io.loadmat(str(path))
+    data = _loadmat(path)
     vals = np.asarray(_field(path, data, 'vals'), dtype=float)
     ts = np.asarray(_field(path, data, 'ts'), dtype=float).ravel()
     if vals.shape != (6, ts.size):

@@ -53,20 +53,24 @@ def scan_angles():
 def load_mines(path, max_scans=None):
     """Read exp1.dat (or any log of that format); `max_scans` reads only the first lines."""
     rows = []
-    with open(path, 'rt') as f:
-        for lineno, line in enumerate(f, 1):
-            if max_scans is not None and len(rows) >= max_scans:
-                break
-            tokens = line.split()
-            if not tokens:
-                continue
-            if len(tokens) < _FIRST_RANGE + N_BEAMS:
-                raise DatasetError(f'{path}:{lineno}: {len(tokens)} tokens, expected >= {_FIRST_RANGE + N_BEAMS}')
-            try:
-                rows.append([int(tokens[0]), int(tokens[2]), int(tokens[3])]
-                            + [int(v) for v in tokens[_FIRST_RANGE:_FIRST_RANGE + N_BEAMS]])
-            except ValueError as e:
-                raise DatasetError(f'{path}:{lineno}: {e}') from None
+    try:
+        with open(path, 'rt') as f:
+            for lineno, line in enumerate(f, 1):
+                if max_scans is not None and len(rows) >= max_scans:
+                    break
+                tokens = line.split()
+                if not tokens:
+                    continue
+                if len(tokens) < _FIRST_RANGE + N_BEAMS:
+                    raise DatasetError(f'{path}:{lineno}: {len(tokens)} tokens, '
+                                       f'expected >= {_FIRST_RANGE + N_BEAMS}')
+                try:
+                    rows.append([int(tokens[0]), int(tokens[2]), int(tokens[3])]
+                                + [int(v) for v in tokens[_FIRST_RANGE:_FIRST_RANGE + N_BEAMS]])
+                except ValueError as e:
+                    raise DatasetError(f'{path}:{lineno}: {e}') from None
+    except OSError as e:
+        raise DatasetError(f'{path}: cannot read: {e}') from None
     if not rows:
         raise DatasetError(f'{path}: no scan lines')
     data = np.array(rows, dtype=np.int64)
