@@ -58,6 +58,16 @@ def test_angular_keyframe_threshold(room):
     assert abs(ups[-1].pose[2] - 0.4) < np.radians(0.1)
 
 
+def test_keyframe_distance_is_the_bases_not_the_lasers(room):
+    # turning in place with the laser 0.8 m ahead: the laser moves 0.12 m in 3 scans, the base not at all
+    mount = np.array([0.8, 0.0, 0.0])
+    odo = KeyframeOdometry(CFG, mount)
+    poses = [np.array([4.0, 3.0, 0.05 * k]) for k in range(9)]
+    ups = [odo.process(base_scan(room, p, mount), 0.025 * k) for k, p in enumerate(poses)]
+    assert [u.keyframe for u in ups] == [True, False, False, False, True, False, False, False, True]
+    assert all(u.status == MATCHED for u in ups[1:])
+
+
 def test_scan_to_scan_when_keyframe_distances_are_zero(room):
     cfg = dataclasses.replace(CFG, kf_dist_linear=0.0, kf_dist_angular=0.0)
     odo, ups = drive(room, straight([2.0, 3.0, 0.0], 0.02, 5), cfg)

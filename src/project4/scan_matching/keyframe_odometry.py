@@ -15,8 +15,8 @@ Per scan (`KeyframeOdometry.process`):
    max_linear_correction [m] / max_angular_correction_deg [deg]. After a fallback the scan becomes the
    keyframe (unless it has fewer than min_correspondences valid readings), so the next match is
    against the newest data.
-4. Make the scan the new keyframe when it is more than kf_dist_linear [m] or kf_dist_angular [rad] from
-   the current keyframe.
+4. Make the scan the new keyframe when the base has moved more than kf_dist_linear [m] or turned more
+   than kf_dist_angular [rad] since the current keyframe.
 Special cases, each flagged in the returned update: the first scan (or a scan after a reset) only becomes
 the keyframe; a scan whose beam count differs from the keyframe's re-initialises the keyframe (pose
 kept; a blind one, with fewer than min_correspondences valid readings, is a fallback that keeps the old
@@ -195,8 +195,8 @@ class KeyframeOdometry:
         laser = compose(kf.laser_pose, result.pose)
         base = compose(laser, self._laser_to_base)
         self._accept(base, dt, matched=True, match_cov=self._base_covariance(kf.laser_pose, result))
-        new_kf = (np.hypot(result.pose[0], result.pose[1]) > cfg.kf_dist_linear
-                  or abs(result.pose[2]) > cfg.kf_dist_angular)
+        moved = relative(compose(kf.laser_pose, self._laser_to_base), base)   # the base's, as laser_scan_matcher
+        new_kf = np.hypot(moved[0], moved[1]) > cfg.kf_dist_linear or abs(moved[2]) > cfg.kf_dist_angular
         if new_kf:
             self._start_keyframe(scan, stamp, points, beams_idx)
         else:
