@@ -148,3 +148,32 @@ def test_dead_reckoner_gyro_integration():
     assert rec.pose[2] == pytest.approx(rate * (t - 0.6), abs=0.02)
     assert gyro.add(t - 1.0, 0.0, False) == 'time_backwards'
     assert gyro.add(t, np.nan, False) == 'nan'
+
+
+def test_gyro_started_while_turning_keeps_its_bias_and_heading():
+    # the node starts while the car turns at 1 rad/s: no still sample yet, so nothing may become bias
+    cfg = dr.OdometryConfig(use_imu=True, gyro_bias_time=0.5)
+    gyro = dr.GyroIntegrator(cfg)
+    rec = dr.DeadReckoner(cfg)
+    bias, rate = 0.01, 1.0
+    for k in range(200):                                     # 2 s at 0.5 m/s, turning
+        t = k * 0.01
+        gyro.add(t, bias + rate, stationary=rec.stationary)
+        if k % 2 == 0:
+            a = t * 0.5 / cfg.wheel_radius
+            rec.update(t, a, a, gyro.yaw_at(t))
+    assert gyro.bias == 0.0
+    assert gyro.yaw == pytest.approx((bias + rate) * 1.99, abs=0.02)
+
+
+def test_gyro_bias_far_off_is_relearned_once_the_wheels_stay_still():
+    cfg = dr.OdometryConfig(use_imu=True, gyro_bias_time=0.5)
+    gyro = dr.GyroIntegrator(cfg)
+    gyro.bias, gyro._t0 = 1.0, -10.0                        # a wrong bias learnt long ago
+    yaws = []
+    for k in range(1500):                                    # 15 s parked; the true bias is 0.02 rad/s
+        gyro.add(k * 0.01, 0.02, stationary=True)
+        yaws.append(gyro.yaw)
+    assert gyro.bias == pytest.approx(0.02, abs=1e-3)
+    assert yaws[-1] == yaws[60]                              # from 0.5 s on (the wheels' lag) no yaw at all
+    assert yaws[-1] == pytest.approx(-0.98 * 0.5, abs=0.02)  # before: the old bias counted as a turn

@@ -6,7 +6,7 @@ from project4.geometry import compose
 from project4.mapping import scan_correlation as sc
 from project4.mapping.log_odds_grid import LogOddsGrid
 from project4.mapping.simulated_lap import simulate_lap
-from project4.mapping.slam import ParticleSlam, SlamInputError, SlamTimeJump
+from project4.mapping.slam import ParticleSlam, SlamInputError, SlamOdomJump, SlamTimeJump
 from project4.mapping.slam_config import SlamConfig
 
 
@@ -152,8 +152,42 @@ def test_bad_input_raises_clear_errors(lap):
     slam.process_scan(log.odom_poses[20], nan_scan, *args, 12.0)                 # no usable beam: odometry only
 
 
+def test_no_return_clears_only_as_far_as_the_sensor_reaches():
+    # a 5.6 m lidar (URG-04LX) and maxUrange 10: a beam without return says nothing beyond 5.6 m
+    slam = ParticleSlam(SlamConfig(particles=1, maxUrange=10.0), np.zeros(3), np.random.default_rng(0))
+    angles = np.array([0.0, 0.5, 1.0])
+    pts, hit = slam.scan_points(np.array([np.inf, 5.6, 3.0]), angles, 0.02, 5.6)[:2]
+    np.testing.assert_allclose(np.hypot(pts[:, 0], pts[:, 1]), [5.6, 5.6, 3.0])
+    assert hit.tolist() == [False, False, True]
+    far = ParticleSlam(SlamConfig(particles=1, maxUrange=4.0), np.zeros(3), np.random.default_rng(0))
+    pts, hit = far.scan_points(np.array([np.inf, 5.0, 3.0]), angles, 0.02, 5.6)[:2]
+    np.testing.assert_allclose(np.hypot(pts[:, 0], pts[:, 1]), [4.0, 4.0, 3.0])   # clipped to maxUrange
+    for bad_max in (np.nan, 0.01):
+        with pytest.raises(SlamInputError, match='range_max'):
+            slam.scan_points(np.array([1.0, 2.0, 3.0]), angles, 0.02, bad_max)
+
+
+def test_an_odometry_jump_is_skipped_and_mapping_goes_on_from_the_new_origin(lap):
+    log, _ = lap
+    slam = ParticleSlam(SlamConfig(particles=3), log.laser_pose, np.random.default_rng(0))
+    args = (log.angles, log.range_min, log.range_max)
+    for k in range(10):
+        slam.process_scan(log.odom_poses[k], log.ranges[k], *args, log.times[k])
+    before = slam.trajectory()[1][-1].copy()
+    restarted = log.odom_poses - log.odom_poses[10] + np.array([1000.0, 0.0, 0.0])   # the odometry restarted far off
+    with pytest.raises(SlamOdomJump, match='jumped'):
+        slam.process_scan(restarted[10], log.ranges[10], *args, log.times[10])
+    for k in range(11, 30):
+        slam.process_scan(restarted[k], log.ranges[k], *args, log.times[k])
+    after = slam.trajectory()[1][-1]
+    travelled = np.hypot(*(log.odom_poses[29, :2] - log.odom_poses[10, :2]))
+    assert np.hypot(*(after[:2] - before[:2])) < travelled + 0.5                    # not 1000 m away
+    assert slam.occupancy_map().width * slam.occupancy_map().resolution < 100
+
+
 @pytest.mark.parametrize('field,value', [('particles', 0), ('delta', 0.0), ('resampleThreshold', 1.5),
-                                         ('str_', -0.1), ('occ_thresh', 1.0), ('xmax', -20.0)])
+                                         ('str_', -0.1), ('occ_thresh', 1.0), ('xmax', -20.0),
+                                         ('minimumScore', 50.0), ('max_odom_step', 0.0)])
 def test_config_validate_names_the_parameter(field, value):
     name = SlamConfig.param_name(field)
     with pytest.raises(ValueError, match=name):

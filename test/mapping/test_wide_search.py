@@ -43,3 +43,13 @@ def test_correlative_search_finds_a_pose_far_outside_hill_climbing_reach():
     assert np.hypot(*(found[:2] - true[:2])) < 0.03 and abs(found[2] - true[2]) < np.radians(1.0)
     stay = sc.correlative_search(f, true, scan, 0.05, 0.4, 0.3)       # from the right pose: no spurious move
     assert np.hypot(*(stay[:2] - true[:2])) < 0.02 and abs(stay[2] - true[2]) < np.radians(0.5)
+
+
+def test_correlative_search_keeps_the_pose_where_the_map_says_nothing():
+    g = LogOddsGrid(0.05, (-4, -3, 4, 3))
+    g.integrate((0.0, 0.0), np.array([[2.5, 0.0]]), np.ones(1, bool))        # one wall cell, far from the points
+    f = sc.DistanceField(g, cap=0.15)
+    pose = np.array([-2.0, -1.0, 0.3])
+    lonely = np.array([[0.5, 0.0], [0.4, 0.3]])                             # endpoints nowhere near it
+    np.testing.assert_array_equal(sc.correlative_search(f, pose, lonely, 0.05, 0.4, 0.3), pose)
+

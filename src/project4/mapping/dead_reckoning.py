@@ -205,10 +205,13 @@ class OdometryStep(NamedTuple):
 class GyroIntegrator:
     """Yaw [rad] integrated from gyro yaw-rate samples, less a bias estimated while the car stands still.
 
-    The bias is the mean of the stationary samples within `gyro_bias_time` of the first sample, then a
-    running average (weight gyro_bias_rate) over later stationary samples; after the start, a sample whose
-    |rate - bias| exceeds gyro_stationary_rate counts as motion even when the wheels say still (their
-    stationary flag lags by one encoder message). Stationary samples add no yaw."""
+    `stationary` is the wheels' word: True (still), False (moving) or None (not known yet). The bias is the
+    mean of the stationary samples within `gyro_bias_time` of the first one, then a running average (weight
+    gyro_bias_rate) over later stationary samples. After that start, a sample whose |rate - bias| exceeds
+    gyro_stationary_rate counts as motion even when the wheels say still (their flag lags by one encoder
+    message). But once the wheels have been still for gyro_bias_time, a bias further than that from the
+    mean rate of this still period is replaced by that mean (a bias learnt wrong, e.g. while the car turned
+    at start-up, cannot stay). Stationary samples add no yaw."""
 
     def __init__(self, config):
         self.config = config
@@ -219,8 +222,11 @@ class GyroIntegrator:
         self.yaw = 0.0            # [rad] integrated up to `t`
         self.t = None             # [s] time of the last sample
         self.rate = 0.0           # [rad/s] last bias-corrected rate
-        self._t0 = None
+        self._t0 = None           # [s] first stationary sample
         self._n_start = 0
+        self._still_since = None  # [s] start of the wheels' current still period ...
+        self._still_sum = 0.0     # ... and the sum and count of its rates
+        self._still_n = 0
 
     def add(self, t, yaw_rate, stationary):
         """One sample at time t [s]; returns '' or the reason it was dropped ('nan', 'time_backwards')."""
@@ -229,11 +235,24 @@ class GyroIntegrator:
         if self.t is not None and t < self.t:
             self.t = t                      # restart the integration from here, yaw kept
             return 'time_backwards'
-        if self._t0 is None:
-            self._t0 = t
         cfg = self.config
-        starting = t - self._t0 <= cfg.gyro_bias_time
-        stationary = stationary and (starting or abs(yaw_rate - self.bias) <= cfg.gyro_stationary_rate)
+        stationary = bool(stationary)
+        if not stationary:
+            self._still_since = None
+        else:
+            if self._still_since is None:
+                self._still_since, self._still_sum, self._still_n = t, 0.0, 0
+            self._still_sum += yaw_rate
+            self._still_n += 1
+        if self._t0 is None and stationary:
+            self._t0 = t
+        starting = self._t0 is not None and t - self._t0 <= cfg.gyro_bias_time
+        agrees = abs(yaw_rate - self.bias) <= cfg.gyro_stationary_rate
+        if stationary and not (starting or agrees) and t - self._still_since >= cfg.gyro_bias_time:
+            mean = self._still_sum / self._still_n
+            if abs(yaw_rate - mean) <= cfg.gyro_stationary_rate:
+                self.bias, agrees = mean, True      # a whole still period puts the bias elsewhere
+        stationary = stationary and (starting or agrees)
         if stationary:
             if starting:
                 self._n_start += 1
@@ -269,7 +288,7 @@ class DeadReckoner:
         self.covariance = np.zeros((3, 3))
         self.linear_velocity = 0.0
         self.angular_velocity = 0.0
-        self.stationary = True
+        self.stationary = None   # the wheels' word on standing still: None until a step was measured
         self._t = None
         self._angles = None
         self._gyro_yaw = None

@@ -486,6 +486,9 @@ def keep_constrained(matched, predicted, information, min_eigenvalue, length=1.0
     return out
 
 
+FLAT_SCORE = 1e-9   # [nats] candidate scores this close to the best tie
+
+
 def _grid(half, step):
     n = int(np.floor(half / step + 1e-9))
     return np.arange(-n, n + 1) * step
@@ -500,7 +503,8 @@ def correlative_search(field, pose, points, sigma, angle_window, translation_win
     distance cap), translations within +-translation_window [m] at translation_step (default half the cap);
     each next level searches +-1 step of the last around its best at a quarter of the steps. For odometry
     steps far larger than hill climbing's basin (Olson, Real-time correlative scan matching, 2009, without
-    the multi-resolution bound): one numpy batch per level.
+    the multi-resolution bound): one numpy batch per level. Among equal scores the smallest offset wins;
+    where every pose scores the same (no endpoint near a wall) the result is `pose` itself.
     """
     pose = np.asarray(pose, dtype=float).reshape(3)
     if points.shape[0] == 0:
@@ -510,6 +514,7 @@ def correlative_search(field, pose, points, sigma, angle_window, translation_win
     ast = angle_step or 0.5 * field.cap / reach
     best = np.zeros(3)
     aw, tw = float(angle_window), float(translation_window)
+    limit = np.array([tw, tw, aw])
     for _ in range(levels):
         da, dt = _grid(aw, ast), _grid(tw, ts)
         ga, gx, gy = np.meshgrid(da, dt, dt, indexing='ij')
@@ -519,7 +524,10 @@ def correlative_search(field, pose, points, sigma, angle_window, translation_win
                           pose[2] + cand[:, 2]], axis=1)
         value = np.concatenate([log_likelihood(field, poses[i:i + 4096], points, sigma, normals)
                                 for i in range(0, poses.shape[0], 4096)])
-        best = cand[int(np.argmax(value))]
+        tied = np.flatnonzero(value >= value.max() - FLAT_SCORE)
+        if tied.size == value.size and np.allclose(best, 0.0):
+            return pose                    # the map says nothing here: keep the prediction
+        best = cand[tied[np.argmin(np.sum((cand[tied] / np.maximum(limit, 1e-9)) ** 2, axis=1))]]  # ties: nearest
         aw, tw, ast, ts = ast, ts, ast / 4, ts / 4
     c, s = np.cos(pose[2]), np.sin(pose[2])
     out = np.array([pose[0] + c * best[0] - s * best[1], pose[1] + s * best[0] + c * best[1], pose[2] + best[2]])

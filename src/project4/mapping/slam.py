@@ -76,6 +76,11 @@ class SlamTimeJump(SlamInputError):
     The scans that follow belong to another run; the caller may start mapping again."""
 
 
+class SlamOdomJump(SlamInputError):
+    """The odometry moved more than max_odom_step between two updates (its source restarted). The filter
+    has taken the new odometry pose as its reference, so the scans that follow are used again."""
+
+
 TIME_JUMP_BACK = 1.0   # [s] a scan this much older than the last one starts a new timeline (SlamTimeJump)
 
 
@@ -196,7 +201,9 @@ class ParticleSlam:
         (scan_correlation.scan_normals, NaN at corners).
 
         Readings that are NaN or below range_min are dropped; inf, >= range_max (or >= maxRange) are
-        "no return" and clear up to maxUrange; readings beyond maxUrange clear up to maxUrange.
+        "no return" and clear up to maxUrange, but not past that no-return range (nothing was seen beyond it);
+        readings beyond maxUrange clear up to maxUrange. A range_max that is NaN or not above range_min is
+        a SlamInputError.
         """
         c = self.config
         ranges = np.asarray(ranges, dtype=float).reshape(-1)
@@ -205,11 +212,13 @@ class ParticleSlam:
             raise SlamInputError(f'scan has {ranges.size} ranges but {angles.size} angles')
         if not np.isfinite(angles).all():
             raise SlamInputError('scan angles are not finite')
+        if not (np.isfinite(range_min) and range_max > range_min):   # also false for a NaN range_max
+            raise SlamInputError(f'scan range_min {range_min}, range_max {range_max}: no usable interval')
         max_range = range_max if c.maxRange <= 0 else min(c.maxRange, range_max)
         valid = ~np.isnan(ranges) & (ranges >= max(range_min, 1e-3))
         no_return = valid & ~(ranges < max_range)
         hit = valid & ~no_return & (ranges <= c.maxUrange)
-        use = np.where(hit, ranges, c.maxUrange)
+        use = np.where(hit, ranges, np.where(no_return, min(c.maxUrange, max_range), c.maxUrange))
         a = angles[valid]
         d = use[valid]
         lc, ls = np.cos(self.laser_pose[2]), np.sin(self.laser_pose[2])
@@ -334,7 +343,7 @@ class ParticleSlam:
         """Feed one scan taken at odometry pose odom_pose (3,) (base_link in odom) at time stamp [s].
 
         Returns True when the filter updated (moved enough, or the first scan), False when skipped.
-        Raises SlamInputError for a NaN pose, mismatched arrays or time going backwards.
+        Raises SlamInputError for a NaN pose, mismatched arrays, time going backwards or an odometry jump.
         """
         c = self.config
         odom_pose = np.asarray(odom_pose, dtype=float).reshape(3)
@@ -360,6 +369,10 @@ class ParticleSlam:
             return True
 
         delta = relative(self.last_odom, odom_pose)
+        if np.hypot(delta[0], delta[1]) > c.max_odom_step:
+            self.last_odom, self.last_stamp = odom_pose, stamp     # moves on from the new odometry origin
+            raise SlamOdomJump(f'odometry jumped {np.hypot(delta[0], delta[1]):.2f} m since the last update '
+                               f'(max_odom_step {c.max_odom_step} m): not applied as motion')
         moved = np.hypot(delta[0], delta[1]) >= c.linearUpdate or abs(delta[2]) >= c.angularUpdate
         timed = c.temporalUpdate >= 0 and stamp - self.last_stamp >= c.temporalUpdate
         if not (moved or timed):

@@ -58,6 +58,8 @@ class SlamConfig:
     wide_translation: float = 0.3        # [m] half-window of its x, y search
     wide_trigger_angle: float = 0.35     # [rad] searched when the odometry step turns at least this much ...
     wide_trigger_distance: float = 0.5   # [m] ... or moves at least this far
+    max_odom_step: float = 5.0           # [m] (not in gmapping) a longer odometry step between two updates is a
+    #                                      jump (the odometry restarted): skipped, not applied as motion
     # loop closure (not in gmapping; Karto / Cartographer style, project4.mapping.loop_closure): a pose graph of
     # every update's best pose and scan; when the car comes back near a keyframe from loop_min_travel ago, the
     # scan is searched against a submap of the old keyframes; an accepted closure re-optimizes the graph, moves
@@ -135,7 +137,7 @@ class SlamConfig:
 
     def validate(self):
         """Raise ValueError naming the first parameter out of range."""
-        positive = ('maxUrange', 'sigma', 'lstep', 'astep', 'lsigma', 'ogain', 'delta', 'refine_sigma',
+        positive = ('maxUrange', 'max_odom_step', 'sigma', 'lstep', 'astep', 'lsigma', 'ogain', 'delta', 'refine_sigma',
                     'refine_huber', 'degeneracy_length', 'wide_translation',
                     'wide_trigger_angle', 'wide_trigger_distance', 'loop_search_radius', 'loop_check_distance',
                     'loop_submap_travel', 'loop_search_window', 'loop_search_angle', 'loop_max_angle',
@@ -171,6 +173,9 @@ class SlamConfig:
                              f'({self.loop_min_travel}), got {self.loop_max_graph_travel!r}: no candidate could pass')
         if self.loop_map_update not in LOOP_MAP_UPDATES:
             raise ValueError(f'loop_map_update must be one of {LOOP_MAP_UPDATES}, got {self.loop_map_update!r}')
+        if not 0.0 <= self.minimumScore <= 1.0:
+            raise ValueError(f'minimumScore must be in [0, 1] (a mean score per beam; gmapping\'s is a sum over '
+                             f'the beams, on another scale), got {self.minimumScore!r}')
         if self.particles < 1:
             raise ValueError(f'particles must be >= 1, got {self.particles!r}')
         if self.throttle_scans < 1:

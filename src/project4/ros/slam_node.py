@@ -14,12 +14,11 @@ Parameters: project4.mapping.slam_config.SlamConfig, slam_gmapping's names (`~st
   ~use_initial_pose, ~initial_pose_x/y/a (the pose [m, m, rad] of the odom frame in the map frame, i.e.
   where the car was when odometry started; default off: slam_gmapping's map frame = the odom frame at the
   first scan).
-Bad input: a scan that cannot be used (NaN odometry, a changed range count, time a little backwards) is
-skipped with a throttled warning; time more than TIME_JUMP_BACK (1 s) backwards (a bag looping) clears the
-tf buffer and starts a new map with the next scan.
+Bad input: a scan that cannot be used (NaN odometry or angles, no usable range interval, time a little
+backwards, an odometry jump beyond ~max_odom_step) is skipped with a throttled warning; time more than
+TIME_JUMP_BACK (1 s) backwards (a bag looping) clears the tf buffer and starts a new map with the next scan.
 """
 import threading
-import time
 
 import numpy as np
 import rospy
@@ -52,6 +51,7 @@ class SlamNode:
         self.rng = np.random.default_rng(seed)
         self.slam = None                   # built at the first scan, when the laser offset is known
         self.lock = threading.Lock()
+        self.tf_lock = threading.Lock()    # publish_tf runs from the timer and from the scan callback
         self.scan_count = 0
         self.last_map_time = None
         self.map_msg = None
@@ -104,6 +104,7 @@ class SlamNode:
                 rospy.logwarn(f'slam: {e}; starting a new map (tf buffer cleared)')
                 self.tf_buffer.clear()
                 self.slam, self.map_to_odom, self.last_tf_stamp = None, np.zeros(3), None
+                self.last_map_time = None
                 return
             except SlamInputError as e:
                 rospy.logwarn_throttle(WARN_PERIOD, f'slam: scan ignored: {e}')
@@ -111,7 +112,7 @@ class SlamNode:
             self.map_to_odom = self.slam.map_to_odom()
         if updated:
             self.publish_tf()
-            now = time.monotonic()
+            now = msg.header.stamp.to_sec()        # scan time, as slam_gmapping
             if self.last_map_time is None or now - self.last_map_time >= c.map_update_interval:
                 self.last_map_time = now
                 self.publish_map(msg.header.stamp)
@@ -140,10 +141,12 @@ class SlamNode:
             return
         c = self.config
         stamp = rospy.Time.now() + rospy.Duration(c.transform_publish_period)
-        if self.last_tf_stamp is not None and stamp <= self.last_tf_stamp:
-            return                         # (sim) time has not moved: tf2 would drop a repeated stamp
-        self.last_tf_stamp = stamp
-        self.tf_broadcaster.sendTransform(array_to_transform(self.map_to_odom, c.map_frame, c.odom_frame, stamp))
+        with self.tf_lock:
+            if self.last_tf_stamp is not None and stamp <= self.last_tf_stamp:
+                return                     # (sim) time has not moved: tf2 would drop a repeated stamp
+            self.last_tf_stamp = stamp
+            self.tf_broadcaster.sendTransform(array_to_transform(self.map_to_odom, c.map_frame, c.odom_frame,
+                                                                 stamp))
 
     def on_get_map(self, _req):
         with self.lock:     # (a time jump back resets self.slam under this lock)
