@@ -77,6 +77,20 @@ def test_config_errors():
         MainConfig(v_max=-1.0).validate()
 
 
+def test_the_path_follows_the_cars_own_curvature_limit():
+    from project4.planning.polyline import closed_curvature
+    rot = RotatedMap.from_occupancy(load_map(os.path.join(COURSE, 'mymap.yaml')))
+    sharper = MainConfig(max_alpha=0.25, kappa_max=0.7).validate()     # kappa_limit 0.79 1/m
+    mission = LapMission(sharper, np.random.default_rng(0))
+    assert mission.plan(rot), mission.error
+    assert np.abs(closed_curvature(mission.circuit.path)[0]).max() <= sharper.kappa_limit
+    longer = MainConfig(wheelbase=0.4).validate()                      # kappa_limit 0.51 < kappa_max 0.55
+    assert longer.smoothing_config().kappa_max == longer.kappa_limit
+    mission = LapMission(longer, np.random.default_rng(0))
+    assert not mission.plan(rot)                                       # the course's corners are too tight:
+    assert mission.state == State.FINISH and 'curvature limit 0.507' in mission.error   # an error, no crash
+
+
 def test_replans_after_being_pushed_off_the_path():
     """The car is moved 1.2 m off its path mid-lap: slam_main plans a detour back and still finishes."""
     from project4.sim.config import SimulatorConfig

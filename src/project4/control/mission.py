@@ -59,7 +59,7 @@ class MainConfig:
     lookahead_max: float = 2.5      # [m]
     max_steering: float = 0.34      # [rad] steering command limit
     path_clearance: float = PATH_CLEARANCE  # [m] clearance of the smoothed path (at most what the track allows)
-    kappa_max: float = 0.55         # [1/m] curvature target of the smoothed path (hard limit: kappa_limit)
+    kappa_max: float = 0.55         # [1/m] curvature target of the smoothed path (capped at kappa_limit)
     replan_distance: float = 0.8    # [m] farther from the path than this: plan a detour
     rejoin_distance: float = 3.0    # [m] the detour rejoins the path this far ahead (or 2x, 3x)
     finish_overshoot: float = 0.5   # [m] the car stops this far past the start after the last lap
@@ -92,6 +92,8 @@ class MainConfig:
         self.speed_config().validate()
         self.pursuit_config().validate()
         self.rrt_config().validate()
+        self.waypoint_config().validate()
+        self.smoothing_config().validate()
         return self
 
     @property
@@ -104,11 +106,16 @@ class MainConfig:
 
     def waypoint_config(self):
         return replace(WaypointConfig(), waypoint_margin=self.waypoint_margin, path_clearance=self.path_clearance,
-                       kappa_max=self.kappa_max)
+                       kappa_max=self.path_kappa, kappa_limit=self.kappa_limit)
 
     def smoothing_config(self):
-        return replace(SmoothingConfig(), clearance=self.path_clearance, kappa_max=self.kappa_max,
+        return replace(SmoothingConfig(), clearance=self.path_clearance, kappa_max=self.path_kappa,
                        kappa_limit=self.kappa_limit)
+
+    @property
+    def path_kappa(self):
+        """[1/m] the smoothed path's curvature target: kappa_max, but no more than the car can steer."""
+        return min(self.kappa_max, self.kappa_limit)
 
     @property
     def kappa_limit(self):
@@ -191,7 +198,7 @@ class LapMission:
         try:
             self.circuit = plan_circuit(rot, cfg.start, cfg.waypoint_config(), cfg.rrt_config(),
                                         cfg.smoothing_config(), rng=self.rng)
-        except (WaypointError, PlanningError) as e:
+        except (WaypointError, PlanningError, ValueError) as e:   # ValueError: a parameter out of range
             self.error = str(e)
             self.state = State.FINISH
             return False

@@ -32,7 +32,8 @@ from scipy.sparse.csgraph import dijkstra
 
 from project4.planning.map_rotation import RotatedMap
 from project4.planning.polyline import closed_curvature, resample_closed
-from project4.planning.smoothing import PATH_CLEARANCE, ClearanceField, SmoothingConfig, bilinear, smooth_closed_path
+from project4.planning.smoothing import (KAPPA_LIMIT, PATH_CLEARANCE, ClearanceField, SmoothingConfig, bilinear,
+                                         smooth_closed_path)
 
 
 class WaypointError(RuntimeError):
@@ -56,13 +57,17 @@ class WaypointConfig:
     smooth_window: float = 0.5         # moving-average window applied to the raw loop
     smooth: bool = True                # smooth the loop (clearance and curvature limits) before placing waypoints
     path_clearance: float = PATH_CLEARANCE  # [m] clearance kept by the smoothed loop (at most what the raw loop has)
-    kappa_max: float = 0.55            # [1/m] curvature limit of the smoothed loop (car: tan(0.2) / 0.325 = 0.62)
+    kappa_max: float = 0.55            # [1/m] curvature target of the smoothed loop
+    kappa_limit: float = KAPPA_LIMIT   # [1/m] the car's hard limit (>= kappa_max; default tan(0.2) / 0.325 = 0.62)
 
     def validate(self):
-        for name in ('min_clearance', 'min_start_clearance', 'spacing', 'min_spacing', 'path_clearance', 'kappa_max', 'turn_step', 'smooth_window'):
+        for name in ('min_clearance', 'min_start_clearance', 'spacing', 'min_spacing', 'path_clearance', 'kappa_max',
+                     'kappa_limit', 'turn_step', 'smooth_window'):
             value = getattr(self, name)
             if not (np.isfinite(value) and value > 0):
                 raise ValueError(f'{name} must be a positive number, got {value!r}')
+        if self.kappa_max > self.kappa_limit:
+            raise ValueError(f'kappa_max ({self.kappa_max!r}) must not exceed kappa_limit ({self.kappa_limit!r})')
         if self.max_islands < 1 or not self.start_bar >= 0:
             raise ValueError(f'max_islands must be >= 1 and start_bar >= 0, got {self.max_islands!r}, '
                              f'{self.start_bar!r}')
@@ -243,7 +248,8 @@ def set_waypoints(rot: RotatedMap, start, config=WaypointConfig()):
         _, dist = clearance_map(rot, 0.0)
         field = ClearanceField(dist, rot.res, rot.map_origin_x, rot.map_origin_y)
         limit = min(config.path_clearance, 0.95 * float(clearance.min()))
-        band = SmoothingConfig(clearance=limit, kappa_max=config.kappa_max, repair_rounds=0)  # waypoints only
+        band = SmoothingConfig(clearance=limit, kappa_max=config.kappa_max, kappa_limit=config.kappa_limit,
+                               repair_rounds=0)  # waypoints only
         loop = smooth_closed_path(loop, field, band)
         clearance, _ = field(loop)
     kappa, heading = closed_curvature(loop)
