@@ -87,6 +87,23 @@ def test_command_timeout_stops_the_car():
     assert sim.pose[0] == pytest.approx(x_stopped, abs=1e-6)
 
 
+def test_a_stop_in_a_curve_keeps_the_rear_on_the_road():
+    # all four wheels brake: stopping at max_decel (6 m/s^2) from 3 m/s in a curve stays on the bicycle arc
+    # (rear-wheel braking alone spent the rear grip on it and the car turned 147 deg, sliding 71 deg)
+    sim = make_sim()
+    drive(sim, 4.0, 3.0, 0.15, period=0.05)
+    start_yaw, slip = sim.pose[2], 0.0
+    for _ in range(40):                                   # no more commands: the timeout stop
+        sim.advance(0.05)
+        vx, vy, _ = sim.car.base_velocity()
+        if abs(vx) > 0.05:
+            slip = max(slip, abs(math.degrees(math.atan2(vy, vx))))
+    assert slip < 3.0
+    turned = abs(math.degrees(np.unwrap([start_yaw, sim.pose[2]])[1] - start_yaw))
+    # the arc of 0.5 s at 3 m/s, then 0.75 m of braking, on radius 0.325 / tan(0.15) = 2.15 m: 60 deg
+    assert turned == pytest.approx(60.0, abs=8.0)
+
+
 def test_bad_commands_are_clamped_or_dropped():
     sim = make_sim()
     result = sim.command(100.0, 2.0)
@@ -168,6 +185,15 @@ def test_imu_measures_centripetal_acceleration():
     radius = 0.325 / math.tan(0.2)
     assert np.mean([e.angular_velocity_z for e in imu]) == pytest.approx(1.0 / radius, rel=0.02)
     assert np.mean([e.linear_acceleration[1] for e in imu]) == pytest.approx(1.0 / radius, rel=0.03)
+
+
+def test_pose_is_free_sees_a_single_wall_cell_under_the_car():
+    grid = open_map(size_m=10.0, res=0.05)
+    data = grid.data.copy()
+    data[100, 101] = OCCUPIED              # the cell [0.05, 0.1] x [0, 0.05], under the car's front half
+    sim = make_sim(occupancy_map=OccupancyMap(data, grid.resolution, grid.origin))
+    assert not sim.pose_is_free(np.array([0.0, 0.01, 0.0]))
+    assert sim.pose_is_free(np.array([0.0, 1.0, 0.0]))
 
 
 def test_driving_into_a_wall_is_one_collision_and_reset_teleport():

@@ -2,16 +2,18 @@
 
 Model (top view, body frame x forward, y left; base_link = rear axle centre):
 - A box body (body_length x body_width, rear edge `body_rear_overhang` behind the rear axle) collides
-  with the walls; its centre of mass is the box centre.
+  with the walls; its centre of mass lies on the x axis where it puts front_weight_fraction of the weight
+  on the front axle.
 - The front wheels steer with Ackermann geometry, so both agree with one virtual wheel at the front axle
   centre with the bicycle steering angle delta (`ackermann_angles` gives the two real angles); the rear
   wheels likewise act as one wheel at the rear axle centre.
 - Each physics step, before `world.Step`: the servo slews delta towards the command (rate limit); the
-  speed reference ramps towards the commanded speed (acceleration / braking limits); the rear (driven)
-  axle gets the longitudinal impulse that brings its forward speed to the reference; then the lateral
-  impulses at both axles that cancel their sideways velocity are solved together (2 x 2 system). Every
-  impulse is capped by Coulomb friction, tire_friction x axle load x dt (the rear shares its budget
-  between drive and grip), so the car slides when cornering or braking too hard.
+  speed reference ramps towards the commanded speed (acceleration / braking limits); both axles drive and
+  brake (the MIT racecar's chassis is four-wheel drive), sharing the longitudinal impulse that brings the
+  forward speed to the reference in proportion to their loads, the front one along its steered wheels;
+  then the lateral impulses at both axles that cancel their sideways velocity are solved together (2 x 2
+  system). Every impulse is capped by Coulomb friction, tire_friction x axle load x dt, each axle sharing
+  its budget between drive and grip, so the car slides when cornering or braking too hard.
 - With enough grip the axles cannot slip sideways: the rear axle centre then drives a circle of radius
   wheelbase / tan(delta), the kinematic bicycle model.
 """
@@ -40,16 +42,18 @@ class Car:
         c = config
         x, y, yaw = (float(v) for v in pose)
         self.body = world.CreateDynamicBody(position=(x, y), angle=yaw, bullet=True, allowSleep=False)
-        self.cx = c.body_length / 2.0 - c.body_rear_overhang  # centre of mass ahead of the rear axle [m]
+        box_x = c.body_length / 2.0 - c.body_rear_overhang     # box centre ahead of the rear axle [m]
+        self.cx = c.front_weight_fraction * c.wheelbase        # centre of mass ahead of the rear axle [m]
         # Box2D keeps polygons apart by their skins (b2_polygonRadius each): shrink the car's core by both
         # skins so it touches a wall where its real outline does.
         skin = 2.0 * Box2D.b2_polygonRadius
         hx, hy = c.body_length / 2.0 - skin, c.body_width / 2.0 - skin
-        self.body.CreatePolygonFixture(box=(hx, hy, (self.cx, 0.0), 0.0), density=c.mass / (4.0 * hx * hy),
+        self.body.CreatePolygonFixture(box=(hx, hy, (box_x, 0.0), 0.0), density=c.mass / (4.0 * hx * hy),
                                        friction=0.3, restitution=0.1)
         self.mass = self.body.mass
-        # inertia of the full-size box about its centre [kg m^2]
-        self.inertia = self.mass * (c.body_length ** 2 + c.body_width ** 2) / 12.0
+        # inertia of a uniform full-size box, moved to the centre of mass [kg m^2]
+        self.inertia = (self.mass * (c.body_length ** 2 + c.body_width ** 2) / 12.0
+                        + self.mass * (box_x - self.cx) ** 2)
         self.body.massData = Box2D.b2MassData(mass=self.mass, center=(self.cx, 0.0),
                                               I=self.inertia + self.mass * self.cx ** 2)  # about the origin
         g = c.gravity
@@ -113,14 +117,19 @@ class Car:
         u, s, w = self._com_velocity()
         ca, sa = math.cos(b.angle), math.sin(b.angle)
         m, inv_m, inv_i = self.mass, 1.0 / self.mass, 1.0 / self.inertia
-        # Drive: the rear axle's forward speed is u (the lever arm is along x).
-        rear_budget = self.rear_grip * dt
-        drive = min(max(m * (self.speed_ref - u), -rear_budget), rear_budget)
-        u += drive * inv_m
-        # Lateral constraints: rear point (-cx, 0), normal (0, 1); front point (L - cx, 0), normal
-        # (-sin d, cos d). Jacobians J = [n_x, n_y, r x n].
         cd, sd = math.cos(self.steering), math.sin(self.steering)
         rr, rf = -self.cx, c.wheelbase - self.cx
+        # Drive and brake on both axles, split by load (rear along x, front along its wheels at (rf, 0)).
+        rear_budget, front_budget = self.rear_grip * dt, self.front_grip * dt
+        share = c.front_weight_fraction
+        need = m * (self.speed_ref - u) / (1.0 - share + share * cd)    # total impulse for u -> speed_ref
+        drive = min(max(need * (1.0 - share), -rear_budget), rear_budget)
+        drive_f = min(max(need * share, -front_budget), front_budget)
+        u += (drive + drive_f * cd) * inv_m
+        s += drive_f * sd * inv_m
+        w += rf * sd * drive_f * inv_i
+        # Lateral constraints: rear point (-cx, 0), normal (0, 1); front point (L - cx, 0), normal
+        # (-sin d, cos d). Jacobians J = [n_x, n_y, r x n].
         jr = (0.0, 1.0, rr)
         jf = (-sd, cd, rf * cd)
         vr = s + w * rr
@@ -132,7 +141,7 @@ class Car:
         lam_r = -(k_ff * vr - k_rf * vf) / det
         lam_f = -(k_rr * vf - k_rf * vr) / det
         cap_r = math.sqrt(max(rear_budget * rear_budget - drive * drive, 0.0))
-        cap_f = self.front_grip * dt
+        cap_f = math.sqrt(max(front_budget * front_budget - drive_f * drive_f, 0.0))
         if abs(lam_r) > cap_r or abs(lam_f) > cap_f:
             # Sliding: saturate the axle that exceeds its grip most, re-solve the other given it.
             if abs(lam_r) / max(cap_r, 1e-12) >= abs(lam_f) / max(cap_f, 1e-12):
