@@ -68,6 +68,9 @@ def test_extrapolator_composes_odometry():
     ex.on_amcl(compose(map_to_odom, odom_then), odom_then)
     np.testing.assert_allclose(ex.current(odom_now), compose(map_to_odom, odom_now), atol=1e-12)
     np.testing.assert_allclose(ex.current(None), compose(map_to_odom, odom_then), atol=1e-12)
+    relocated = np.array([4.0, 1.0, -1.0])
+    ex.on_amcl(relocated, None)                  # a pose without odometry: used as it is, not the old offset
+    np.testing.assert_allclose(ex.current(odom_now), relocated)
 
 
 def test_config_errors():

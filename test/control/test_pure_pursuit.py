@@ -40,6 +40,18 @@ def test_tracks_a_circle():
     assert pp.laps >= 2
 
 
+def test_a_pose_jump_across_the_loop_finds_the_path_again():
+    # a long thin loop (two straights 6 m apart): the pose jumps to the other straight, as when
+    # localization recovers; the nearest point must be found there, not kept near the old one
+    top = np.column_stack([np.linspace(-10, 10, 201), np.full(201, 3.0)])
+    bottom = np.column_stack([np.linspace(10, -10, 201), np.full(201, -3.0)])
+    pp = PurePursuit(np.vstack([top, bottom]), PurePursuitConfig(), SpeedProfileConfig(v_max=3.0))
+    pp.command(np.array([0.0, 3.0, 0.0]), 1.0)
+    cmd = pp.command(np.array([-0.5, -3.1, np.pi]), 1.0)
+    assert cmd.lateral_error < 0.15
+    assert np.hypot(*(pp.path[pp.index] - [-0.5, -3.0])) < 0.15
+
+
 def test_tracks_a_straight_line_and_stops_at_its_end():
     path = np.column_stack([np.linspace(0, 20, 201), np.zeros(201)])
     pp = PurePursuit(path, closed=False, speed_config=SpeedProfileConfig(v_max=3.0))

@@ -139,10 +139,10 @@ class PoseExtrapolator:
         self.amcl_pose = None
 
     def on_amcl(self, pose_map, odom_at_stamp=None):
-        """AMCL's pose (3,) and odom -> base_link (3,) at the same stamp (None: no odometry available)."""
+        """AMCL's pose (3,) and odom -> base_link (3,) at the same stamp (None: no odometry available, so
+        the pose is used as it is until a pose comes with odometry)."""
         self.amcl_pose = np.asarray(pose_map, dtype=float)
-        if odom_at_stamp is not None:
-            self.map_to_odom = compose(self.amcl_pose, inverse(odom_at_stamp))
+        self.map_to_odom = None if odom_at_stamp is None else compose(self.amcl_pose, inverse(odom_at_stamp))
 
     def current(self, odom_now=None):
         """The pose now from the latest odom -> base_link (3,); AMCL's pose when odometry is missing."""

@@ -32,12 +32,14 @@ class PurePursuitConfig:
     error_slowdown: float = 0.6   # [m] lateral error at which the speed halves
     search_back: float = 1.0      # [m] nearest-point search window behind the last point
     search_ahead: float = 4.0     # [m] ... and ahead of it
+    relocate_distance: float = 2.0  # [m] no path point that near within the window: search the whole path
+    #                                 (the pose jumped, e.g. localization recovered)
     creep_speed: float = 0.3      # [m/s] least speed while approaching a stop
     stop_distance: float = 0.15   # [m] closer than this to the stop: speed 0
 
     def validate(self):
         for name in ('wheelbase', 'ld_min', 'ld_max', 'max_steering', 'error_slowdown', 'search_back',
-                     'search_ahead'):
+                     'search_ahead', 'relocate_distance'):
             value = getattr(self, name)
             if not (np.isfinite(value) and value > 0):
                 raise ValueError(f'{name} must be a positive number, got {value!r}')
@@ -96,6 +98,9 @@ class PurePursuit:
             window = np.arange(self.index - back, self.index + ahead)
             window = window % n if self.closed else np.clip(window, 0, n - 1)
         d = np.hypot(*(self.path[window] - xy).T)
+        if self._initialised and d.min() > self.config.relocate_distance:
+            window = np.arange(n)
+            d = np.hypot(*(self.path - xy).T)
         best = int(window[np.argmin(d)])
         return best, float(d.min())
 

@@ -216,11 +216,13 @@ class Simulator:
         return True
 
     def pose_is_free(self, pose):
-        """Whether the car's box at base_link pose (x, y, yaw) lies in free cells (corners, edges, centre)."""
+        """Whether the car's box at base_link pose (x, y, yaw) lies in free cells (sampled at half a cell)."""
         corners = self.car.footprint()
         x0, x1 = corners[0, 0], corners[1, 0]
         h = corners[2, 1]
-        gx, gy = np.meshgrid(np.linspace(x0, x1, 6), np.linspace(-h, h, 4))
+        step = 0.5 * self.walls.occupancy_map.resolution
+        gx, gy = np.meshgrid(np.linspace(x0, x1, int(np.ceil((x1 - x0) / step)) + 1),
+                             np.linspace(-h, h, int(np.ceil(2 * h / step)) + 1))
         x, y, yaw = pose
         c, s = math.cos(yaw), math.sin(yaw)
         px, py = x + c * gx - s * gy, y + s * gx + c * gy
