@@ -15,7 +15,7 @@ START  ?=
 LAPS   ?= 1
 REPORT ?= $(ROOT)/out/report.json
 MAX_SPEED ?=
-SEED   ?= 1
+SEED   ?=
 
 .PHONY: setup demo test unit-test rostest e2e bench evaluate clean
 .DEFAULT_GOAL := demo
@@ -83,8 +83,8 @@ bench: setup
 	@$(RUN) python benchmarks/run_all.py
 
 evaluate: setup
-	@$(RUN) python tools/evaluate --map "$(MAP)" --laps "$(LAPS)" --report "$(REPORT)" --seed "$(SEED)" \
-		$(if $(START),--start "$(START)") $(if $(MAX_SPEED),--max-speed "$(MAX_SPEED)")
+	@$(RUN) python tools/evaluate --map "$(MAP)" --laps "$(LAPS)" --report "$(REPORT)" \
+		$(if $(START),--start "$(START)") $(if $(MAX_SPEED),--max-speed "$(MAX_SPEED)") $(if $(SEED),--seed "$(SEED)")
 
 clean:
 	rm -rf $(WS) $(STAMP)

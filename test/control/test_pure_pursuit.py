@@ -46,10 +46,13 @@ def test_a_pose_jump_across_the_loop_finds_the_path_again():
     top = np.column_stack([np.linspace(-10, 10, 201), np.full(201, 3.0)])
     bottom = np.column_stack([np.linspace(10, -10, 201), np.full(201, -3.0)])
     pp = PurePursuit(np.vstack([top, bottom]), PurePursuitConfig(), SpeedProfileConfig(v_max=3.0))
-    pp.command(np.array([0.0, 3.0, 0.0]), 1.0)
+    before = pp.command(np.array([0.0, 3.0, 0.0]), 1.0)
     cmd = pp.command(np.array([-0.5, -3.1, np.pi]), 1.0)
     assert cmd.lateral_error < 0.15
     assert np.hypot(*(pp.path[pp.index] - [-0.5, -3.0])) < 0.15
+    assert pp.laps == 0 and cmd.progress == pytest.approx(before.progress)   # a jump is no progress
+    after = pp.command(np.array([-1.5, -3.0, np.pi]), 1.0)                    # then it counts on from there
+    assert after.progress == pytest.approx(before.progress + 1.0, abs=0.15)
 
 
 def test_tracks_a_straight_line_and_stops_at_its_end():

@@ -64,6 +64,8 @@ def test_stamps_jumping_back_beyond_jitter_are_an_error(tmp_path):
     with pytest.raises(DatasetError, match='jump.log:3: .*1.500 s before'):
         load_carmen(log_with_stamps([1.0, 2.0, 0.5, 3.0]))
     assert load_carmen(log_with_stamps([1.0, 2.0, 0.5, 3.0]), max_time_back=2.0).held_stamps == 1
+    with pytest.raises(ValueError, match='max_time_back'):
+        load_carmen(log_with_stamps([1.0, 2.0]), max_time_back=np.nan)
 
 
 def test_beam_angles_for_odd_and_even_counts():

@@ -36,3 +36,24 @@ def test_corrupt_mat_file_is_a_dataset_error(tmp_path, reader, content):
 def test_a_folder_given_as_a_log_is_a_dataset_error(tmp_path):
     with pytest.raises(DatasetError, match='cannot read'):
         mines.load_mines(str(tmp_path))
+
+
+TEXT_READERS = {k: v for k, v in READERS.items() if k in ('carmen', 'wean log', 'wean map', 'killian', 'mines')}
+
+
+@pytest.mark.parametrize('reader', TEXT_READERS.values(), ids=TEXT_READERS.keys())
+def test_binary_garbage_is_a_dataset_error(tmp_path, reader):
+    path = tmp_path / 'garbage.log'
+    path.write_bytes(bytes(range(128, 256)) * 8 + b'\n')
+    with pytest.raises(DatasetError, match='garbage.log'):
+        reader(str(path))
+
+
+@pytest.mark.parametrize('reader', [carmen.load_carmen, cmu_wean.read_wean_log], ids=['carmen', 'wean log'])
+def test_truncated_gzip_is_a_dataset_error(tmp_path, reader):
+    import gzip
+    whole = gzip.compress(b'# a comment line\n' * 2000)
+    path = tmp_path / 'cut.log.gz'
+    path.write_bytes(whole[:len(whole) // 2])
+    with pytest.raises(DatasetError, match='cut.log.gz'):
+        reader(str(path))

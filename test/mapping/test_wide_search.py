@@ -51,5 +51,5 @@ def test_correlative_search_keeps_the_pose_where_the_map_says_nothing():
     f = sc.DistanceField(g, cap=0.15)
     pose = np.array([-2.0, -1.0, 0.3])
     lonely = np.array([[0.5, 0.0], [0.4, 0.3]])                             # endpoints nowhere near it
-    np.testing.assert_array_equal(sc.correlative_search(f, pose, lonely, 0.05, 0.4, 0.3), pose)
+    np.testing.assert_allclose(sc.correlative_search(f, pose, lonely, 0.05, 0.4, 0.3), pose, atol=1e-12)
 

@@ -19,7 +19,7 @@ from project4.control.speed_profile import SpeedProfileConfig
 from project4.geometry import compose, inverse
 from project4.planning.circuit import plan_circuit
 from project4.planning.rrt import PlanningError, RRTConfig, RRTTree, densify
-from project4.planning.smoothing import PATH_CLEARANCE, SmoothingConfig
+from project4.planning.smoothing import KAPPA_MAX, PATH_CLEARANCE, SmoothingConfig
 from project4.planning.waypoints import WaypointConfig, WaypointError
 
 
@@ -59,7 +59,7 @@ class MainConfig:
     lookahead_max: float = 2.5      # [m]
     max_steering: float = 0.34      # [rad] steering command limit
     path_clearance: float = PATH_CLEARANCE  # [m] clearance of the smoothed path (at most what the track allows)
-    kappa_max: float = 0.55         # [1/m] curvature target of the smoothed path (capped at kappa_limit)
+    kappa_max: float = KAPPA_MAX    # [1/m] curvature target of the smoothed path (capped at kappa_limit)
     replan_distance: float = 0.8    # [m] farther from the path than this: plan a detour
     rejoin_distance: float = 3.0    # [m] the detour rejoins the path this far ahead (or 2x, 3x)
     finish_overshoot: float = 0.5   # [m] the car stops this far past the start after the last lap
@@ -198,7 +198,7 @@ class LapMission:
         try:
             self.circuit = plan_circuit(rot, cfg.start, cfg.waypoint_config(), cfg.rrt_config(),
                                         cfg.smoothing_config(), rng=self.rng)
-        except (WaypointError, PlanningError, ValueError) as e:   # ValueError: a parameter out of range
+        except (WaypointError, PlanningError) as e:
             self.error = str(e)
             self.state = State.FINISH
             return False

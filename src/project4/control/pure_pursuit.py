@@ -33,7 +33,7 @@ class PurePursuitConfig:
     search_back: float = 1.0      # [m] nearest-point search window behind the last point
     search_ahead: float = 4.0     # [m] ... and ahead of it
     relocate_distance: float = 2.0  # [m] no path point that near within the window: search the whole path
-    #                                 (the pose jumped, e.g. localization recovered)
+    #                                 (the pose jumped, e.g. localization recovered; the progress does not)
     creep_speed: float = 0.3      # [m/s] least speed while approaching a stop
     stop_distance: float = 0.15   # [m] closer than this to the stop: speed 0
 
@@ -86,6 +86,7 @@ class PurePursuit:
         self.speed_config = speed_config
         self.index = 0
         self.laps = 0
+        self.offset = 0.0             # [m] added to the progress: a relocation moves the index, not the progress
         self._initialised = False
 
     def _nearest(self, xy):
@@ -98,11 +99,12 @@ class PurePursuit:
             window = np.arange(self.index - back, self.index + ahead)
             window = window % n if self.closed else np.clip(window, 0, n - 1)
         d = np.hypot(*(self.path[window] - xy).T)
-        if self._initialised and d.min() > self.config.relocate_distance:
+        relocated = self._initialised and d.min() > self.config.relocate_distance
+        if relocated:
             window = np.arange(n)
             d = np.hypot(*(self.path - xy).T)
         best = int(window[np.argmin(d)])
-        return best, float(d.min())
+        return best, float(d.min()), relocated
 
     def point_at(self, s):
         """Point (2,) at arc length s (wrapped on a closed path, clamped on an open one)."""
@@ -128,15 +130,17 @@ class PurePursuit:
             raise ValueError(f'pose must be 3 finite numbers, got {pose!r}')
         cfg = self.config
         old = self.index
-        best, err = self._nearest(pose[:2])
-        if self.closed and self._initialised and best < old - len(self.path) // 2:
+        best, err, relocated = self._nearest(pose[:2])
+        if relocated:
+            self.offset += self.s[old] - self.s[best]
+        elif self.closed and self._initialised and best < old - len(self.path) // 2:
             self.laps += 1
         elif self.closed and self._initialised and best > old + len(self.path) // 2:
             self.laps -= 1
         self.index = best
         self._initialised = True
         s_near = self.s[best]
-        progress = self.laps * self.length + s_near if self.closed else s_near
+        progress = (self.laps * self.length if self.closed else 0.0) + s_near + self.offset
         v_ref = max(float(speed_now), 0.0)
         ld = float(np.clip(cfg.ld_min + cfg.ld_gain * v_ref, cfg.ld_min, cfg.ld_max))
         target = self.point_at(s_near + max(ld, 0.1))

@@ -82,6 +82,8 @@ def load_carmen(path, max_scans=None, laser_offset=0.0, no_return=None, max_time
     earlier stamp gets that stamp (logger jitter); one further back is an error. Raises DatasetError
     (file, line, field) on bad input.
     """
+    if not max_time_back >= 0:
+        raise ValueError(f'max_time_back must be >= 0 [s], got {max_time_back!r}')
     poses, times, scans, odom_before, line_numbers = [], [], [], [], []
     last_odom = None
     n_beams = None
@@ -118,7 +120,7 @@ def load_carmen(path, max_scans=None, laser_offset=0.0, no_return=None, max_time
                     last_odom = pose
                     if max_scans is not None and len(scans) >= max_scans:
                         break
-    except OSError as e:
+    except (OSError, EOFError, UnicodeDecodeError) as e:     # EOFError: a truncated .gz
         raise DatasetError(f'{path}: cannot read: {e}') from None
     if not scans:
         raise DatasetError(f'{path}: no FLASER lines')

@@ -45,6 +45,15 @@ def _open_text(path):
     return gzip.open(path, 'rt', encoding='ascii') if path.endswith('.gz') else open(path, 'r', encoding='ascii')
 
 
+def _numbered_lines(path):
+    """(line number, text) of a text or .gz file; a file that cannot be read is a LogFormatError."""
+    try:
+        with _open_text(path) as f:
+            yield from enumerate(f, start=1)
+    except (OSError, EOFError, UnicodeDecodeError) as e:     # EOFError: a truncated .gz
+        raise LogFormatError(f'{path}: cannot read: {e}') from None
+
+
 def read_wean_records(path):
     """Parse a robotdata log into SI units.
 
@@ -53,24 +62,23 @@ def read_wean_records(path):
     [m]. Raises LogFormatError naming the file, the line and the bad field.
     """
     odom, laser = [], []
-    with _open_text(path) as f:
-        for number, line in enumerate(f, start=1):
-            fields = line.split()
-            if not fields:
-                continue
-            kind, expected = fields[0], {'O': 5, 'L': 8 + BEAMS}.get(fields[0])
-            if expected is None:
-                raise LogFormatError(f'{path}: line {number}: unknown record type {kind!r} (expected O or L)')
-            if len(fields) != expected:
-                raise LogFormatError(f'{path}: line {number}: a {kind} record has {expected - 1} numbers, '
-                                     f'got {len(fields) - 1}')
-            try:
-                values = [float(v) for v in fields[1:]]
-            except ValueError as e:
-                raise LogFormatError(f'{path}: line {number}: {e}') from None
-            if not np.all(np.isfinite(values)):
-                raise LogFormatError(f'{path}: line {number}: non-finite value in a {kind} record')
-            (odom if kind == 'O' else laser).append(values)
+    for number, line in _numbered_lines(path):
+        fields = line.split()
+        if not fields:
+            continue
+        kind, expected = fields[0], {'O': 5, 'L': 8 + BEAMS}.get(fields[0])
+        if expected is None:
+            raise LogFormatError(f'{path}: line {number}: unknown record type {kind!r} (expected O or L)')
+        if len(fields) != expected:
+            raise LogFormatError(f'{path}: line {number}: a {kind} record has {expected - 1} numbers, '
+                                 f'got {len(fields) - 1}')
+        try:
+            values = [float(v) for v in fields[1:]]
+        except ValueError as e:
+            raise LogFormatError(f'{path}: line {number}: {e}') from None
+        if not np.all(np.isfinite(values)):
+            raise LogFormatError(f'{path}: line {number}: non-finite value in a {kind} record')
+        (odom if kind == 'O' else laser).append(values)
     if not laser:
         raise LogFormatError(f'{path}: no laser (L) records')
     o = np.array(odom, dtype=np.float64).reshape(-1, 4)
@@ -98,34 +106,33 @@ def read_wean_probabilities(path):
     header = {}
     rows = []
     size = None
-    with _open_text(path) as f:
-        for number, line in enumerate(f, start=1):
-            text = line.strip()
-            if size is None:
-                if not text:
-                    continue
-                if text.startswith('global_map[0]:'):
-                    try:
-                        size = tuple(int(v) for v in text.split(':', 1)[1].split())
-                    except ValueError:
-                        size = ()
-                    if len(size) != 2 or min(size) <= 0:
-                        raise LogFormatError(f'{path}: line {number}: bad map size {text!r}')
-                    continue
-                parts = text.split()
-                if len(parts) == 2 and parts[0].startswith('robot_specifications->'):
-                    header[parts[0].split('->', 1)[1]] = parts[1]
-                    continue
-                raise LogFormatError(f'{path}: line {number}: unexpected header line {text!r}')
+    for number, line in _numbered_lines(path):
+        text = line.strip()
+        if size is None:
             if not text:
                 continue
-            try:
-                row = np.array(text.split(), dtype=np.float64)
-            except ValueError as e:
-                raise LogFormatError(f'{path}: line {number}: {e}') from None
-            if row.size != size[1]:
-                raise LogFormatError(f'{path}: line {number}: expected {size[1]} values, got {row.size}')
-            rows.append(row)
+            if text.startswith('global_map[0]:'):
+                try:
+                    size = tuple(int(v) for v in text.split(':', 1)[1].split())
+                except ValueError:
+                    size = ()
+                if len(size) != 2 or min(size) <= 0:
+                    raise LogFormatError(f'{path}: line {number}: bad map size {text!r}')
+                continue
+            parts = text.split()
+            if len(parts) == 2 and parts[0].startswith('robot_specifications->'):
+                header[parts[0].split('->', 1)[1]] = parts[1]
+                continue
+            raise LogFormatError(f'{path}: line {number}: unexpected header line {text!r}')
+        if not text:
+            continue
+        try:
+            row = np.array(text.split(), dtype=np.float64)
+        except ValueError as e:
+            raise LogFormatError(f'{path}: line {number}: {e}') from None
+        if row.size != size[1]:
+            raise LogFormatError(f'{path}: line {number}: expected {size[1]} values, got {row.size}')
+        rows.append(row)
     if size is None:
         raise LogFormatError(f'{path}: no "global_map[0]: <size_x> <size_y>" line')
     if len(rows) != size[0]:

@@ -45,7 +45,7 @@ def _lines(path):
                 return z.read(names[0]).decode('ascii', errors='replace').splitlines()
         with open(path, 'r') as f:
             return f.read().splitlines()
-    except (OSError, zipfile.BadZipFile) as e:
+    except (OSError, zipfile.BadZipFile, UnicodeDecodeError) as e:
         raise DatasetError(f'{path}: cannot read: {e}') from None
 
 

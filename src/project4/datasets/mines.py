@@ -69,7 +69,7 @@ def load_mines(path, max_scans=None):
                                 + [int(v) for v in tokens[_FIRST_RANGE:_FIRST_RANGE + N_BEAMS]])
                 except ValueError as e:
                     raise DatasetError(f'{path}:{lineno}: {e}') from None
-    except OSError as e:
+    except (OSError, UnicodeDecodeError) as e:
         raise DatasetError(f'{path}: cannot read: {e}') from None
     if not rows:
         raise DatasetError(f'{path}: no scan lines')

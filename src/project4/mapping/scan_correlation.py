@@ -526,7 +526,7 @@ def correlative_search(field, pose, points, sigma, angle_window, translation_win
                                 for i in range(0, poses.shape[0], 4096)])
         tied = np.flatnonzero(value >= value.max() - FLAT_SCORE)
         if tied.size == value.size and np.allclose(best, 0.0):
-            return pose                    # the map says nothing here: keep the prediction
+            break                          # the map says nothing here: keep the prediction
         best = cand[tied[np.argmin(np.sum((cand[tied] / np.maximum(limit, 1e-9)) ** 2, axis=1))]]  # ties: nearest
         aw, tw, ast, ts = ast, ts, ast / 4, ts / 4
     c, s = np.cos(pose[2]), np.sin(pose[2])

@@ -382,10 +382,10 @@ class ParticleSlam:
                 and (abs(delta[2]) >= c.wide_trigger_angle or np.hypot(delta[0], delta[1]) >= c.wide_trigger_distance)):
             # a step beyond hill climbing's reach: correct the odometry increment by an exhaustive search first
             start = self.particles[self.best]
-            found = correlative_search(self.field, compose(start, delta), match, c.sigma, c.wide_angle,
-                                       c.wide_translation, normals)
+            guess = compose(start, delta)
+            found = correlative_search(self.field, guess, match, c.sigma, c.wide_angle, c.wide_translation, normals)
+            self.wide_searches += int(not np.allclose(found, guess))
             delta = relative(start, found)
-            self.wide_searches += 1
         predicted = compose(self.particles, delta)
         sampled = sample_odometry_motion(self.particles, delta, c, self.rng)
         if match.shape[0] > 0:

@@ -173,6 +173,9 @@ class SlamConfig:
                              f'({self.loop_min_travel}), got {self.loop_max_graph_travel!r}: no candidate could pass')
         if self.loop_map_update not in LOOP_MAP_UPDATES:
             raise ValueError(f'loop_map_update must be one of {LOOP_MAP_UPDATES}, got {self.loop_map_update!r}')
+        if not self.max_odom_step > max(self.linearUpdate, self.wide_trigger_distance):
+            raise ValueError(f'max_odom_step ({self.max_odom_step!r}) must exceed linearUpdate ({self.linearUpdate!r}) '
+                             f'and wide_trigger_distance ({self.wide_trigger_distance!r}): every update would be a jump')
         if not 0.0 <= self.minimumScore <= 1.0:
             raise ValueError(f'minimumScore must be in [0, 1] (a mean score per beam; gmapping\'s is a sum over '
                              f'the beams, on another scale), got {self.minimumScore!r}')

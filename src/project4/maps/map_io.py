@@ -133,9 +133,12 @@ def load_map(yaml_path):
 # writes these whatever thresholds sorted the cells.
 TRINARY_OCCUPIED_THRESH = 0.65
 TRINARY_FREE_THRESH = 0.196
+# map_saver's thresholds [percent] that sort OccupancyGrid cells into those three
+THRESHOLD_OCCUPIED = 65
+THRESHOLD_FREE = 25
 
 
-def occupancy_to_image(data, threshold_occupied=65, threshold_free=25):
+def occupancy_to_image(data, threshold_occupied=THRESHOLD_OCCUPIED, threshold_free=THRESHOLD_FREE):
     """OccupancyGrid values [percent] -> map_saver's trinary PGM pixels (image row order: row 0 at the top).
 
     Cells >= threshold_occupied are black (0), known cells <= threshold_free white (254), the rest grey (205);
@@ -167,7 +170,7 @@ def _atomic_write(path, write):
         raise
 
 
-def save_map(occupancy_map, basename, threshold_occupied=65, threshold_free=25):
+def save_map(occupancy_map, basename, threshold_occupied=THRESHOLD_OCCUPIED, threshold_free=THRESHOLD_FREE):
     """Write `basename`.pgm and `basename`.yaml as map_saver does; returns the YAML path.
 
     threshold_occupied / threshold_free [percent] sort the cells as `occupancy_to_image` does; the YAML

@@ -10,11 +10,12 @@ import numpy as np
 import yaml
 
 from project4.maps.errors import MapError
-from project4.maps.map_io import (TRINARY_FREE_THRESH, TRINARY_OCCUPIED_THRESH, _atomic_write, occupancy_to_image,
-                                  read_map_yaml)
+from project4.maps.map_io import (THRESHOLD_FREE, THRESHOLD_OCCUPIED, TRINARY_FREE_THRESH, TRINARY_OCCUPIED_THRESH,
+                                  _atomic_write, occupancy_to_image, read_map_yaml)
 
 
-def save_track(occupancy_map, yaml_path, image_path=None, extra=None, threshold_occupied=65, threshold_free=25):
+def save_track(occupancy_map, yaml_path, image_path=None, extra=None, threshold_occupied=THRESHOLD_OCCUPIED,
+               threshold_free=THRESHOLD_FREE):
     """Write the map as a trinary PGM (254 free, 0 occupied, 205 unknown) and a map_server YAML.
 
     yaml_path: the YAML to write; image_path: the PGM (default: yaml_path with `.pgm`), named in the

@@ -30,6 +30,8 @@ from project4.planning.rrt import RRTConfig
 PATH_CLEARANCE = 0.4  # [m] the car's smoothed-path clearance: the one default of MainConfig.path_clearance,
 #                       WaypointConfig.path_clearance and SmoothingConfig.clearance
 KAPPA_LIMIT = float(np.tan(RRTConfig.max_alpha) / RRTConfig.wheelbase)  # [1/m] 0.624: the RRT's sharpest arc
+KAPPA_MAX = 0.55      # [1/m] the smoothed path's curvature target: the one default of MainConfig.kappa_max,
+#                       WaypointConfig.kappa_max and SmoothingConfig.kappa_max
 
 
 def bilinear(field, u, v):
@@ -53,7 +55,7 @@ class SmoothingConfig:
     shorten: float = 0.005     # weight of curve shortening per iteration (<= 0.5)
     bend: float = 0.06         # weight of the curvature term per iteration (<= 1/16)
     clearance: float = PATH_CLEARANCE  # [m] required distance from obstacles
-    kappa_max: float = 0.55    # [1/m] curvature limit (tan(max_alpha) / L = 0.62 for the course car)
+    kappa_max: float = KAPPA_MAX  # [1/m] curvature target (at most kappa_limit)
     resample_every: int = 25
     kappa_limit: float = KAPPA_LIMIT    # [1/m] hard curvature limit the repair enforces (>= kappa_max)
     min_clearance: float = 0.36         # [m] the repair lowers the clearance no further (the course's margin,

@@ -32,8 +32,8 @@ from scipy.sparse.csgraph import dijkstra
 
 from project4.planning.map_rotation import RotatedMap
 from project4.planning.polyline import closed_curvature, resample_closed
-from project4.planning.smoothing import (KAPPA_LIMIT, PATH_CLEARANCE, ClearanceField, SmoothingConfig, bilinear,
-                                         smooth_closed_path)
+from project4.planning.smoothing import (KAPPA_LIMIT, KAPPA_MAX, PATH_CLEARANCE, ClearanceField, SmoothingConfig,
+                                         bilinear, smooth_closed_path)
 
 
 class WaypointError(RuntimeError):
@@ -57,7 +57,7 @@ class WaypointConfig:
     smooth_window: float = 0.5         # moving-average window applied to the raw loop
     smooth: bool = True                # smooth the loop (clearance and curvature limits) before placing waypoints
     path_clearance: float = PATH_CLEARANCE  # [m] clearance kept by the smoothed loop (at most what the raw loop has)
-    kappa_max: float = 0.55            # [1/m] curvature target of the smoothed loop
+    kappa_max: float = KAPPA_MAX       # [1/m] curvature target of the smoothed loop
     kappa_limit: float = KAPPA_LIMIT   # [1/m] the car's hard limit (>= kappa_max; default tan(0.2) / 0.325 = 0.62)
 
     def validate(self):

@@ -18,14 +18,16 @@ import rospy
 from nav_msgs.msg import OccupancyGrid
 
 from project4.maps import save_map
+from project4.maps.map_io import THRESHOLD_FREE, THRESHOLD_OCCUPIED
 from project4.ros.conversions import msg_to_occupancy_map
 
 
 def parse_args(argv):
     p = argparse.ArgumentParser(prog='map_saver', description='save /map as PGM + YAML')
     p.add_argument('-f', dest='basename', default='map', help='output basename (default: map)')
-    p.add_argument('--occ', type=float, default=65.0, help='occupied threshold [percent] (default 65)')
-    p.add_argument('--free', type=float, default=25.0, help='free threshold [percent] (default 25)')
+    p.add_argument('--occ', type=float, default=THRESHOLD_OCCUPIED,
+                   help=f'occupied threshold [percent] (default {THRESHOLD_OCCUPIED})')
+    p.add_argument('--free', type=float, default=THRESHOLD_FREE, help=f'free threshold [percent] (default {THRESHOLD_FREE})')
     p.add_argument('--timeout', type=float, default=0.0, help='seconds to wait for a map (0: forever)')
     args = p.parse_args(argv)
     if not 0 <= args.free < args.occ <= 100:

@@ -30,7 +30,7 @@ from sensor_msgs.msg import LaserScan
 
 from project4.geometry import compose
 from project4.maps import save_map
-from project4.mapping.slam import ParticleSlam, SlamInputError, SlamTimeJump
+from project4.mapping.slam import ParticleSlam, SlamInputError, SlamOdomJump, SlamTimeJump
 from project4.mapping.slam_config import SLAM_PARAM_ALIASES, SlamConfig
 from project4.ros.conversions import array_to_pose, array_to_transform, map_metadata, occupancy_map_to_msg, \
     scan_to_data
@@ -103,9 +103,14 @@ class SlamNode:
                 # a new timeline (a bag looping): the scans to come are another run, so mapping starts again
                 rospy.logwarn(f'slam: {e}; starting a new map (tf buffer cleared)')
                 self.tf_buffer.clear()
-                self.slam, self.map_to_odom, self.last_tf_stamp = None, np.zeros(3), None
+                with self.tf_lock:
+                    self.slam, self.map_to_odom, self.last_tf_stamp = None, np.zeros(3), None
                 self.last_map_time = None
                 return
+            except SlamOdomJump as e:
+                # the filter took the new odometry origin: map -> odom changes with it at once
+                rospy.logwarn_throttle(WARN_PERIOD, f'slam: {e}')
+                updated = True
             except SlamInputError as e:
                 rospy.logwarn_throttle(WARN_PERIOD, f'slam: scan ignored: {e}')
                 return
@@ -142,6 +147,8 @@ class SlamNode:
         c = self.config
         stamp = rospy.Time.now() + rospy.Duration(c.transform_publish_period)
         with self.tf_lock:
+            if self.slam is None:
+                return
             if self.last_tf_stamp is not None and stamp <= self.last_tf_stamp:
                 return                     # (sim) time has not moved: tf2 would drop a repeated stamp
             self.last_tf_stamp = stamp
