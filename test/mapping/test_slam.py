@@ -6,7 +6,7 @@ from project4.geometry import compose
 from project4.mapping import scan_correlation as sc
 from project4.mapping.log_odds_grid import LogOddsGrid
 from project4.mapping.simulated_lap import simulate_lap
-from project4.mapping.slam import ParticleSlam, SlamInputError, SlamOdomJump, SlamTimeJump
+from project4.mapping.slam import ParticleSlam, SlamInputError, SlamOdomJump, SlamTimeJump, initial_extent
 from project4.mapping.slam_config import SlamConfig
 
 
@@ -165,6 +165,18 @@ def test_no_return_clears_only_as_far_as_the_sensor_reaches():
     for bad_max in (np.nan, 0.01):
         with pytest.raises(SlamInputError, match='range_max'):
             slam.scan_points(np.array([1.0, 2.0, 3.0]), angles, 0.02, bad_max)
+
+
+def test_a_gmapping_sized_extent_starts_small_around_the_start(lap):
+    log, _ = lap
+    wide = SlamConfig(particles=2, xmin=-100.0, ymin=-100.0, xmax=100.0, ymax=100.0)
+    assert initial_extent(wide) == (-20.0, -20.0, 20.0, 20.0)
+    assert initial_extent(wide, (95.0, -3.0, 0.0)) == (60.0, -23.0, 100.0, 17.0)      # kept inside the extent
+    assert initial_extent(SlamConfig()) == (-10.0, -10.0, 10.0, 10.0)                  # small ones as they are
+    slam = ParticleSlam(wide, log.laser_pose, np.random.default_rng(0))
+    assert slam.grid.shape == (800, 800)                                               # not 4000 x 4000
+    for k in range(5):
+        slam.process_scan(log.odom_poses[k], log.ranges[k], log.angles, log.range_min, log.range_max, log.times[k])
 
 
 def test_an_odometry_jump_is_skipped_and_mapping_goes_on_from_the_new_origin(lap):

@@ -109,6 +109,22 @@ def sample_odometry_motion(particles, delta, config, rng):
     return compose(particles, noisy)
 
 
+MAX_INITIAL_EXTENT = 40.0   # [m] per axis; the map grows beyond it as the scans need
+
+
+def initial_extent(config, start=None):
+    """(xmin, ymin, xmax, ymax) [m] of the first grid: the configured extent, but at most MAX_INITIAL_EXTENT per
+    axis around the start pose (or the map origin) clipped into it. gmapping's default, -100..100 m at 5 cm,
+    would otherwise be 16 M cells before the first scan."""
+    centre = np.zeros(2) if start is None else np.asarray(start, dtype=float)[:2]
+    out = []
+    for lo, hi, mid in ((config.xmin, config.xmax, centre[0]), (config.ymin, config.ymax, centre[1])):
+        half = 0.5 * min(hi - lo, MAX_INITIAL_EXTENT)
+        mid = min(max(mid, lo + half), hi - half)
+        out.append((mid - half, mid + half))
+    return out[0][0], out[1][0], out[0][1], out[1][1]
+
+
 class ParticleSlam:
     """GMapping-style SLAM over a shared log-odds map (see the module docstring).
 
@@ -122,7 +138,7 @@ class ParticleSlam:
         self.rng = rng if rng is not None else np.random.default_rng()
         self._initial_pose = None if initial_pose is None else np.asarray(initial_pose, dtype=float)
         c = self.config
-        self.grid = LogOddsGrid(c.delta, (c.xmin, c.ymin, c.xmax, c.ymax), c.lo_occ, c.lo_free,
+        self.grid = LogOddsGrid(c.delta, initial_extent(c, self._initial_pose), c.lo_occ, c.lo_free,
                                 c.lo_min, c.lo_max)
         self.field = None
         self.particles = None          # (N, 3) poses in the map frame

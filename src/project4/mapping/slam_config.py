@@ -115,7 +115,8 @@ class SlamConfig:
     resampleThreshold: float = 0.5       # resample when N_eff < resampleThreshold * particles
     particles: int = 30
     # map
-    xmin: float = -10.0                  # [m] initial map extent in the map frame; the map grows (gmapping -100)
+    xmin: float = -10.0                  # [m] initial map extent in the map frame (at most 40 m a side is made at
+    #                                      first, slam.initial_extent); the map grows (gmapping -100)
     ymin: float = -10.0
     xmax: float = 10.0
     ymax: float = 10.0
