@@ -41,9 +41,9 @@ from std_srvs.srv import Empty, EmptyResponse
 from project4.geometry import compose, relative
 from project4.localization import AmclConfig, AmclFilter, scan_problem
 from project4.ros.conversions import (array_to_pose, array_to_transform, covariance_3x3_to_6x6,
-                                      covariance_6x6_to_3x3, msg_to_occupancy_map, pose_to_array)
+                                      covariance_6x6_to_3x3, msg_to_occupancy_map, pose_to_array, upright)
 from project4.ros.params import load_config_or_exit
-from project4.ros.tf_lookup import lookup_pose
+from project4.ros.tf_lookup import lookup_mount, lookup_pose
 
 WARN_PERIOD = 5.0       # [s] between repeats of one warning
 TF_TIMEOUT = 0.3        # [s] (ROS time) wait for the odom tf at a scan's stamp: the scan matcher's tf for
@@ -62,7 +62,7 @@ class AmclNode:
         self.lock = threading.RLock()
         self.filter = None
         self.pending_initial_pose = None
-        self.laser_poses = {}
+        self.laser_mounts = {}             # scan frame -> (pose (3,) in base_frame_id, upside down)
         self.last_stamp = None
         self.last_count = None
         self.latest_map_to_odom = None
@@ -263,12 +263,16 @@ class AmclNode:
             rospy.logwarn_throttle(WARN_PERIOD, f'amcl: scan size changed from {self.last_count} to {n} ranges')
         self.last_count = n
         frame = msg.header.frame_id.strip('/') or c.base_frame_id
-        laser = self.laser_poses.get(frame)
-        if laser is None:
-            laser = self.lookup(c.base_frame_id, frame, rospy.Time(0), TF_TIMEOUT)
-            if laser is None:
+        mount = self.laser_mounts.get(frame)
+        if mount is None:
+            pose, flipped, error = lookup_mount(self.tf_buffer, c.base_frame_id, frame, TF_TIMEOUT)
+            if pose is None:
+                rospy.logwarn_throttle(WARN_PERIOD, f'amcl: no tf {c.base_frame_id} -> {frame}: {error}')
                 return
-            self.laser_poses[frame] = laser
+            if flipped:
+                rospy.loginfo(f'amcl: laser {frame!r} is mounted upside down: its beams are taken in reverse')
+            mount = self.laser_mounts[frame] = (pose, flipped)
+        laser, flipped = mount
         odom = self.lookup(c.odom_frame_id, c.base_frame_id, stamp, TF_TIMEOUT)
         if odom is None:
             return
@@ -279,8 +283,11 @@ class AmclNode:
         self.last_stamp = t
         t0 = time.perf_counter()
         try:
-            result = self.filter.update(odom, np.asarray(msg.ranges, dtype=np.float64), msg.angle_min,
-                                        msg.angle_increment, msg.range_min, msg.range_max, laser)
+            ranges, angle_min = np.asarray(msg.ranges, dtype=np.float64), msg.angle_min
+            if flipped:
+                ranges, angle_min = upright(ranges, angle_min, msg.angle_increment)
+            result = self.filter.update(odom, ranges, angle_min, msg.angle_increment, msg.range_min,
+                                        msg.range_max, laser)
         except ValueError as e:
             rospy.logwarn_throttle(WARN_PERIOD, f'amcl: scan ignored: {e}')
             return

@@ -42,6 +42,25 @@ def array_to_pose(xyt):
     return p
 
 
+def is_upside_down(transform):
+    """Whether the child frame of a geometry_msgs/Transform (or TransformStamped) has its z axis pointing down
+    in the parent: a laser mounted so (a roll of pi) sweeps its beams the other way round in the parent."""
+    q = getattr(transform, 'transform', transform).rotation
+    return 1.0 - 2.0 * (q.x * q.x + q.y * q.y) < 0.0
+
+
+def upright(ranges, angle_min, angle_increment):
+    """(ranges, angle_min): an upside-down laser's scan as an upright laser at the same (x, y, yaw) reports it,
+    the beams in reverse order from -(last angle); angle_increment stays the same."""
+    ranges = np.asarray(ranges, dtype=np.float64)
+    return ranges[::-1].copy(), -(angle_min + (ranges.size - 1) * angle_increment)
+
+
+def upright_scan(scan):
+    """ScanData of an upside-down laser -> the ScanData an upright laser at the same (x, y, yaw) reports."""
+    return scan._replace(ranges=scan.ranges[::-1].copy(), angles=-scan.angles[::-1])
+
+
 def transform_to_array(transform):
     """geometry_msgs/Transform (or TransformStamped) -> (x, y, theta)."""
     t = getattr(transform, 'transform', transform)

@@ -26,9 +26,9 @@ from sensor_msgs.msg import Imu, LaserScan
 from std_msgs.msg import String
 
 from project4.ros.conversions import array_to_pose, array_to_transform, covariance_3x3_to_6x6, pose_to_array, \
-    scan_to_data
+    scan_to_data, upright_scan
 from project4.ros.params import load_config_or_exit
-from project4.ros.tf_lookup import lookup_pose
+from project4.ros.tf_lookup import lookup_mount
 from project4.scan_matching.config import ACCEPTED_WITHOUT_EFFECT, LaserScanMatcherConfig
 from project4.scan_matching.keyframe_odometry import FALLBACK, REINITIALISED, RESET, SKIPPED, KeyframeOdometry
 from project4.scan_matching.prediction_inputs import PoseBuffer, YawRateBuffer
@@ -50,7 +50,7 @@ class ScanMatcherNode:
         self.config = config
         self._warned = {}                        # warning key -> wall time it was last logged
         self.odometry = None                     # built at the first scan, when the laser offset is known
-        self.laser_offsets = {}                  # scan frame -> (3,) laser pose in base_frame
+        self.laser_offsets = {}                  # scan frame -> ((3,) laser pose in base_frame, upside down)
         self.last_scan_stamp = None
         self.predictions = {'imu': 0, 'odom': 0}  # scans whose prediction used the IMU / wheel odometry
         self.imu = YawRateBuffer()
@@ -97,17 +97,18 @@ class ScanMatcherNode:
             self.warn(f'wheel odometry sample dropped or history cleared ({status})', 'wheel')
 
     def laser_offset(self, frame_id):
-        """Laser pose (3,) in base_frame from tf (cached: the mount is static), or None while unavailable."""
+        """(laser pose (3,) in base_frame, upside down) from tf (cached: the mount is static), or None while
+        unavailable."""
         if frame_id in self.laser_offsets:
             return self.laser_offsets[frame_id]
-        offset, error = lookup_pose(self.tf_buffer, self.config.base_frame, frame_id, rospy.Time(0), 0.05)
+        offset, flipped, error = lookup_mount(self.tf_buffer, self.config.base_frame, frame_id, 0.05)
         if offset is None:
             self.warn(f'no tf {self.config.base_frame} -> {frame_id!r} yet ({error}): scan skipped', 'tf')
             return None
-        self.laser_offsets[frame_id] = offset
-        rospy.loginfo('laser_scan_matcher: laser %r at (%.3f, %.3f, %.3f) in %s', frame_id, *offset,
-                      self.config.base_frame)
-        return offset
+        self.laser_offsets[frame_id] = (offset, flipped)
+        rospy.loginfo('laser_scan_matcher: laser %r at (%.3f, %.3f, %.3f) in %s%s', frame_id, *offset,
+                      self.config.base_frame, ', upside down: beams taken in reverse' if flipped else '')
+        return offset, flipped
 
     def on_scan(self, msg):
         try:
@@ -118,9 +119,12 @@ class ScanMatcherNode:
     def process(self, msg):
         scan = scan_to_data(msg)
         frame = msg.header.frame_id or 'laser'
-        offset = self.laser_offset(frame)
-        if offset is None:
+        mount = self.laser_offset(frame)
+        if mount is None:
             return
+        offset, flipped = mount
+        if flipped:
+            scan = upright_scan(scan)
         if self.odometry is None or not np.allclose(self.odometry.base_to_laser, offset):
             self.odometry = KeyframeOdometry(self.config, offset)
         t = scan.stamp

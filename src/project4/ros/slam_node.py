@@ -33,9 +33,9 @@ from project4.maps import save_map
 from project4.mapping.slam import ParticleSlam, SlamInputError, SlamOdomJump, SlamTimeJump
 from project4.mapping.slam_config import SLAM_PARAM_ALIASES, SlamConfig
 from project4.ros.conversions import array_to_pose, array_to_transform, map_metadata, occupancy_map_to_msg, \
-    scan_to_data
+    scan_to_data, upright_scan
 from project4.ros.params import load_config_or_exit
-from project4.ros.tf_lookup import lookup_pose
+from project4.ros.tf_lookup import lookup_mount, lookup_pose
 
 WARN_PERIOD = 5.0   # [s] between repeats of one warning
 TF_TIMEOUT = 1.0    # [s] to wait for odom -> base at a scan's time (the odometry may lag under load)
@@ -50,6 +50,7 @@ class SlamNode:
         seed = None if config.random_seed < 0 else config.random_seed
         self.rng = np.random.default_rng(seed)
         self.slam = None                   # built at the first scan, when the laser offset is known
+        self.laser_upside_down = False
         self.lock = threading.Lock()
         self.tf_lock = threading.Lock()    # publish_tf runs from the timer and from the scan callback
         self.scan_count = 0
@@ -84,9 +85,13 @@ class SlamNode:
             rospy.logwarn_throttle(WARN_PERIOD, 'slam: empty scan ignored')
             return
         if self.slam is None:
-            laser = self.lookup(c.base_frame, scan.frame_id, rospy.Time(0))
+            laser, self.laser_upside_down, error = lookup_mount(self.tf_buffer, c.base_frame, scan.frame_id,
+                                                                TF_TIMEOUT)
             if laser is None:
+                rospy.logwarn_throttle(WARN_PERIOD, f'slam: no tf {c.base_frame} -> {scan.frame_id}: {error}')
                 return
+        if self.laser_upside_down:
+            scan = upright_scan(scan)
         odom = self.lookup(c.odom_frame, c.base_frame, msg.header.stamp)
         if odom is None:
             return
