@@ -6,6 +6,7 @@ from project4.control.follow_the_gap import FollowTheGapConfig, LapCounter, foll
 from project4.geometry import compose
 from project4.maps.course_track import COURSE_START, course_map
 from project4.sim.lidar import Lidar, LidarModel, RayCaster
+from project4.testing import seeded_rng
 
 
 def test_steers_toward_the_open_side():
@@ -24,7 +25,7 @@ def test_drives_a_lap_of_the_course_without_touching_a_wall():
     cfg = FollowTheGapConfig()
     laps = LapCounter(cfg.lap_min_distance, cfg.lap_radius)
     pose = np.array(COURSE_START, dtype=float)
-    rng = np.random.default_rng(0)
+    rng = seeded_rng(0)
     dt, wheelbase = 0.025, 0.325
     for k in range(2400):                       # 60 s
         steering, speed = follow_the_gap(lidar.scan(compose(pose, [0.265, 0.0, 0.0]), rng), lidar.model.angles, cfg)

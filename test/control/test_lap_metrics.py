@@ -9,6 +9,7 @@ import pytest
 from project4.control.lap_metrics import count_laps, footprint_points, localization_errors, min_clearance
 from project4.control.speed_profile import SpeedProfileConfig, lap_time
 from project4.maps import OccupancyMap, distance_to_obstacles
+from data_paths import COURSE_MAP
 
 ROOT = os.path.join(os.path.dirname(__file__), '..', '..')
 
@@ -57,7 +58,7 @@ def test_lap_time_of_a_circle():
 
 @pytest.mark.parametrize('tool, args', [
     ('evaluate', ['--map', '/nonexistent.yaml']),
-    ('evaluate', ['--map', os.path.join(ROOT, '..', 'shared', 'data', 'course', 'mymap.yaml'), '--start', '1 2']),
+    ('evaluate', ['--map', COURSE_MAP, '--start', '1 2']),
     ('min_lap_time', ['--map', '/nonexistent.yaml']),
 ])
 def test_tools_bad_arguments_exit_2(tool, args):

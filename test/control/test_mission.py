@@ -9,8 +9,9 @@ from project4.control.mission import LapMission, MainConfig, PoseExtrapolator, S
 from project4.geometry import compose
 from project4.maps import load_map
 from project4.planning.map_rotation import RotatedMap
+from project4.testing import seeded_rng
+from data_paths import COURSE_MAP, ROOM_MAP, needs
 
-COURSE = os.path.join(os.path.dirname(__file__), '..', '..', '..', 'shared', 'data', 'course')
 
 
 def drive(yaml_path, config, max_time=60.0, seed=0):
@@ -18,11 +19,11 @@ def drive(yaml_path, config, max_time=60.0, seed=0):
     from project4.sim.config import SimulatorConfig
     from project4.sim.simulator import Simulator
     grid = load_map(yaml_path)
-    mission = LapMission(config, np.random.default_rng(seed))
+    mission = LapMission(config, seeded_rng(seed))
     assert mission.plan(RotatedMap.from_occupancy(grid)), mission.error
     sim_cfg = dataclasses.replace(SimulatorConfig(), initial_pose_x=config.start_x, initial_pose_y=config.start_y,
                                   initial_pose_a=config.start_yaw, num_beams=9)
-    sim = Simulator(sim_cfg, grid, np.random.default_rng(seed))
+    sim = Simulator(sim_cfg, grid, seeded_rng(seed))
     poses = []
     for k in range(int(max_time * config.rate)):
         cmd = mission.tick(k / config.rate, sim.pose)
@@ -36,7 +37,7 @@ def drive(yaml_path, config, max_time=60.0, seed=0):
 
 def test_one_lap_on_the_course_map():
     config = MainConfig(laps=1)
-    mission, sim, poses = drive(os.path.join(COURSE, 'mymap.yaml'), config)
+    mission, sim, poses = drive(COURSE_MAP, config)
     assert mission.state == State.FINISH and not mission.error
     assert mission.laps_completed() == 1
     assert sim.collisions == 0
@@ -50,9 +51,10 @@ def test_one_lap_on_the_course_map():
     assert mission.tick(1e3, poses[-1]).speed == 0.0
 
 
+@needs(ROOM_MAP)
 def test_no_loop_finishes_with_an_error():
-    mission = LapMission(MainConfig(start_x=0.0, start_y=0.0), np.random.default_rng(0))
-    rot = RotatedMap.from_occupancy(load_map(os.path.join(COURSE, 'room', 'room.yaml')))
+    mission = LapMission(MainConfig(start_x=0.0, start_y=0.0), seeded_rng(0))
+    rot = RotatedMap.from_occupancy(load_map(ROOM_MAP))
     assert not mission.plan(rot)
     assert mission.state == State.FINISH
     assert 'no loop' in mission.error
@@ -82,14 +84,14 @@ def test_config_errors():
 
 def test_the_path_follows_the_cars_own_curvature_limit():
     from project4.planning.polyline import closed_curvature
-    rot = RotatedMap.from_occupancy(load_map(os.path.join(COURSE, 'mymap.yaml')))
+    rot = RotatedMap.from_occupancy(load_map(COURSE_MAP))
     sharper = MainConfig(max_alpha=0.25, kappa_max=0.7).validate()     # kappa_limit 0.79 1/m
-    mission = LapMission(sharper, np.random.default_rng(0))
+    mission = LapMission(sharper, seeded_rng(0))
     assert mission.plan(rot), mission.error
     assert np.abs(closed_curvature(mission.circuit.path)[0]).max() <= sharper.kappa_limit
     longer = MainConfig(wheelbase=0.4).validate()                      # kappa_limit 0.51 < kappa_max 0.55
     assert longer.smoothing_config().kappa_max == longer.kappa_limit
-    mission = LapMission(longer, np.random.default_rng(0))
+    mission = LapMission(longer, seeded_rng(0))
     assert not mission.plan(rot)                                       # the course's corners are too tight:
     assert mission.state == State.FINISH and 'curvature limit 0.507' in mission.error   # an error, no crash
 
@@ -99,10 +101,10 @@ def test_replans_after_being_pushed_off_the_path():
     from project4.sim.config import SimulatorConfig
     from project4.sim.simulator import Simulator
     config = MainConfig(laps=1)
-    grid = load_map(os.path.join(COURSE, 'mymap.yaml'))
-    mission = LapMission(config, np.random.default_rng(0))
+    grid = load_map(COURSE_MAP)
+    mission = LapMission(config, seeded_rng(0))
     assert mission.plan(RotatedMap.from_occupancy(grid))
-    sim = Simulator(dataclasses.replace(SimulatorConfig(), num_beams=9), grid, np.random.default_rng(0))
+    sim = Simulator(dataclasses.replace(SimulatorConfig(), num_beams=9), grid, seeded_rng(0))
     pushed = False
     for k in range(int(60 * config.rate)):
         pose = sim.pose
@@ -128,12 +130,12 @@ def test_braking_gets_the_profiles_deceleration():
     from project4.sim.config import SimulatorConfig
     from project4.sim.simulator import Simulator
     config = MainConfig(laps=1)
-    grid = load_map(os.path.join(COURSE, 'mymap.yaml'))
-    mission = LapMission(config, np.random.default_rng(0))
+    grid = load_map(COURSE_MAP)
+    mission = LapMission(config, seeded_rng(0))
     assert mission.plan(RotatedMap.from_occupancy(grid)), mission.error
     sim = Simulator(dataclasses.replace(SimulatorConfig(), initial_pose_x=config.start_x,
                                         initial_pose_y=config.start_y, initial_pose_a=config.start_yaw,
-                                        num_beams=9), grid, np.random.default_rng(0))
+                                        num_beams=9), grid, seeded_rng(0))
     braking = []
     for k in range(int(40.0 * config.rate)):
         cmd = mission.tick(sim.time, sim.pose)     # the simulator's clock, as ROS time is in the node
@@ -156,8 +158,8 @@ def test_the_replan_period_counts_from_the_end_of_a_slow_planning():
     """A detour planning that takes longer than replan_period and fails is not retried at the very next tick:
     the period counts from the first tick after the planning (the caller's clock moved on while it ran)."""
     config = MainConfig(laps=1, replan_period=0.2)
-    mission = LapMission(config, np.random.default_rng(0))
-    assert mission.plan(RotatedMap.from_occupancy(load_map(os.path.join(COURSE, 'mymap.yaml'))))
+    mission = LapMission(config, seeded_rng(0))
+    assert mission.plan(RotatedMap.from_occupancy(load_map(COURSE_MAP)))
     on, ahead = mission.pursuit.point_at(5.0), mission.pursuit.point_at(5.1)
     heading = np.arctan2(*(ahead - on)[::-1])
     mission.tick(0.0, np.array([on[0], on[1], heading]))
@@ -176,8 +178,8 @@ def test_a_stop_while_running_brakes_and_the_ramp_model_follows_it():
     config = MainConfig(laps=1)
 
     def running():
-        mission = LapMission(config, np.random.default_rng(0))
-        assert mission.plan(RotatedMap.from_occupancy(load_map(os.path.join(COURSE, 'mymap.yaml'))))
+        mission = LapMission(config, seeded_rng(0))
+        assert mission.plan(RotatedMap.from_occupancy(load_map(COURSE_MAP)))
         mission._plan_detour = lambda pose: None          # off the path: lost_speed, no detour
         on, ahead = mission.pursuit.point_at(5.0), mission.pursuit.point_at(5.1)
         heading = np.arctan2(*(ahead - on)[::-1])

@@ -4,6 +4,7 @@ import pytest
 
 from project4.control.pure_pursuit import PurePursuit, PurePursuitConfig
 from project4.control.speed_profile import SpeedProfileConfig, speed_profile
+from project4.testing import seeded_rng
 
 L = 0.325
 
@@ -80,7 +81,7 @@ def test_speed_profile_limits():
 
 def test_bad_input():
     with pytest.raises(ValueError, match='pose'):
-        PurePursuit(np.random.default_rng(0).random((10, 2))).command([np.nan, 0, 0], 0.0)
+        PurePursuit(seeded_rng(0).random((10, 2))).command([np.nan, 0, 0], 0.0)
     with pytest.raises(ValueError, match='path'):
         PurePursuit(np.zeros((2, 2)))
     with pytest.raises(ValueError, match='a_lat_max'):

@@ -8,10 +8,11 @@ import pytest
 from project4.datasets.carmen import beam_angles, load_carmen, no_return_value
 from project4.datasets.errors import DatasetError
 from project4.geometry import relative
+from data_paths import SHARED_DATA, missing_reason
 
-DATA = os.path.join(os.path.dirname(__file__), '..', '..', '..', 'shared', 'data', 'logs', 'carmen',
+DATA = os.path.join(SHARED_DATA, 'logs', 'carmen',
                     'intel-corrected.log.gz')
-needs_data = pytest.mark.skipif(not os.path.isfile(DATA), reason='shared CARMEN data not present')
+needs_data = pytest.mark.skipif(not os.path.isfile(DATA), reason=missing_reason(DATA))
 
 
 @needs_data

@@ -9,10 +9,11 @@ from project4.datasets.cmu_wean import (LASER_OFFSET, RANGE_MAX, read_wean_log, 
                                         read_wean_probabilities, read_wean_records, wean_to_occupancy)
 from project4.datasets.laser_log import LogFormatError
 from project4.geometry import compose
+from data_paths import SHARED_DATA, missing_reason
 
-DATA = os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', '..', '..', 'shared', 'data', 'logs',
+DATA = os.path.join(SHARED_DATA, 'logs',
                     'cmu_wean')
-needs_data = pytest.mark.skipif(not os.path.isdir(DATA), reason=f'no Wean Hall data at {DATA}')
+needs_data = pytest.mark.skipif(not os.path.isdir(DATA), reason=missing_reason(DATA))
 
 
 def _write_log(path, lines):

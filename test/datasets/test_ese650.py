@@ -7,9 +7,10 @@ import scipy.io
 
 from project4.datasets import ese650
 from project4.datasets.errors import DatasetError
+from data_paths import SHARED_DATA, missing_reason
 
-DATA = os.path.join(os.path.dirname(__file__), '..', '..', '..', 'shared', 'data', 'logs', 'ese650_set20')
-needs_data = pytest.mark.skipif(not os.path.isdir(DATA), reason='shared ESE650 data not present')
+DATA = os.path.join(SHARED_DATA, 'logs', 'ese650_set20')
+needs_data = pytest.mark.skipif(not os.path.isdir(DATA), reason=missing_reason(DATA))
 
 
 @needs_data

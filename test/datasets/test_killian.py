@@ -8,10 +8,11 @@ import pytest
 from project4.datasets.errors import DatasetError
 from project4.datasets.killian import load_killian
 from project4.geometry import relative
+from data_paths import SHARED_DATA, missing_reason
 
-DATA = os.path.join(os.path.dirname(os.path.realpath(__file__)), '..', '..', '..', 'shared', 'data', 'logs',
+DATA = os.path.join(SHARED_DATA, 'logs',
                     'mit_killian', 'killian.g2o.zip')
-needs_data = pytest.mark.skipif(not os.path.isfile(DATA), reason='shared Killian data not present')
+needs_data = pytest.mark.skipif(not os.path.isfile(DATA), reason=missing_reason(DATA))
 
 
 def _scan(ranges, x=0.0, y=0.0, th=0.0, stamp=1.0):

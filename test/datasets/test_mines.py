@@ -6,9 +6,10 @@ import pytest
 
 from project4.datasets import mines
 from project4.datasets.errors import DatasetError
+from data_paths import SHARED_DATA, missing_reason
 
-DATA = os.path.join(os.path.dirname(__file__), '..', '..', '..', 'shared', 'data', 'logs', 'mines', 'exp1.dat')
-needs_data = pytest.mark.skipif(not os.path.isfile(DATA), reason='shared Mines data not present')
+DATA = os.path.join(SHARED_DATA, 'logs', 'mines', 'exp1.dat')
+needs_data = pytest.mark.skipif(not os.path.isfile(DATA), reason=missing_reason(DATA))
 
 
 @needs_data

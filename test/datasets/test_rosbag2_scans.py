@@ -6,11 +6,12 @@ import pytest
 
 from project4.datasets.laser_log import LogFormatError
 from project4.datasets.rosbag2_scans import interpolate_poses, read_rosbag2_laser_log
+from data_paths import SHARED_DATA, missing_reason
 
-DATA = os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', '..', '..', 'shared', 'data', 'logs',
+DATA = os.path.join(SHARED_DATA, 'logs',
                     'turtlebot4_mac')
 BAG = os.path.join(DATA, 'macfirst_floor_take_2')
-needs_data = pytest.mark.skipif(not os.path.isdir(BAG), reason=f'no TurtleBot4 bag at {BAG}')
+needs_data = pytest.mark.skipif(not os.path.isdir(BAG), reason=missing_reason(BAG))
 
 
 def _write_bag(path, scan_stamps, odom, statics, scan_frame='laser', beams=8, reverse_scans=False):

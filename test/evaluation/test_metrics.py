@@ -7,6 +7,7 @@ from project4.evaluation.metrics import (beam_endpoints, cloud_position_std, clu
                                          concentrated_spread, convergence, estimate_jumps,
                                          log_near_wall_share, near_wall_share)
 from project4.maps import OccupancyMap
+from project4.testing import seeded_rng
 
 
 def _room(size=100, res=0.1):
@@ -47,12 +48,12 @@ def test_near_wall_share_true_pose_vs_wrong_pose():
 
 
 def test_cloud_position_std():
-    rng = np.random.default_rng(0)
+    rng = seeded_rng(0)
     p = np.column_stack([rng.normal(0, 2.0, 20000), rng.normal(0, 0.5, 20000), np.zeros(20000)])
     assert cloud_position_std(p) == pytest.approx(2.0, rel=0.03)
     w = np.zeros(20000)
     w[:3] = 1.0
-    assert cloud_position_std(p, w) < 6.0 and cloud_position_std(p[:1].repeat(5, 0)) == 0.0
+    assert cloud_position_std(p, w) < 6.0 and cloud_position_std(p[:1].repeat(5, 0)) == pytest.approx(0.0, abs=1e-12)
 
 
 def test_estimate_jumps_follow_odometry():

@@ -3,10 +3,11 @@ import pytest
 
 from project4.geometry import wrap_angle
 from project4.localization.clustering import cluster_labels, clusters
+from project4.testing import seeded_rng
 
 
 def test_cluster_mean_with_yaw_near_pi():
-    rng = np.random.default_rng(0)
+    rng = seeded_rng(0)
     n = 4000
     yaw = np.pi + 0.05 * rng.standard_normal(n)           # straddles +-pi
     p = np.column_stack([1.0 + 0.05 * rng.standard_normal(n), -2.0 + 0.05 * rng.standard_normal(n),
@@ -22,7 +23,7 @@ def test_cluster_mean_with_yaw_near_pi():
 
 
 def test_two_clusters_weighted_heaviest_first():
-    rng = np.random.default_rng(1)
+    rng = seeded_rng(1)
     a = np.column_stack([rng.normal(0, 0.05, 500), rng.normal(0, 0.05, 500), rng.normal(0, 0.02, 500)])
     b = np.column_stack([rng.normal(5, 0.05, 300), rng.normal(5, 0.05, 300), rng.normal(1, 0.02, 300)])
     p = np.vstack([a, b])
@@ -49,7 +50,7 @@ def test_diagonal_neighbours_join():
 def test_dense_and_graph_labelling_agree():
     from project4.localization.clustering import _labels_graph
     from project4.localization.kld import BIN_SIZE
-    rng = np.random.default_rng(5)
+    rng = seeded_rng(5)
     centres = rng.uniform(-5, 5, (30, 3))
     centres[:, 2] = rng.uniform(-np.pi, np.pi, 30)
     p = np.repeat(centres, 40, axis=0) + rng.normal(0, [0.3, 0.3, 0.2], (1200, 3))

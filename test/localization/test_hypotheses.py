@@ -3,6 +3,7 @@ import numpy as np
 
 from project4.geometry import compose
 from project4.localization.hypotheses import HypothesisTracker
+from project4.testing import seeded_rng
 
 A = np.array([1.0, 2.0, 0.3])
 B = np.array([6.0, -1.0, -2.0])
@@ -23,7 +24,7 @@ def _fits(particles, a, peaks, rng):
 
 
 def test_scores_sum_the_peak_differences_along_the_odometry():
-    rng = np.random.default_rng(0)
+    rng = seeded_rng(0)
     tracker = HypothesisTracker(sample=100000, step=0.05)
     a = A.copy()
     p = np.vstack([_cloud(rng, a, 300), _cloud(rng, B, 900)])   # B has 3x the particles
@@ -53,7 +54,7 @@ def test_scores_sum_the_peak_differences_along_the_odometry():
 
 
 def test_new_cluster_starts_level_with_the_best_and_diffuse_clouds_are_not_hypotheses():
-    rng = np.random.default_rng(1)
+    rng = seeded_rng(1)
     tracker = HypothesisTracker(sample=100000)
     a = np.array([1.0, 2.0, 0.3])
     p = _cloud(rng, a, 500)
@@ -79,7 +80,7 @@ def test_margin_inside_the_tie_is_refused_and_nan_fits_do_not_hide_a_cluster():
     with pytest.raises(ValueError, match='global_hypothesis_margin'):
         AmclConfig(global_hypothesis_margin=1.0).validate()
     AmclConfig(global_hypothesis_margin=20.0).validate()
-    rng = np.random.default_rng(0)
+    rng = seeded_rng(0)
     particles = np.concatenate([rng.normal([0, 0, 0], [0.05, 0.05, 0.02], (300, 3)),
                                 rng.normal([5, 0, 1], [0.05, 0.05, 0.02], (300, 3))])
     fit = np.full(600, -10.0)
@@ -92,7 +93,7 @@ def test_a_cluster_that_forms_where_a_hypothesis_died_inherits_its_score():
     # A leads B by 10 nats and c (alive throughout) by 4; then A and B die out and the odometry moves on 1.5 m
     # (more than match_xy); clusters form again at A and B (injected poses): B's 6 behind c, not level with
     # the best; A's level with c (a lead is not kept unobserved), and ahead once it fits better
-    rng = np.random.default_rng(2)
+    rng = seeded_rng(2)
     tracker = HypothesisTracker(sample=100000, step=0.05)
     c = np.array([-5.0, 4.0, 1.0])
     p = np.vstack([_cloud(rng, A, 300), _cloud(rng, B, 300), _cloud(rng, c, 300)])

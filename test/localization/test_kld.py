@@ -3,6 +3,7 @@ import pytest
 
 from project4.localization.kld import (adaptive_count, bin_keys, kld_sample_bound, occupied_bins,
                                        resample_limit)
+from project4.testing import seeded_rng
 
 
 @pytest.mark.parametrize('k', [2, 3, 10, 57, 400])
@@ -31,7 +32,7 @@ def test_bins_are_half_metre_and_ten_degrees_with_wrapping_yaw():
 
 
 def test_adaptive_count_stops_when_count_exceeds_bound():
-    rng = np.random.default_rng(0)
+    rng = seeded_rng(0)
     # poses spread over many bins: the count is where c > limit(k_c) first holds
     poses = np.column_stack([rng.uniform(0, 3, 5000), rng.uniform(0, 3, 5000), rng.uniform(0, 1, 5000)])
     n = adaptive_count(poses, 0.05, 0.99, 100, 5000)

@@ -5,6 +5,7 @@ import pytest
 from project4.localization.beams import Beams, select_beams
 from project4.localization.likelihood_field import LikelihoodFieldModel, LikelihoodFieldProbModel
 from project4.maps import OccupancyMap
+from project4.testing import seeded_rng
 
 RES = 0.1
 ORIGIN = (-1.0, 0.5, 0.0)
@@ -32,7 +33,7 @@ def test_single_beam_values_match_brute_force():
     z_hit, z_rand, sigma, cap, rmax = 0.6, 0.3, 0.15, 0.8, 5.0
     lf = LikelihoodFieldModel(occ, z_hit, z_rand, sigma, cap)
     prob = LikelihoodFieldProbModel(occ, z_hit, z_rand, sigma, cap)
-    rng = np.random.default_rng(3)
+    rng = seeded_rng(3)
     particles = np.column_stack([rng.uniform(-1.5, 3.5, 300), rng.uniform(0.0, 4.0, 300),
                                  rng.uniform(-np.pi, np.pi, 300)])
     laser = np.array([0.1, -0.05, 0.3])
@@ -129,7 +130,7 @@ def test_rotated_map_origin():
     rot = OccupancyMap(occ.data, RES, (2.0, -1.0, yaw))
     a = LikelihoodFieldModel(occ, 0.5, 0.5, 0.2, 1.0)
     b = LikelihoodFieldModel(rot, 0.5, 0.5, 0.2, 1.0)
-    rng = np.random.default_rng(0)
+    rng = seeded_rng(0)
     local = np.column_stack([rng.uniform(-1, 3, 100), rng.uniform(0.5, 3.5, 100), rng.uniform(-3, 3, 100)])
     # the same poses relative to each map's origin give the same likelihoods
     from project4.geometry import compose, relative
@@ -144,7 +145,7 @@ def test_fit_alone_and_shared_cell_lookup_match_the_table_lookups(cls):
     with one cell computation and must give the per-table lookup's values."""
     occ = _map()
     lf = cls(occ, 0.5, 0.5, 0.2, 1.0)
-    rng = np.random.default_rng(0)
+    rng = seeded_rng(0)
     p = np.column_stack([rng.uniform(-0.8, 2.8, 200), rng.uniform(0.7, 3.3, 200), rng.uniform(-np.pi, np.pi, 200)])
     beams = Beams(np.array([0.3, 1.2, 2.5, np.nan, 5.0]), np.array([-1.0, -0.2, 0.4, 0.8, 1.5]), 5.0)
     lp = np.array([0.1, 0.0, 0.05])
@@ -152,6 +153,6 @@ def test_fit_alone_and_shared_cell_lookup_match_the_table_lookups(cls):
     np.testing.assert_allclose(lf.mean_log_likelihood(p, beams, lp), fit, rtol=1e-12)
     used = np.array([True, True, True, False, False])
     u, v = lf.endpoint_coords(p, beams.ranges[used], beams.bearings[used], lp)
-    np.testing.assert_allclose(fit, lf.lookup(lf._log_table(5.0), u, v).mean(axis=1), rtol=1e-6)
+    np.testing.assert_allclose(fit, lf.lookup(np.log(lf.pz_table(5.0)).astype(np.float32).ravel(), u, v).mean(axis=1), rtol=1e-6)
     if cls is LikelihoodFieldModel:
-        np.testing.assert_allclose(log_p, np.log1p(lf.lookup(lf._table(5.0), u, v).sum(axis=1)), rtol=1e-6)
+        np.testing.assert_allclose(log_p, np.log1p(lf.lookup((lf.pz_table(5.0) ** 3).astype(np.float32).ravel(), u, v).sum(axis=1)), rtol=1e-6)

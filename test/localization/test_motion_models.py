@@ -5,6 +5,7 @@ import pytest
 from project4.geometry import relative, wrap_angle
 from project4.localization import AmclConfig, make_odometry_model
 from project4.localization.motion_models import DiffModel
+from project4.testing import seeded_rng
 
 N = 100_000
 ALPHAS = dict(odom_alpha1=0.05, odom_alpha2=0.02, odom_alpha3=0.04, odom_alpha4=0.03, odom_alpha5=0.02)
@@ -16,7 +17,7 @@ START = np.array([3.0, 1.0, -1.0])   # particles start here (map frame), not at 
 def _samples(kind, rng_seed=1):
     model = make_odometry_model(AmclConfig(odom_model_type=kind, **ALPHAS))
     p = np.tile(START, (N, 1))
-    return model, model.sample(p, OLD, NEW, np.random.default_rng(rng_seed))
+    return model, model.sample(p, OLD, NEW, seeded_rng(rng_seed))
 
 
 @pytest.mark.parametrize('kind', ['diff', 'diff-corrected'])
@@ -74,7 +75,7 @@ def test_backward_motion_gets_forward_noise_and_moves_backwards():
     old, new = np.zeros(3), np.array([-0.5, 0.0, 0.0])   # straight backwards
     s = model.stddevs(old, new)
     assert s[1] == pytest.approx(0.1 * 0.5)      # rot1 = pi counts as 0 for the noise
-    out = model.sample(np.zeros((1000, 3)), old, new, np.random.default_rng(0))
+    out = model.sample(np.zeros((1000, 3)), old, new, seeded_rng(0))
     assert np.mean(out[:, 0]) == pytest.approx(-0.5, abs=0.01)
     assert np.allclose(wrap_angle(out[:, 2]), 0.0, atol=1e-9)
 
@@ -82,9 +83,9 @@ def test_backward_motion_gets_forward_noise_and_moves_backwards():
 def test_zero_motion_zero_noise_for_corrected_models():
     for kind in ('diff-corrected', 'omni-corrected'):
         model = make_odometry_model(AmclConfig(odom_model_type=kind))
-        p = np.random.default_rng(0).normal(size=(50, 3))
+        p = seeded_rng(0).normal(size=(50, 3))
         p[:, 2] = wrap_angle(p[:, 2])
-        assert np.allclose(model.sample(p, OLD, OLD, np.random.default_rng(1)), p)
+        assert np.allclose(model.sample(p, OLD, OLD, seeded_rng(1)), p)
 
 
 def test_unknown_model_is_an_error():

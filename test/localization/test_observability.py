@@ -2,12 +2,13 @@
 import numpy as np
 import pytest
 
-from conftest import ScanSim
+from room_world import ScanSim
 from project4.geometry import wrap_angle
 from project4.localization import select_beams
 from project4.localization import observability as obs
 from project4.localization.likelihood_field import LikelihoodFieldModel
 from project4.maps import OccupancyMap
+from project4.testing import seeded_rng
 
 RES = 0.05
 
@@ -36,7 +37,7 @@ def drive(occ, start_x, travel, every=0.1, noise=0.0, seed=0):
     sim = ScanSim(occ, beams=181, noise=noise, laser_pose=(0.0, 0.0, 0.0))
     n = int(round(travel / every)) + 1
     path = np.column_stack([start_x + every * np.arange(n), np.zeros(n), np.zeros(n)])
-    rng = np.random.default_rng(seed)
+    rng = seeded_rng(seed)
     beams = [select_beams(sim.scan(p, rng), sim.angle_min, sim.angle_increment, 0.05, sim.range_max, 60)
              for p in path]
     return path, beams
@@ -83,10 +84,13 @@ def test_noisy_scans_rerefined_rival_still_a_tie():
     occ = corridor([(1.5, +1), (-1.5, -1)])
     path, beams = drive(occ, -1.5, 3.0)
     rivals = search(occ, path, beams)
-    _, noisy = drive(occ, -1.5, 3.0, noise=0.01, seed=3)
-    rs = obs.rerefine(model(occ), occ, obs.subset(rivals, obs.leading(rivals)), path, noisy, np.zeros(3))
-    llr, _ = obs.ratio_curves(rs)
-    assert np.all(np.abs(llr) < 3.0)
+    # noise makes the ratio a random walk: over 30 seeds its largest |llr| on this drive was 2.4-4.7 nats,
+    # an asymmetric corridor's grows past 30
+    for seed in (3, 4, 5):
+        _, noisy = drive(occ, -1.5, 3.0, noise=0.01, seed=seed)
+        rs = obs.rerefine(model(occ), occ, obs.subset(rivals, obs.leading(rivals)), path, noisy, np.zeros(3))
+        llr, _ = obs.ratio_curves(rs)
+        assert np.all(np.abs(llr) < 8.0)
 
 
 def test_first_for_good_and_exclusion():

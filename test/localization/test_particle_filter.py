@@ -6,6 +6,7 @@ from project4.geometry import compose, relative, wrap_angle
 from project4.localization import AmclConfig, AmclFilter
 from project4.localization.recovery import RecoveryAverages
 from project4.maps import OccupancyMap
+from project4.testing import seeded_rng, shifted_seed
 
 PATH_START = np.array([3.2, -0.4, 0.0])   # on a circle of radius 1.4 m about (3.2, 1.0), clear of the boxes
 
@@ -49,7 +50,7 @@ def _run(amcl, sim, true, odom, rng, events=None):
 
 @pytest.mark.parametrize('laser', ['likelihood_field', 'likelihood_field_prob', 'beam'])
 def test_converges_from_wrong_but_close_pose(room, scan_sim, laser):
-    rng = np.random.default_rng(7)
+    rng = seeded_rng(7)
     n = 40 if laser == 'beam' else 80
     true = _drive(n)
     odom = _odometry(true, rng)
@@ -57,7 +58,7 @@ def test_converges_from_wrong_but_close_pose(room, scan_sim, laser):
     cfg = _config(laser_model_type=laser, initial_pose_x=wrong[0], initial_pose_y=wrong[1], initial_pose_a=wrong[2],
                   initial_cov_xx=0.2 ** 2, initial_cov_yy=0.2 ** 2, initial_cov_aa=0.15 ** 2,
                   max_particles=800 if laser == 'beam' else 1500)
-    amcl = AmclFilter(room, cfg, rng=np.random.default_rng(1))
+    amcl = AmclFilter(room, cfg, rng=seeded_rng(1))
     assert np.hypot(*(amcl.estimate.pose[:2] - true[0, :2])) > 0.3   # starts wrong
     err = _run(amcl, scan_sim, true, odom, rng)
     assert err[-10:, 0].max() < 0.06             # ends within 6 cm
@@ -69,11 +70,11 @@ def test_converges_from_wrong_but_close_pose(room, scan_sim, laser):
 def test_global_localization_converges_in_the_room(room, scan_sim):
     ok = 0
     for seed in range(3):
-        rng = np.random.default_rng(3 + seed)
+        rng = seeded_rng(3 + seed)
         true = _drive(120)
         odom = _odometry(true, rng)
         amcl = AmclFilter(room, _config(max_particles=2000, min_particles=500, global_particles=20000,
-                                        global_lost_particles=3000), rng=np.random.default_rng(seed))
+                                        global_lost_particles=3000), rng=seeded_rng(seed))
         amcl.global_localization()
         assert amcl.n_particles == 20000 and not amcl.converged and amcl.lost
         assert amcl._in_free_space(amcl.particles).all()
@@ -85,7 +86,7 @@ def test_global_localization_converges_in_the_room(room, scan_sim):
 def test_recovery_from_kidnapping(room, scan_sim):
     ok = 0
     for seed in range(3):
-        rng = np.random.default_rng(11 + seed)
+        rng = seeded_rng(11 + seed)
         true = _drive(160)
         # after 40 scans the robot is carried 1 m along x; odometry does not see it
         true[40:, :2] += np.array([1.0, 0.0])
@@ -93,7 +94,7 @@ def test_recovery_from_kidnapping(room, scan_sim):
         cfg = _config(recovery_alpha_slow=0.001, recovery_alpha_fast=0.1, max_particles=3000,
                       initial_pose_x=PATH_START[0], initial_pose_y=PATH_START[1], initial_pose_a=PATH_START[2],
                       initial_cov_xx=0.01, initial_cov_yy=0.01, initial_cov_aa=0.01)
-        amcl = AmclFilter(room, cfg, rng=np.random.default_rng(2 + seed))
+        amcl = AmclFilter(room, cfg, rng=seeded_rng(2 + seed))
         err = _run(amcl, scan_sim, true, odom, rng)
         assert err[38, 0] < 0.1 and err[41, 0] > 0.8
         ok += err[-10:, 0].max() < 0.1
@@ -101,16 +102,16 @@ def test_recovery_from_kidnapping(room, scan_sim):
     # without recovery the filter stays lost
     cfg = _config(max_particles=3000, initial_pose_x=PATH_START[0], initial_pose_y=PATH_START[1],
                   initial_pose_a=PATH_START[2], initial_cov_xx=0.01, initial_cov_yy=0.01, initial_cov_aa=0.01)
-    rng = np.random.default_rng(12)
+    rng = seeded_rng(12)
     odom = _odometry(np.vstack([true[:40], true[40:] - np.array([1.0, 0.0, 0.0])]), rng)
-    err = _run(AmclFilter(room, cfg, rng=np.random.default_rng(3)), scan_sim, true, odom, rng)
+    err = _run(AmclFilter(room, cfg, rng=seeded_rng(3)), scan_sim, true, odom, rng)
     assert err[-10:, 0].min() > 0.5
 
 
 def test_seed_reproduces_and_update_thresholds(room, scan_sim):
-    rng = np.random.default_rng(0)
+    rng = seeded_rng(0)
     scan = scan_sim.scan(PATH_START, rng)
-    cfg = _config(update_min_d=0.2, update_min_a=0.5, random_seed=4, initial_pose_x=1.0, initial_pose_a=0.3)
+    cfg = _config(update_min_d=0.2, update_min_a=0.5, random_seed=shifted_seed(4), initial_pose_x=1.0, initial_pose_a=0.3)
     outs = []
     for _ in range(2):
         amcl = AmclFilter(room, cfg)
@@ -127,7 +128,7 @@ def test_seed_reproduces_and_update_thresholds(room, scan_sim):
 
 
 def test_bad_input_raises_or_skips(room, scan_sim):
-    amcl = AmclFilter(room, _config(), rng=np.random.default_rng(0))
+    amcl = AmclFilter(room, _config(), rng=seeded_rng(0))
     with pytest.raises(ValueError, match='odom'):
         amcl.update([np.nan, 0, 0], np.ones(10), -1.0, 0.2)
     with pytest.raises(ValueError, match='empty'):
@@ -148,7 +149,7 @@ def test_unknown_model_type_is_rejected(room):
 def test_map_to_odom_composes_to_estimate(room):
     amcl = AmclFilter(room, _config(initial_pose_x=2.0, initial_pose_y=1.0, initial_pose_a=0.5,
                                     initial_cov_xx=1e-6, initial_cov_yy=1e-6, initial_cov_aa=1e-6),
-                      rng=np.random.default_rng(0))
+                      rng=seeded_rng(0))
     odom = np.array([3.0, -1.0, 2.0])
     assert compose(amcl.map_to_odom(odom), odom) == pytest.approx(amcl.estimate.pose, abs=1e-9)
     assert amcl.estimate.pose == pytest.approx([2.0, 1.0, 0.5], abs=1e-3)
@@ -158,12 +159,12 @@ def test_sensor_resetting_draws_poses_that_fit_the_scan(room, scan_sim):
     """Injected poses come from recovery_candidates free-space poses weighted by the scan (Lenser & Veloso)."""
     from project4.localization.beams import select_beams
     true = np.array([3.2, -0.4, 0.0])
-    scan = scan_sim.scan(true, np.random.default_rng(0))
+    scan = scan_sim.scan(true, seeded_rng(0))
     beams = select_beams(scan, scan_sim.angle_min, scan_sim.angle_increment, 0.05, scan_sim.range_max, 60)
 
     def near_fraction(candidates):
         amcl = AmclFilter(room, _config(recovery_candidates=candidates, global_likelihood_power=0.1),
-                          rng=np.random.default_rng(1))
+                          rng=seeded_rng(1))
         p = amcl._random_poses(500, beams, scan_sim.laser_pose)
         assert p.shape == (500, 3) and amcl._in_free_space(p).all()
         return np.mean((np.hypot(*(p[:, :2] - true[:2]).T) < 0.5) & (abs(wrap_angle(p[:, 2] - true[2])) < 0.3))
@@ -187,7 +188,7 @@ def test_resampling_without_evidence_leaves_the_kld_sized_cloud_in_place(room):
     cfg = _config(initial_pose_x=PATH_START[0], initial_pose_y=PATH_START[1], initial_pose_a=PATH_START[2],
                   initial_cov_xx=0.1 ** 2, initial_cov_yy=0.1 ** 2, initial_cov_aa=0.05 ** 2,
                   standstill_roughening_xy=0.0, standstill_roughening_a=0.0)
-    amcl = AmclFilter(room, cfg, rng=np.random.default_rng(3), laser_model=_Uninformative())
+    amcl = AmclFilter(room, cfg, rng=seeded_rng(3), laser_model=_Uninformative())
     ranges = np.full(181, 2.0)
     odom = np.array([1.0, 2.0, 0.5])
     means = []
@@ -211,7 +212,7 @@ def test_resampling_with_injection_keeps_the_random_poses_and_draws_the_rest_sys
     cfg = _config(initial_pose_x=PATH_START[0], initial_pose_y=PATH_START[1], initial_pose_a=PATH_START[2],
                   initial_cov_xx=0.1 ** 2, initial_cov_yy=0.1 ** 2, initial_cov_aa=0.05 ** 2,
                   standstill_roughening_xy=0.0, standstill_roughening_a=0.0, recovery_candidates=0)
-    amcl = AmclFilter(room, cfg, rng=np.random.default_rng(4), laser_model=_Uninformative())
+    amcl = AmclFilter(room, cfg, rng=seeded_rng(4), laser_model=_Uninformative())
     amcl.recovery = _SteadyInjection(0.001, 0.1)
     ranges, odom = np.full(181, 2.0), np.array([1.0, 2.0, 0.5])
     amcl.update(odom, ranges, -np.pi / 2, np.pi / 180, 0.05, 10.0)
@@ -233,11 +234,11 @@ def test_resampling_with_injection_keeps_the_random_poses_and_draws_the_rest_sys
 
 def test_lost_regime_keeps_particles_until_converged(room, scan_sim):
     """After global_localization the filter is lost: global_lost_particles kept, KLD only once converged."""
-    rng = np.random.default_rng(5)
+    rng = seeded_rng(5)
     true = _drive(100)
     odom = _odometry(true, rng)
     amcl = AmclFilter(room, _config(max_particles=1500, min_particles=300, global_particles=20000,
-                                    global_lost_particles=3000), rng=np.random.default_rng(0))
+                                    global_lost_particles=3000), rng=seeded_rng(0))
     amcl.global_localization()
     counts, lost = [], []
     for k in range(len(true)):
@@ -256,11 +257,11 @@ def test_lost_regime_ends_with_one_cluster_even_when_not_converged(room, scan_si
     """A tempered cloud wider than amcl's 0.5 m test (roughening 0.25 m): the lost regime still ends once
     one cluster is left; then the laser model's weighting and KLD shrink it until `converged` (amcl's
     every-particle-within-0.5 m test) holds."""
-    rng = np.random.default_rng(7)
+    rng = seeded_rng(7)
     true = _drive(100)
     odom = _odometry(true, rng)
     amcl = AmclFilter(room, _config(global_particles=20000, global_lost_particles=3000, global_roughening_xy=0.25),
-                      rng=np.random.default_rng(1))
+                      rng=seeded_rng(1))
     amcl.global_localization()
     rows = []
     for k in range(len(true)):
@@ -278,12 +279,12 @@ def _lost_log_weight_change(room, scan_sim, travel, prepare=None, **kw):
     """Lost after global_localization (2000 particles, no resampling), two scans `travel` [m] apart: the change of
     each particle's log weight from the first to the second update, less its mean, and which particles are on
     free space (finite). prepare(amcl) runs after global_localization."""
-    rng = np.random.default_rng(3)
+    rng = seeded_rng(3)
     odom = np.array([[5.0, -3.0, 1.0], compose(np.array([5.0, -3.0, 1.0]), np.array([travel, 0.0, 0.0]))])
     true = np.array([PATH_START, compose(PATH_START, np.array([travel, 0.0, 0.0]))])
     scans = [scan_sim.scan(p, rng) for p in true]
     amcl = AmclFilter(room, _config(max_particles=2000, global_particles=2000, global_lost_particles=2000,
-                                    resample_interval=3, **kw), rng=np.random.default_rng(0))
+                                    resample_interval=3, **kw), rng=seeded_rng(0))
     amcl.global_localization()
     if prepare:
         prepare(amcl)
@@ -320,18 +321,18 @@ def test_standing_still_keeps_the_cloud_diverse(room, scan_sim):
     odom = np.array([5.0, -3.0, 1.0])
 
     def stand(**kw):
-        rng = np.random.default_rng(2)
+        rng = seeded_rng(2)
         cfg = _config(initial_pose_x=true[0], initial_pose_y=true[1], initial_pose_a=true[2], max_particles=1000,
                       min_particles=1000, initial_cov_xx=0.1 ** 2, initial_cov_yy=0.1 ** 2,
                       initial_cov_aa=0.05 ** 2, **kw)
-        amcl = AmclFilter(room, cfg, rng=np.random.default_rng(3))
+        amcl = AmclFilter(room, cfg, rng=seeded_rng(3))
         for _ in range(120):
             scan_sim.update(amcl, odom, true, rng)
         return amcl
 
     collapsed = stand(standstill_roughening_xy=0.0, standstill_roughening_a=0.0)
     rough = stand()
-    assert len(np.unique(collapsed.particles, axis=0)) < 50
+    assert len(np.unique(collapsed.particles, axis=0)) < 200      # 44-61 over 8 seeds; roughened: all 1000
     assert len(np.unique(rough.particles, axis=0)) > 500
     spread = rough.particles[:, :2].std(axis=0)
     assert (spread > 0.003).all() and (spread < 0.05).all()
@@ -341,9 +342,9 @@ def test_standing_still_keeps_the_cloud_diverse(room, scan_sim):
 def test_lost_regime_does_not_end_on_one_dense_cloud(room, scan_sim):
     """20000 uniform poses over the room touch in every histogram bin: one cluster, but no hypothesis yet.
     The lost regime ends only on a compact cluster (global_exit_std_xy / _a)."""
-    rng = np.random.default_rng(4)
+    rng = seeded_rng(4)
     amcl = AmclFilter(room, _config(global_particles=20000, global_lost_particles=20000),
-                      rng=np.random.default_rng(2))
+                      rng=seeded_rng(2))
     amcl.global_localization()
     r = scan_sim.update(amcl, np.array([5.0, -3.0, 1.0]), PATH_START, rng)
     assert r.resampled and r.estimate.n_clusters == 1
@@ -351,18 +352,18 @@ def test_lost_regime_does_not_end_on_one_dense_cloud(room, scan_sim):
     assert amcl.lost and amcl.n_particles == 20000
     # with the exit test off (huge limits) the same update would have ended it
     loose = AmclFilter(room, _config(global_particles=20000, global_lost_particles=20000, global_exit_std_xy=1e3,
-                                     global_exit_std_a=1e3), rng=np.random.default_rng(2))
+                                     global_exit_std_a=1e3), rng=seeded_rng(2))
     loose.global_localization()
-    scan_sim.update(loose, np.array([5.0, -3.0, 1.0]), PATH_START, np.random.default_rng(4))
+    scan_sim.update(loose, np.array([5.0, -3.0, 1.0]), PATH_START, seeded_rng(4))
     assert not loose.lost
 
 
 def test_lost_regime_survives_converged_with_two_headings(room, scan_sim):
     """Two modes at one place, 180 deg apart (corridor mirror images crossing): amcl's converged test (x, y
     only) holds, but two clusters remain, so the filter stays lost (tempered, global_lost_particles)."""
-    rng = np.random.default_rng(6)
+    rng = seeded_rng(6)
     amcl = AmclFilter(room, _config(global_particles=4000, global_lost_particles=4000),
-                      rng=np.random.default_rng(3))
+                      rng=seeded_rng(3))
     amcl.global_localization()
     p = np.tile(PATH_START, (4000, 1)) + rng.normal(0.0, [0.03, 0.03, 0.01], (4000, 3))
     p[::2, 2] = wrap_angle(p[::2, 2] + np.pi)
@@ -377,13 +378,13 @@ def test_a_trickle_of_random_poses_does_not_make_the_filter_lost(room, scan_sim)
     """Injection probability 1 - w_fast / w_slow below global_lost_fraction (w_fast's noise after a global
     localization): random poses are injected as amcl does, but the filter keeps tracking; above it (a
     kidnap) the filter is lost."""
-    rng = np.random.default_rng(8)
+    rng = seeded_rng(8)
     cfg = _config(initial_pose_x=PATH_START[0], initial_pose_y=PATH_START[1], initial_pose_a=PATH_START[2],
                   initial_cov_xx=0.05 ** 2, initial_cov_yy=0.05 ** 2, initial_cov_aa=0.02 ** 2,
                   recovery_alpha_slow=0.001, recovery_alpha_fast=0.1, recovery_candidates=0, global_lost_fraction=0.1)
     true = _drive(3)
     odom = _odometry(true, rng)
-    amcl = AmclFilter(room, cfg, rng=np.random.default_rng(4))
+    amcl = AmclFilter(room, cfg, rng=seeded_rng(4))
     scan_sim.update(amcl, odom[0], true[0], rng)
     for k, (fraction, lost) in enumerate(((0.05, False), (0.3, True)), start=1):
         amcl.recovery.log_w_fast = 0.0
@@ -404,11 +405,11 @@ def test_hypothesis_margin_drops_the_worse_cluster_and_the_estimate_follows_the_
     wrong = np.array([1.0, 2.5, -1.0])
     true = _drive(2)
     for margin in (0.0, 1e6, 5.0):
-        rng = np.random.default_rng(9)
+        rng = seeded_rng(9)
         odom = _odometry(true, rng)
         amcl = AmclFilter(room, _config(global_particles=4000, global_lost_particles=4000,
                                         global_likelihood_power=0.001, global_hypothesis_margin=margin),
-                          rng=np.random.default_rng(5))
+                          rng=seeded_rng(5))
         amcl.global_localization()
         amcl.particles = np.vstack([true[0] + rng.normal(0.0, [0.03, 0.03, 0.01], (1000, 3)),
                                     wrong + rng.normal(0.0, [0.03, 0.03, 0.01], (3000, 3))])
@@ -447,7 +448,7 @@ def test_a_kidnap_opens_the_recovery_power_gate_and_the_exit_closes_it(room, sca
     (0.2), so the lost episode is flagged strong (weighs with recovery_likelihood_power); the flag is off while
     tracking before the kidnap and after the filter found the car again, never on with a gate no injection
     reaches, and never on while lost after global_localization, however large the injection."""
-    rng = np.random.default_rng(11)
+    rng = seeded_rng(11)
     true = _drive(160)
     true[40:, :2] += np.array([1.0, 0.0])
     odom = _odometry(np.vstack([true[:40], true[40:] - np.array([1.0, 0.0, 0.0])]), rng)
@@ -457,7 +458,7 @@ def test_a_kidnap_opens_the_recovery_power_gate_and_the_exit_closes_it(room, sca
                       recovery_likelihood_power=0.1, recovery_power_fraction=fraction,
                       initial_pose_x=PATH_START[0], initial_pose_y=PATH_START[1], initial_pose_a=PATH_START[2],
                       initial_cov_xx=0.01, initial_cov_yy=0.01, initial_cov_aa=0.01)
-        amcl = AmclFilter(room, cfg, rng=np.random.default_rng(2))
+        amcl = AmclFilter(room, cfg, rng=seeded_rng(2))
         strong, lost, peak = [], [], []
         for o, z in zip(odom, scans):
             amcl.update(o, z, scan_sim.angle_min, scan_sim.angle_increment, 0.05, scan_sim.range_max,
@@ -476,7 +477,7 @@ def test_a_kidnap_opens_the_recovery_power_gate_and_the_exit_closes_it(room, sca
     # after global_localization: an injection of probability 0.5 while lost does not flag the episode
     amcl = AmclFilter(room, _config(recovery_alpha_slow=0.001, recovery_alpha_fast=0.1, max_particles=3000,
                                     recovery_likelihood_power=0.1, global_particles=3000,
-                                    global_lost_particles=3000), rng=np.random.default_rng(2))
+                                    global_lost_particles=3000), rng=seeded_rng(2))
     amcl.global_localization()
     for o, z in zip(odom[:5], scans[:5]):
         amcl.recovery.log_w_slow, amcl.recovery.log_w_fast = 0.0, np.log(0.5)
@@ -498,14 +499,14 @@ def test_a_lost_filter_keeps_injecting_at_lost_injection_floor(room, scan_sim, f
     def injected_share(amcl):
         return 0.0 if amcl._injected is None else float(amcl._injected.mean())
 
-    rng = np.random.default_rng(12)
+    rng = seeded_rng(12)
     true = _drive(5)
     odom = _odometry(true, rng)
     cfg = _config(initial_pose_x=PATH_START[0], initial_pose_y=PATH_START[1], initial_pose_a=PATH_START[2],
                   initial_cov_xx=0.05 ** 2, initial_cov_yy=0.05 ** 2, initial_cov_aa=0.02 ** 2,
                   recovery_alpha_slow=0.001, recovery_alpha_fast=0.1, recovery_candidates=0,
                   recovery_lost_particles=4000, global_lost_fraction=0.1, lost_injection_floor=floor)
-    amcl = AmclFilter(room, cfg, rng=np.random.default_rng(4))
+    amcl = AmclFilter(room, cfg, rng=seeded_rng(4))
     scan_sim.update(amcl, odom[0], true[0], rng)
     agree(amcl)
     r = scan_sim.update(amcl, odom[1], true[1], rng)
@@ -524,7 +525,7 @@ def test_a_lost_filter_keeps_injecting_at_lost_injection_floor(room, scan_sim, f
     assert r.resampled and not amcl.lost and injected_share(amcl) == pytest.approx(floor, abs=0.03)
     amcl = AmclFilter(room, _config(recovery_alpha_slow=0.001, recovery_alpha_fast=0.1, recovery_candidates=0,
                                     global_particles=3000, global_lost_particles=3000,
-                                    lost_injection_floor=floor), rng=np.random.default_rng(4))
+                                    lost_injection_floor=floor), rng=seeded_rng(4))
     amcl.global_localization()
     for k in range(2):
         agree(amcl)
@@ -535,13 +536,13 @@ def test_a_lost_filter_keeps_injecting_at_lost_injection_floor(room, scan_sim, f
 def test_selective_resampling_still_publishes_an_estimate_at_every_resampling_step(room, scan_sim):
     """amcl's resampling step computes the clusters (and amcl publishes the pose) even when selective
     resampling keeps the particles because N_eff is high."""
-    rng = np.random.default_rng(5)
+    rng = seeded_rng(5)
     true = _drive(30)
     odom = _odometry(true, rng)
     cfg = _config(selective_resampling=True, initial_pose_x=PATH_START[0], initial_pose_y=PATH_START[1],
                   initial_pose_a=PATH_START[2], initial_cov_xx=0.05 ** 2, initial_cov_yy=0.05 ** 2,
                   initial_cov_aa=0.05 ** 2)
-    amcl = AmclFilter(room, cfg, rng=np.random.default_rng(2))
+    amcl = AmclFilter(room, cfg, rng=seeded_rng(2))
     results = [scan_sim.update(amcl, odom[k], true[k], rng) for k in range(len(true))]
     assert all(r.updated for r in results)
     assert any(not r.resampled for r in results[1:])    # selective resampling kept the particles sometimes
@@ -552,7 +553,7 @@ def test_selective_resampling_still_publishes_an_estimate_at_every_resampling_st
 
 def test_set_map_with_a_bad_pose_leaves_the_filter_as_it_was(room):
     amcl = AmclFilter(room, _config(initial_pose_x=PATH_START[0], initial_pose_y=PATH_START[1]),
-                      rng=np.random.default_rng(0))
+                      rng=seeded_rng(0))
     before = amcl.particles.copy()
     other = OccupancyMap(room.data.copy(), room.resolution, room.origin)
     for mean, cov in (([np.nan, 0.0, 0.0], np.eye(3)), ([0.0, 0.0, 0.0], -np.eye(3))):

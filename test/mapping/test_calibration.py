@@ -4,6 +4,7 @@ import pytest
 
 from project4.mapping import calibration as cal
 from project4.mapping import dead_reckoning as dr
+from project4.testing import seeded_rng
 
 B, R = 0.2, 0.05
 
@@ -35,7 +36,7 @@ def test_segment_increments_of_a_straight():
 
 
 def test_recovers_scale_and_effective_separation():
-    rng = np.random.default_rng(11)
+    rng = seeded_rng(11)
     meas_l, meas_r, ref = synthetic_run(rng, true_left=1.04, true_right=1.04, slip=1.3)
     res = cal.calibrate(meas_l, meas_r, ref, nominal_separation=B, nominal_radius=R, ticks_per_rev=1000,
                         segment_length=2.0)
@@ -52,7 +53,7 @@ def test_recovers_scale_and_effective_separation():
 
 
 def test_per_wheel_scales():
-    rng = np.random.default_rng(5)
+    rng = seeded_rng(5)
     meas_l, meas_r, ref = synthetic_run(rng, true_left=1.02, true_right=1.06, slip=1.1)
     res = cal.calibrate(meas_l, meas_r, ref, B, R, segment_length=2.0, per_wheel=True)
     assert res.left_scale == pytest.approx(1.02, rel=0.01)

@@ -3,6 +3,7 @@ import numpy as np
 import pytest
 
 from project4.mapping import dead_reckoning as dr
+from project4.testing import seeded_rng
 
 B = 0.2
 
@@ -59,7 +60,7 @@ def test_slip_factor_scales_the_heading_not_the_distance():
 
 
 def test_gyro_heading_replaces_wheel_heading():
-    rng = np.random.default_rng(3)
+    rng = seeded_rng(3)
     n, dt = 400, 0.02
     t_steps = np.arange(n + 1) * dt
     true_rate = 0.5                                      # [rad/s], straight wheels but a turning gyro
@@ -169,11 +170,14 @@ def test_gyro_started_while_turning_keeps_its_bias_and_heading():
 def test_gyro_bias_far_off_is_relearned_once_the_wheels_stay_still():
     cfg = dr.OdometryConfig(use_imu=True, gyro_bias_time=0.5)
     gyro = dr.GyroIntegrator(cfg)
-    gyro.bias, gyro._t0 = 1.0, -10.0                        # a wrong bias learnt long ago
+    for k in range(300):                                     # a wrong bias learnt long ago: 1 rad/s at
+        gyro.add(-3.0 + k * 0.01, 1.0, stationary=k < 100)  # start-up, then a 2 s drive
+    assert gyro.bias == pytest.approx(1.0)
+    yaw0 = gyro.yaw
     yaws = []
     for k in range(1500):                                    # 15 s parked; the true bias is 0.02 rad/s
         gyro.add(k * 0.01, 0.02, stationary=True)
         yaws.append(gyro.yaw)
     assert gyro.bias == pytest.approx(0.02, abs=1e-3)
     assert yaws[-1] == yaws[60]                              # from 0.5 s on (the wheels' lag) no yaw at all
-    assert yaws[-1] == pytest.approx(-0.98 * 0.5, abs=0.02)  # before: the old bias counted as a turn
+    assert yaws[-1] - yaw0 == pytest.approx(-0.98 * 0.5, abs=0.02)  # before: the old bias counted as a turn

@@ -3,6 +3,7 @@ import numpy as np
 import pytest
 
 from project4.mapping.log_odds_grid import LogOddsGrid
+from project4.testing import seeded_rng
 
 
 def test_single_beam_marks_free_cells_then_the_hit():
@@ -23,7 +24,7 @@ def test_no_return_beam_clears_its_end_cell_and_marks_no_hit():
 
 
 def test_many_beams_vectorized_match_a_per_beam_loop():
-    rng = np.random.default_rng(0)
+    rng = seeded_rng(0)
     ends = rng.uniform(-3, 3, (200, 2))
     hit = rng.random(200) < 0.7
     one = LogOddsGrid(0.05, (-4, -4, 4, 4))

@@ -5,6 +5,7 @@ from project4.geometry import compose, ray_segment_ranges
 from project4.mapping.loop_closure import LoopCloser, hit_grid, rejection, search_submap
 from project4.mapping.scan_correlation import DistanceField, scan_normals
 from project4.mapping.slam_config import SlamConfig
+from project4.testing import seeded_rng
 
 ANGLES = np.linspace(-np.pi, np.pi, 720, endpoint=False)
 
@@ -23,7 +24,7 @@ def box(x0, y0, x1, y1):
 
 
 def match_against(segments, true_pose, guess, config, seed):
-    rng = np.random.default_rng(seed)
+    rng = seeded_rng(seed)
     old_poses = np.array([true_pose + [-1.0, 0.2, 0.1], true_pose + [0.8, -0.3, -0.2]])
     old_scans = [cast(p, segments, rng=rng, noise=0.01) for p in old_poses]
     grid = hit_grid(old_poses, old_scans, config.delta, config.lo_occ)

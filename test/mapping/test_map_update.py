@@ -12,6 +12,7 @@ from project4.mapping.scan_correlation import DistanceField
 from project4.mapping.simulated_lap import simulate_lap
 from project4.mapping.slam import ParticleSlam
 from project4.mapping.slam_config import SlamConfig
+from project4.testing import seeded_rng
 
 
 def random_scans(rng, k, spread=3.0, beams=150):
@@ -23,7 +24,7 @@ def random_scans(rng, k, spread=3.0, beams=150):
 
 
 def test_batched_scans_count_exactly_like_one_at_a_time():
-    rng = np.random.default_rng(4)
+    rng = seeded_rng(4)
     sensors, ends, hits = random_scans(rng, 12)
     one = LogOddsGrid(0.05, (-8, -8, 8, 8))
     for s, e, h in zip(sensors, ends, hits):
@@ -42,7 +43,7 @@ def test_batched_scans_count_exactly_like_one_at_a_time():
 
 
 def test_removing_scans_undoes_them_exactly_even_after_the_grid_grew():
-    rng = np.random.default_rng(5)
+    rng = seeded_rng(5)
     sensors, ends, hits = random_scans(rng, 6)
     g = LogOddsGrid(0.05, (-2, -2, 2, 2), grow_margin=1.3)
     for s, e, h in zip(sensors[:3], ends[:3], hits[:3]):
@@ -58,7 +59,7 @@ def test_removing_scans_undoes_them_exactly_even_after_the_grid_grew():
 
 
 def test_distance_field_after_growth_equals_a_fresh_one():
-    rng = np.random.default_rng(6)
+    rng = seeded_rng(6)
     g = LogOddsGrid(0.05, (-3, -3, 3, 3), grow_margin=0.7)
     a = np.linspace(-np.pi, np.pi, 360, endpoint=False)
     room = np.stack([2.5 * np.cos(a), 1.8 * np.sin(a)], axis=1)
@@ -80,8 +81,8 @@ def test_distance_field_after_growth_equals_a_fresh_one():
 
 @pytest.fixture(scope='module')
 def run():
-    log, truth = simulate_lap(np.random.default_rng(3), laps=0.1, scale_error=0.05, turn_error=0.03)
-    slam = ParticleSlam(SlamConfig(particles=3, loop_closure=True), log.laser_pose, np.random.default_rng(0),
+    log, truth = simulate_lap(seeded_rng(3), laps=0.1, scale_error=0.05, turn_error=0.03)
+    slam = ParticleSlam(SlamConfig(particles=3, loop_closure=True), log.laser_pose, seeded_rng(0),
                         initial_pose=truth[0])
     for k in range(len(log)):
         slam.process_scan(log.odom_poses[k], log.ranges[k], log.angles, log.range_min, log.range_max, log.times[k])
@@ -109,7 +110,7 @@ def test_update_map_moves_only_the_moved_keyframes_and_matches_a_rebuild(run):
     assert slam.update_map() == k - k // 2
     hits, visits = slam.grid.hits.copy(), slam.grid.visits.copy()
     field = slam.field
-    traced = np.asarray(slam._traced)
+    traced = slam.traced_poses
     np.testing.assert_array_equal(traced[k // 2:], moved[k // 2:])
     np.testing.assert_array_equal(traced[1], poses[1])
     # the same as tracing every keyframe from scratch at the pose it is now in the grid at
@@ -124,9 +125,9 @@ def test_update_map_moves_only_the_moved_keyframes_and_matches_a_rebuild(run):
 
 
 def test_sequential_rebuild_with_no_pose_moved_gives_the_incremental_grid():
-    log, truth = simulate_lap(np.random.default_rng(4), laps=0.05)
+    log, truth = simulate_lap(seeded_rng(4), laps=0.05)
     slam = ParticleSlam(SlamConfig(particles=2, loop_closure=True, loop_map_update='rebuild'), log.laser_pose,
-                        np.random.default_rng(0), initial_pose=truth[0])
+                        seeded_rng(0), initial_pose=truth[0])
     for k in range(len(log)):
         slam.process_scan(log.odom_poses[k], log.ranges[k], log.angles, log.range_min, log.range_max, log.times[k])
     logodds, hits, visits = slam.grid.logodds.copy(), slam.grid.hits.copy(), slam.grid.visits.copy()
@@ -142,7 +143,7 @@ def test_loop_map_update_is_validated():
 
 
 def test_adding_scans_keeps_the_log_odds_of_cells_they_do_not_cross():
-    rng = np.random.default_rng(8)
+    rng = seeded_rng(8)
     sensors, ends, hits = random_scans(rng, 8, spread=1.0)
     g = LogOddsGrid(0.05, (-8, -8, 8, 8))
     for s, e, h in zip(sensors, ends, hits):
@@ -155,8 +156,8 @@ def test_adding_scans_keeps_the_log_odds_of_cells_they_do_not_cross():
 
 
 def test_update_map_that_grows_the_grid_low_refreshes_the_field_where_walls_left():
-    log, truth = simulate_lap(np.random.default_rng(5), laps=0.05)
-    slam = ParticleSlam(SlamConfig(particles=2, loop_closure=True), log.laser_pose, np.random.default_rng(0),
+    log, truth = simulate_lap(seeded_rng(5), laps=0.05)
+    slam = ParticleSlam(SlamConfig(particles=2, loop_closure=True), log.laser_pose, seeded_rng(0),
                         initial_pose=truth[0])
     for k in range(len(log)):
         slam.process_scan(log.odom_poses[k], log.ranges[k], log.angles, log.range_min, log.range_max, log.times[k])
@@ -169,7 +170,7 @@ def test_update_map_that_grows_the_grid_low_refreshes_the_field_where_walls_left
     found = fresh.nearest >= 0
     np.testing.assert_array_equal(slam.field.nearest >= 0, found)
     np.testing.assert_allclose(slam.field.mean_xy[found], fresh.mean_xy[found], atol=1e-9)
-    pts = np.random.default_rng(1).uniform(-20, 20, (3000, 2))
+    pts = seeded_rng(1).uniform(-20, 20, (3000, 2))
     np.testing.assert_allclose(slam.field.distance(pts), fresh.distance(pts), atol=1e-9)
 
 

@@ -4,6 +4,7 @@ import pytest
 
 from project4.geometry import compose, relative, wrap_angle
 from project4.mapping.pose_graph import PoseGraph, PoseGraphError, edge_errors, edge_jacobians
+from project4.testing import seeded_rng
 
 
 def square_loop(n_side=10, step=1.0):
@@ -17,7 +18,7 @@ def square_loop(n_side=10, step=1.0):
 
 
 def test_jacobian_matches_finite_differences():
-    rng = np.random.default_rng(0)
+    rng = seeded_rng(0)
     poses = rng.normal(size=(2, 3))
     z = rng.normal(size=(1, 3))
     i, j = np.array([0]), np.array([1])
@@ -31,7 +32,7 @@ def test_jacobian_matches_finite_differences():
 
 
 def test_loop_edge_removes_odometry_drift():
-    rng = np.random.default_rng(1)
+    rng = seeded_rng(1)
     truth = square_loop()
     rel = relative(truth[:-1], truth[1:])
     noisy = rel + np.column_stack([rng.normal(0, 0.02, len(rel)), rng.normal(0, 0.02, len(rel)),

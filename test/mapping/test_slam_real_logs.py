@@ -11,8 +11,10 @@ import pytest
 from project4.mapping import trajectory_error as te
 from project4.mapping.slam import ParticleSlam
 from project4.mapping.slam_config import SlamConfig
+from project4.testing import seeded_rng
+from data_paths import SHARED_DATA, missing_reason
 
-LOGS = os.path.join(os.path.dirname(os.path.realpath(__file__)), '..', '..', '..', 'shared', 'data', 'logs')
+LOGS = os.path.join(SHARED_DATA, 'logs')
 INTEL = os.path.join(LOGS, 'carmen', 'intel-corrected.log.gz')
 FREIBURG_101 = os.path.join(LOGS, 'carmen', 'freiburg-101-corrected.log.gz')
 KILLIAN = os.path.join(LOGS, 'mit_killian', 'killian.g2o.zip')
@@ -24,7 +26,7 @@ CARMEN_CONFIG = dict(linearUpdate=0.0, angularUpdate=0.0, lskip=0, maxUrange=15.
 def run_slam(log, reference, seed=0, **overrides):
     """SLAM over the log -> (slam, estimate (K, 3), reference at the estimate's stamps, odometry there)."""
     config = SlamConfig(**dict(CARMEN_CONFIG, **overrides))
-    slam = ParticleSlam(config, log.laser_pose, np.random.default_rng(seed))
+    slam = ParticleSlam(config, log.laser_pose, seeded_rng(seed))
     angles = log.angles
     for k in range(len(log)):
         slam.process_scan(log.odom_poses[k], log.ranges[k], angles, log.range_min, log.range_max, log.times[k])
@@ -41,7 +43,7 @@ def errors(est, ref):
 
 
 def needs(path):
-    return pytest.mark.skipif(not os.path.isfile(path), reason=f'shared data not present: {path}')
+    return pytest.mark.skipif(not os.path.isfile(path), reason=missing_reason(path))
 
 
 @needs(INTEL)

@@ -8,6 +8,7 @@ from project4.mapping import wide_search as ws
 from project4.mapping.loop_closure import LoopCloser
 from project4.mapping.scan_correlation import scan_normals
 from project4.mapping.slam_config import SlamConfig
+from project4.testing import seeded_rng
 
 ANGLES = np.linspace(-np.pi, np.pi, 360, endpoint=False)
 
@@ -33,7 +34,7 @@ def world(pose, pts):
 
 
 def test_wide_search_finds_a_pose_metres_and_degrees_off():
-    rng = np.random.default_rng(1)
+    rng = seeded_rng(1)
     truth = np.array([0.5, -0.5, 0.3])
     hits = np.concatenate([world(p, cast(p, ROOM, rng)) for p in (truth + [-1.0, 0.2, 0.1], truth + [0.8, -0.3, -0.2])])
     scan = cast(truth, ROOM, rng)[::2]
@@ -49,7 +50,7 @@ def test_wide_search_finds_a_pose_metres_and_degrees_off():
 
 def test_branch_and_bound_equals_brute_force():
     """The best pose and the runner-up over the discretized window are those of scoring every pose."""
-    rng = np.random.default_rng(2)
+    rng = seeded_rng(2)
     truth = np.array([-3.0, 2.0, -0.4])
     hits = world(truth + [0.5, 0.5, 0.05], cast(truth + [0.5, 0.5, 0.05], ROOM, rng))
     scan = cast(truth, ROOM, rng, noise=0.05)[::3]
@@ -60,7 +61,7 @@ def test_branch_and_bound_equals_brute_force():
     pyramid = ws.LikelihoodPyramid(hits, res, 0.1, 0)
     step = res / np.hypot(scan[:, 0], scan[:, 1]).max()
     yaws = np.arange(-int(np.ceil(angle / step)), int(np.ceil(angle / step)) + 1) * step
-    cells = ws._rotated_cells(pyramid, guess, scan, yaws)
+    cells = ws.rotated_cells(pyramid, guess, scan, yaws)
     off = np.arange(-n, n + 1)
     ga, gi, gj = np.meshgrid(np.arange(yaws.size), off, off, indexing='ij')
     nodes = np.stack([ga.ravel(), gi.ravel(), gj.ravel()], axis=1)
@@ -73,7 +74,7 @@ def test_branch_and_bound_equals_brute_force():
 
 def test_alias_test_flags_a_repeated_corridor():
     """A corridor with a doorway every 2 m in both side walls: the scan fits slid by 2 m about as well."""
-    rng = np.random.default_rng(3)
+    rng = seeded_rng(3)
     walls = np.array([[x, y, x + 1.4, y] for y in (-1.0, 1.0) for x in np.arange(-30.0, 30.0, 2.0)])
     truth = np.array([0.3, 0.1, 0.0])
     hits = np.concatenate([world(p, cast(p, walls, rng)) for p in (truth + [-1.0, 0.2, 0.05], truth + [0.8, -0.3, -0.05])])
@@ -87,7 +88,7 @@ def test_alias_test_flags_a_repeated_corridor():
 def test_loop_closer_closes_a_loop_that_came_back_metres_off():
     """A 56 m loop in a room whose estimate drifted 3 m and 4 deg by the time it is back at the start: beyond the
     2.5 m window of the ordinary search; the wide one finds the start, and the optimized loop is consistent."""
-    rng = np.random.default_rng(4)
+    rng = seeded_rng(4)
     corners = np.array([[-8.0, -5.0], [10.0, -5.0], [10.0, 5.0], [-8.0, 5.0], [-8.0, -5.0]])
     xy = np.concatenate([np.linspace(a, b, int(np.hypot(*(b - a))), endpoint=False) for a, b in zip(corners, corners[1:])])
     xy = np.vstack([xy, [[-8.0, -4.0], [-7.0, -5.0]]])               # back past the start
@@ -101,7 +102,6 @@ def test_loop_closer_closes_a_loop_that_came_back_metres_off():
         pts = cast(t, ROOM, rng)
         closer.add_keyframe(e, float(i), pts, np.ones(len(pts), bool), pts[::2], scan_normals(pts[::2]),
                             np.zeros((3, 3)), (0.1, 0.1, 0.01))
-    closer._last_check = -np.inf
     closure = closer.try_close()
     assert closure is not None and closure.wide and closer.wide_attempts == 1
     after = closer.poses

@@ -7,9 +7,10 @@ from scipy import ndimage
 
 from project4.maps import course_track, distance_to_obstacles, load_map
 from project4.maps.track_io import read_start_pose
+from data_paths import SHARED_DATA, missing_reason
 
 ROOT = os.path.join(os.path.dirname(__file__), '..', '..')
-COURSE_YAML = os.path.join(ROOT, '..', 'shared', 'data', 'course', 'mymap.yaml')
+COURSE_YAML = os.path.join(SHARED_DATA, 'course', 'mymap.yaml')
 
 
 @pytest.fixture(scope='module')
@@ -56,7 +57,7 @@ def test_hollow_island_option():
 
 def test_drawn_map_agrees_with_the_course_slam_map(drawn):
     if not os.path.isfile(COURSE_YAML):
-        pytest.skip('course data not available')
+        pytest.skip(missing_reason(COURSE_YAML))
     slam = load_map(COURSE_YAML)
     assert slam.data.shape == drawn.data.shape and slam.origin == drawn.origin
     to_slam = ndimage.distance_transform_edt(~slam.occupied)

@@ -8,8 +8,9 @@ import yaml
 
 from project4.maps import MapError, OccupancyMap, load_map, save_map
 from project4.maps import map_io
+from data_paths import SHARED_DATA, missing_reason
 
-COURSE = os.path.join(os.path.dirname(__file__), '..', '..', '..', 'shared', 'data', 'course')
+COURSE = os.path.join(SHARED_DATA, 'course')
 COURSE_YAML = os.path.join(COURSE, 'mymap.yaml')
 
 
@@ -143,7 +144,7 @@ def test_image_path_relative_to_yaml_and_absolute(tmp_path):
 @pytest.fixture(scope='module')
 def course_map():
     if not os.path.isfile(COURSE_YAML):
-        pytest.skip('course data not available')
+        pytest.skip(missing_reason(COURSE_YAML))
     return load_map(COURSE_YAML)
 
 

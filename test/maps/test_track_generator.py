@@ -11,6 +11,7 @@ from scipy import ndimage
 from project4.maps import distance_to_obstacles, load_map
 from project4.maps.track_generator import TrackConfig, TrackGenerationError, generate_track
 from project4.maps.track_io import read_start_pose
+from project4.testing import seeded_rng, shifted_seed
 
 ROOT = os.path.join(os.path.dirname(__file__), '..', '..')
 SEEDS = (1, 3, 5, 6)
@@ -18,7 +19,7 @@ SEEDS = (1, 3, 5, 6)
 
 @pytest.fixture(scope='module')
 def tracks():
-    return {seed: generate_track(np.random.default_rng(seed)) for seed in SEEDS}
+    return {seed: generate_track(seeded_rng(seed)) for seed in SEEDS}
 
 
 def free_component_at(m, x, y):
@@ -109,12 +110,12 @@ def test_both_directions_and_boxes_occur(tracks):
 
 def test_direction_can_be_forced():
     config = dataclasses.replace(TrackConfig(), direction='clockwise', n_bumps=0, n_boxes=0)
-    track = generate_track(np.random.default_rng(5), config)
+    track = generate_track(seeded_rng(5), config)
     assert track.direction == 'clockwise' and track.obstacles == []
 
 
 def test_same_seed_same_track_other_seed_other_track(tracks):
-    again = generate_track(np.random.default_rng(1))
+    again = generate_track(seeded_rng(1))
     np.testing.assert_array_equal(again.occupancy_map.data, tracks[1].occupancy_map.data)
     np.testing.assert_array_equal(again.start_pose, tracks[1].start_pose)
     assert again.occupancy_map.origin == tracks[1].occupancy_map.origin
@@ -124,7 +125,7 @@ def test_same_seed_same_track_other_seed_other_track(tracks):
 
 def test_narrower_tracks_honour_their_minimum():
     config = dataclasses.replace(TrackConfig(), min_width=0.8, max_width=1.4)
-    track = generate_track(np.random.default_rng(11), config)
+    track = generate_track(seeded_rng(11), config)
     m = track.occupancy_map
     i, j = m.world_to_cell(track.centerline[:, 0], track.centerline[:, 1])
     assert distance_to_obstacles(m, unknown_is_obstacle=True)[j, i].min() >= 0.4 - m.resolution
@@ -132,23 +133,24 @@ def test_narrower_tracks_honour_their_minimum():
 
 def test_bad_configs_and_impossible_tracks():
     with pytest.raises(ValueError, match='max_width'):
-        generate_track(np.random.default_rng(0), dataclasses.replace(TrackConfig(), min_width=3.0))
+        generate_track(seeded_rng(0), dataclasses.replace(TrackConfig(), min_width=3.0))
     with pytest.raises(ValueError, match='direction'):
         dataclasses.replace(TrackConfig(), direction='sideways').validate()
     with pytest.raises(ValueError, match='resolution'):
         dataclasses.replace(TrackConfig(), resolution=float('nan')).validate()
     with pytest.raises(TrackGenerationError):  # 10 m wide corridors cannot fit a 3 m loop
-        generate_track(np.random.default_rng(0), dataclasses.replace(
+        generate_track(seeded_rng(0), dataclasses.replace(
             TrackConfig(), mean_radius=3.0, min_width=8.0, max_width=10.0, max_attempts=5))
 
 
 def test_make_track_tool_writes_a_map_with_a_start_pose(tmp_path):
     out = tmp_path / 'track3'
-    run = subprocess.run([sys.executable, os.path.join(ROOT, 'tools', 'make_track'), '--seed', '3', '--out', str(out)],
+    run = subprocess.run([sys.executable, os.path.join(ROOT, 'tools', 'make_track'), '--seed', str(shifted_seed(3)),
+                          '--out', str(out)],
                          capture_output=True, text=True, timeout=120)
     assert run.returncode == 0, run.stderr
     m = load_map(str(out) + '.yaml')
-    track = generate_track(np.random.default_rng(3))
+    track = generate_track(seeded_rng(3))
     np.testing.assert_array_equal(m.data, track.occupancy_map.data)
     np.testing.assert_allclose(m.origin, track.occupancy_map.origin, atol=1e-6)
     np.testing.assert_allclose(read_start_pose(str(out) + '.yaml'), track.start_pose, atol=1e-5)

@@ -7,10 +7,11 @@ from project4.planning.smoothing import ClearanceField, SmoothingConfig, path_re
 from project4.planning.waypoints import clearance_map
 
 from planning_helpers import ring_track, winds_around
+from project4.testing import seeded_rng
 
 
 def test_course_circuit(course_rot):
-    c = plan_circuit(course_rot, (-3.5, 12.0, 0.0), rng=np.random.default_rng(0))
+    c = plan_circuit(course_rot, (-3.5, 12.0, 0.0), rng=seeded_rng(0))
     assert c.smoothed
     assert not c.tree.blocked(c.path).any()
     assert c.clearance.min() >= 0.3
@@ -30,7 +31,7 @@ def test_smoothing_reduces_curvature_and_keeps_clearance():
     corners = np.array([[x0, y0], [x0 + 9.5, y0], [x0 + 9.5, y0 + 5.5], [x0, y0 + 5.5]])
     t = np.linspace(0, 1, 60, endpoint=False)[:, None]
     loop = np.vstack([a + t * (b - a) for a, b in zip(corners, np.roll(corners, -1, 0))])
-    loop += np.random.default_rng(0).normal(0, 0.05, loop.shape)
+    loop += seeded_rng(0).normal(0, 0.05, loop.shape)
     cfg = SmoothingConfig(clearance=0.4, kappa_max=0.6)
     out = smooth_closed_path(loop, field, cfg)
     kmax, cmin, _ = path_report(out, field)

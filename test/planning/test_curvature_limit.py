@@ -14,22 +14,23 @@ from project4.planning.map_rotation import RotatedMap
 from project4.planning.polyline import closed_curvature
 from project4.planning.rrt import PlanningError
 
-from conftest import COURSE_DIR
+from data_paths import COURSE_DATA, COURSE_MAP, require
+from project4.testing import seeded_rng
 
 REPO = os.path.join(os.path.dirname(__file__), '..', '..')
 CFG = MainConfig()
 LIMIT = CFG.kappa_limit  # tan(0.2) / 0.325 = 0.624 1/m
 
 
-def _track(seed, tmp_path):
-    track = generate_track(np.random.default_rng(seed), TrackConfig())
+def _track(seed, tmp_path, rng=None):
+    track = generate_track(rng or seeded_rng(seed), TrackConfig())
     path = track.save(str(tmp_path / f'track{seed}'))
     return RotatedMap.from_occupancy(load_map(path)), tuple(track.start_pose)
 
 
 def _plan(rot, start, rng_seed=0, **smoothing):
     return plan_circuit(rot, start, CFG.waypoint_config(), CFG.rrt_config(),
-                        replace(CFG.smoothing_config(), **smoothing), rng=np.random.default_rng(rng_seed))
+                        replace(CFG.smoothing_config(), **smoothing), rng=seeded_rng(rng_seed))
 
 
 def _check(c, rot):
@@ -49,8 +50,8 @@ def test_limit_is_the_rrt_sharpest_arc():
 
 @pytest.mark.parametrize('name', ['course track', 'course slam_map'])
 def test_course_maps(name):
-    path = os.path.join(REPO, 'maps', 'mymap.yaml') if name == 'course track' else os.path.join(COURSE_DIR,
-                                                                                                 'mymap.yaml')
+    path = COURSE_MAP if name == 'course track' else os.path.join(COURSE_DATA, 'mymap.yaml')
+    require(path)
     rot = RotatedMap.from_occupancy(load_map(path))
     c = _plan(rot, (-3.5, 12.0, 0.0))
     assert c.smoothed
@@ -66,7 +67,15 @@ def test_random_tracks_with_a_narrow_spot(seed, rng_seed, tmp_path):
 
 
 def test_without_the_repair_the_check_refuses_the_kinked_loop(tmp_path):
-    # track 5: the plain band ends at 1.13 1/m beside a box; the RRT arcs kink where the loop closes
-    rot, start = _track(5, tmp_path)
-    with pytest.raises(PlanningError, match='curvature limit'):
-        _plan(rot, start, 0, repair_rounds=0)
+    # track 5 is the scenario (its narrow spot beside a box), so its seed stays fixed: the plain band ends
+    # above the limit there, and the RRT arcs kink where the loop closes, for about half of the RRT's draws
+    # (11 of 20 seeds); over 12 draws at least one is refused (all 12 planned: p ~ 1e-4)
+    rot, start = _track(5, tmp_path, rng=np.random.default_rng(5))   # fixed scenario
+    refused = 0
+    for rng_seed in range(12):
+        try:
+            _plan(rot, start, rng_seed, repair_rounds=0)
+        except PlanningError as e:
+            assert 'curvature limit' in str(e)
+            refused += 1
+    assert refused >= 1

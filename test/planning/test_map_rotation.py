@@ -7,13 +7,13 @@ import pytest
 
 from project4.maps import OccupancyMap, load_map, save_map
 from project4.planning.map_rotation import RotatedMap, rotate_image
-
-COURSE = os.path.join(os.path.dirname(__file__), '..', '..', '..', 'shared', 'data', 'course')
+from project4.testing import seeded_rng
+from data_paths import COURSE_MAP
 
 
 def _maps(tmp_path):
-    course = os.path.join(COURSE, 'mymap.yaml')
-    rng = np.random.default_rng(3)
+    course = COURSE_MAP
+    rng = seeded_rng(3)
     data = np.where(rng.random((70, 130)) < 0.3, 100, 0).astype(np.int8)  # 130 wide (x), 70 high (y)
     data[:5, :] = -1
     other = save_map(OccupancyMap(data, 0.1, (2.35, -7.05, 0.0)), str(tmp_path / 'odd'))
@@ -26,7 +26,7 @@ def test_rotated_cells_agree_with_occupancy_grid(tmp_path, which):
     grid = load_map(yaml_path)
     rot = RotatedMap.from_occupancy(grid)
     assert rot.shape == (grid.width, grid.height)
-    rng = np.random.default_rng(which)
+    rng = seeded_rng(which)
     i = rng.integers(0, rot.shape[0], 500)
     j = rng.integers(0, rot.shape[1], 500)
     x, y = rot.index_to_world(i, j)
@@ -59,7 +59,7 @@ def test_course_transpose_flip_matches(tmp_path, which):
 
 
 def test_course_constants():
-    rot = RotatedMap.from_occupancy(load_map(os.path.join(COURSE, 'mymap.yaml')))
+    rot = RotatedMap.from_occupancy(load_map(COURSE_MAP))
     assert rot.shape == (179, 540)
     assert rot.map_origin_y == pytest.approx(269.5)
     assert rot.map_origin_x == pytest.approx(89.5)

@@ -5,10 +5,11 @@ from importlib.machinery import SourceFileLoader
 from importlib.util import module_from_spec, spec_from_loader
 
 import pytest
+from data_paths import SHARED_DATA, missing_reason
 
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 TOOL = os.path.join(REPO, 'tools', 'replay_amcl')
-BAG = os.path.join(REPO, '..', 'shared', 'data', 'logs', 'turtlebot4_mac', 'macfirst_floor_take_2')
+BAG = os.path.join(SHARED_DATA, 'logs', 'turtlebot4_mac', 'macfirst_floor_take_2')
 
 
 def _load_tool():
@@ -28,7 +29,7 @@ def test_param_parsing():
         tool.parse_params(['max_particles=many'])
 
 
-@pytest.mark.skipif(not os.path.isdir(BAG), reason=f'no TurtleBot4 bag at {BAG}')
+@pytest.mark.skipif(not os.path.isdir(BAG), reason=missing_reason(BAG))
 def test_turtlebot4_slice(tmp_path, capsys):
     tool = _load_tool()
     out_json, out_png = tmp_path / 'r.json', tmp_path / 'r.png'

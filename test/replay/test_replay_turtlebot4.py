@@ -8,10 +8,12 @@ from project4.datasets.rosbag2_scans import read_rosbag2_laser_log
 from project4.evaluation.replay import (TURTLEBOT4_INITIAL_STD, TURTLEBOT4_PARAMS, make_config, replay_log,
                                         summarize)
 from project4.maps import distance_to_obstacles, load_map
+from project4.testing import seeded_rng
+from data_paths import SHARED_DATA, missing_reason
 
-DATA = os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', '..', '..', 'shared', 'data', 'logs',
+DATA = os.path.join(SHARED_DATA, 'logs',
                     'turtlebot4_mac')
-pytestmark = pytest.mark.skipif(not os.path.isdir(DATA), reason=f'no TurtleBot4 data at {DATA}')
+pytestmark = pytest.mark.skipif(not os.path.isdir(DATA), reason=missing_reason(DATA))
 
 
 def test_tracking_the_first_seconds_keeps_beams_on_walls():
@@ -21,7 +23,7 @@ def test_tracking_the_first_seconds_keeps_beams_on_walls():
     config = make_config(TURTLEBOT4_PARAMS, max_particles=1000, min_particles=300)
     # rough start: the first odometry pose read as a map pose (about 0.55 m off)
     initial = (log.odom_poses[0], np.diag(np.square(TURTLEBOT4_INITIAL_STD)))
-    result = replay_log(log, occ, config, np.random.default_rng(2), initial=initial)
+    result = replay_log(log, occ, config, seeded_rng(2), initial=initial)
     s = summarize(result, log, occ, dist, global_start=False)
     assert s['filter_updates'] > 20
     assert s['near_wall_share'] > 0.75, s
@@ -44,7 +46,7 @@ def test_two_rough_starts_end_at_the_same_pose():
     cov = np.diag(np.square(TURTLEBOT4_INITIAL_STD))
     ends = []
     for seed, offset in ((3, (0.0, 0.0, 0.0)), (4, (0.4, -0.3, 0.1))):
-        r = replay_log(log, occ, config, np.random.default_rng(seed), initial=(log.odom_poses[0] + offset, cov))
+        r = replay_log(log, occ, config, seeded_rng(seed), initial=(log.odom_poses[0] + offset, cov))
         ends.append(r.estimates[-1])
     assert np.hypot(*(ends[0][:2] - ends[1][:2])) < 0.25 and abs(ends[0][2] - ends[1][2]) < 0.1
     # and both differ from dead reckoning from the start, which drifted by more than that

@@ -5,6 +5,7 @@ from project4.geometry import compose
 from project4.maps import OccupancyMap
 from project4.scan_matching.correspondences import Scan
 from project4.sim.lidar import Lidar, LidarModel, RayCaster
+from project4.testing import seeded_rng
 
 RES = 0.05
 
@@ -26,7 +27,7 @@ def make_scan(caster, laser_pose, rng=None, noise=0.0, beams=1081):
     """A Scan (float64 ranges, +inf = no return) from a laser at world pose laser_pose."""
     model = LidarModel(num_beams=beams, range_noise_std=noise)
     lidar = Lidar(caster, model)
-    ranges = lidar.scan(laser_pose, rng or np.random.default_rng(0)).astype(np.float64)
+    ranges = lidar.scan(laser_pose, rng or seeded_rng(0)).astype(np.float64)
     return Scan(ranges, model.angles, model.range_min, model.range_max)
 
 

@@ -3,6 +3,7 @@ import numpy as np
 
 from project4.scan_matching.correspondences import Scan, build_reference, find_correspondences, fit_lines, \
     scan_points
+from project4.testing import seeded_rng
 
 
 def test_scan_points_drop_nan_inf_and_out_of_range():
@@ -14,7 +15,7 @@ def test_scan_points_drop_nan_inf_and_out_of_range():
 
 
 def test_noisy_wall_normal_and_projection():
-    rng = np.random.default_rng(3)
+    rng = seeded_rng(3)
     angles = np.linspace(-0.6, 0.6, 300)
     ranges = 2.0 / np.cos(angles) + rng.normal(0, 0.01, angles.shape)   # wall x = 2
     pts = np.column_stack([ranges * np.cos(angles), ranges * np.sin(angles)])
@@ -46,7 +47,7 @@ def _both_searches(angles, rng):
 
 
 def test_projection_search_agrees_with_kd_tree():
-    rng = np.random.default_rng(5)
+    rng = seeded_rng(5)
     query, (qi_p, rj_p), (qi_k, rj_k) = _both_searches(np.linspace(-2.3, 2.3, 1081), rng)
     assert len(qi_p) > 0.95 * len(query)
     both = np.intersect1d(qi_p, qi_k)
@@ -57,7 +58,7 @@ def test_projection_search_agrees_with_kd_tree():
 def test_projection_search_on_full_circle_scans_from_any_angle_min():
     """A 360-degree lidar's scan may run 0 ... 2 pi, -pi ... pi or clockwise: the projection search finds
     the same pairs as the k-d tree, across the seam too."""
-    rng = np.random.default_rng(6)
+    rng = seeded_rng(6)
     for angle_min, increment in ((0.0, 2 * np.pi / 720), (-np.pi, 2 * np.pi / 720), (np.pi, -2 * np.pi / 720)):
         query, (qi_p, rj_p), (qi_k, rj_k) = _both_searches(angle_min + increment * np.arange(720), rng)
         assert len(qi_p) == len(qi_k) == len(query)

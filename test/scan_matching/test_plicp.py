@@ -10,6 +10,7 @@ from project4.scan_matching.correspondences import build_reference, scan_points
 from project4.scan_matching.plicp import match
 
 from lsm_worlds import make_scan
+from project4.testing import seeded_rng
 
 CFG = LaserScanMatcherConfig()
 
@@ -37,7 +38,7 @@ def test_recovers_known_motion_noise_free(room, motion, tricks):
 
 
 def test_recovers_motion_with_noise_and_reports_covariance(room):
-    rng = np.random.default_rng(7)
+    rng = seeded_rng(7)
     a, b = np.array([2.0, 3.0, -0.5]), np.array([2.06, 2.97, -0.46])
     truth = relative(a, b)
     errors = []

@@ -4,6 +4,7 @@ import pytest
 
 from project4.scan_matching.evaluation import Trajectory, course_lap, course_walls, load_yaml_config, \
     run_odometry, simulate_sensors
+from project4.testing import seeded_rng
 
 
 @pytest.fixture(scope='module')
@@ -11,7 +12,7 @@ def drive():
     lap = course_lap(speed=2.5, rate=40.0)
     n = 160                                          # 4 s, 10 m: the top straight and the first corner
     trajectory = Trajectory(lap.times[:n], lap.poses[:n])
-    sensors = simulate_sensors(trajectory, course_walls(), np.random.default_rng(42))
+    sensors = simulate_sensors(trajectory, course_walls(), seeded_rng(42))
     return trajectory, sensors
 
 

@@ -9,8 +9,9 @@ from project4.maps import OCCUPIED, OccupancyMap, load_map
 from project4.sim.config import SimulatorConfig
 from project4.sim.simulator import ClockSchedule, Collision, EncoderReading, GroundTruth, ImuReading, Scan, Simulator
 from project4.sim.vehicle import ackermann_angles
+from project4.testing import seeded_rng
+from data_paths import COURSE_MAP
 
-COURSE_MAP = os.path.join(os.path.dirname(__file__), '..', '..', '..', 'shared', 'data', 'course', 'mymap.yaml')
 
 
 def open_map(size_m=30.0, res=0.1):
@@ -25,7 +26,7 @@ def make_sim(seed=0, occupancy_map=None, **overrides):
     cfg = dict(initial_pose_x=0.0, initial_pose_y=0.0, initial_pose_a=0.0)
     cfg.update(overrides)
     return Simulator(SimulatorConfig(**cfg), open_map() if occupancy_map is None else occupancy_map,
-                     np.random.default_rng(seed))
+                     seeded_rng(seed))
 
 
 def drive(sim, seconds, speed, steering, period=0.1):

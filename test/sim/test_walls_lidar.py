@@ -8,8 +8,9 @@ import pytest
 from project4.maps import OCCUPIED, UNKNOWN, OccupancyMap, load_map
 from project4.sim.lidar import Lidar, LidarModel, RayCaster, cast_rays, scan_angles
 from project4.sim.walls import WallGeometry, boundary_segments, merge_rectangles, wall_mask
+from project4.testing import seeded_rng
+from data_paths import COURSE_MAP
 
-COURSE_MAP = os.path.join(os.path.dirname(__file__), '..', '..', '..', 'shared', 'data', 'course', 'mymap.yaml')
 
 
 def room_map(yaw=0.0, origin_xy=(0.0, 0.0)):
@@ -44,7 +45,7 @@ def room_distance(ox, oy, angle):
 
 
 def test_rectangles_cover_exactly_the_wall_cells():
-    rng = np.random.default_rng(3)
+    rng = seeded_rng(3)
     for mask in (rng.random((40, 55)) < 0.3, wall_mask(room_map())):
         rects = merge_rectangles(mask)
         cover = np.zeros(mask.shape, dtype=int)
@@ -68,7 +69,7 @@ def test_course_map_walls_are_few_shapes():
 
 
 def test_boundary_length_equals_wall_free_edges():
-    rng = np.random.default_rng(4)
+    rng = seeded_rng(4)
     mask = rng.random((30, 20)) < 0.4
     a, b, n = boundary_segments(mask, outside_is_wall=True)
     p = np.pad(mask, 1, constant_values=True)
@@ -93,7 +94,7 @@ def test_fan_matches_analytic_distances(origin):
 
 def test_arbitrary_angles_and_full_circle():
     caster = RayCaster.from_map(room_map())
-    rng = np.random.default_rng(5)
+    rng = seeded_rng(5)
     angles = rng.uniform(-4.0, 4.0, 300)  # unordered: the general path
     got = caster.cast_rays((3.0, 4.0), angles, 20.0)
     np.testing.assert_allclose(got, [room_distance(3.0, 4.0, a) for a in angles], atol=1e-9)
@@ -142,11 +143,23 @@ def test_rotated_map_gives_the_same_scan():
     np.testing.assert_allclose(got, want, atol=1e-9)
 
 
+def _brute_force_ranges(caster, ox, oy, angles):
+    """Every ray against every wall segment (the caster's public segment arrays): the nearest t >= 0 with
+    the crossing inside the segment."""
+    c, s = np.cos(angles)[:, None], np.sin(angles)[:, None]
+    rax, ray = caster.ax - ox, caster.ay - oy
+    denom = c * caster.dy - s * caster.dx
+    with np.errstate(divide='ignore', invalid='ignore'):
+        t = (rax * caster.dy - ray * caster.dx) / denom
+        u = (rax * s - ray * c) / denom
+    return np.where((t >= 0) & (u >= -1e-12) & (u <= 1 + 1e-12), t, np.inf).min(axis=1)
+
+
 def test_course_map_fan_matches_brute_force():
     m = load_map(COURSE_MAP)
     caster = RayCaster.from_map(m)
     walls = WallGeometry.from_map(m)
-    rng = np.random.default_rng(6)
+    rng = seeded_rng(6)
     angles = scan_angles(1081, -2.356194, 2.356194)
     tested = 0
     while tested < 20:
@@ -155,7 +168,7 @@ def test_course_map_fan_matches_brute_force():
             continue
         tested += 1
         fan = caster.cast_rays((x, y), th + angles, 10.0)
-        brute = caster._cast_general(x, y, th + angles, np.arange(caster.num_segments))
+        brute = _brute_force_ranges(caster, x, y, th + angles)
         brute[brute > 10.0] = np.inf
         np.testing.assert_allclose(fan, brute, atol=1e-9)
 
@@ -166,15 +179,15 @@ def test_lidar_noise_and_dropout_statistics():
     lidar = Lidar(caster, model)
     pose = (3.0, 4.0, 0.3)
     ideal = lidar.ideal_scan(pose)
-    scans = np.array([lidar.scan(pose, np.random.default_rng(7 + k)) for k in range(20)])
+    scans = np.array([lidar.scan(pose, seeded_rng(7 + k)) for k in range(20)])
     assert scans.dtype == np.float32 and scans.shape == (20, 1081)
     dropped = np.isinf(scans)
     assert dropped.mean() == pytest.approx(0.1, abs=0.01)
     err = (scans - ideal)[~dropped]
     assert abs(err.mean()) < 0.001
     assert err.std() == pytest.approx(0.02, rel=0.05)
-    a = lidar.scan(pose, np.random.default_rng(1))
-    b = lidar.scan(pose, np.random.default_rng(1))
+    a = lidar.scan(pose, seeded_rng(1))
+    b = lidar.scan(pose, seeded_rng(1))
     assert np.array_equal(a, b)
 
 

@@ -165,6 +165,11 @@ class ParticleSlam:
         return self.particles is not None
 
     @property
+    def traced_poses(self):
+        """(K, 3) per keyframe the pose its scan is laid into the grid at (the map's own record)."""
+        return np.array(self._traced, dtype=float).reshape(-1, 3)
+
+    @property
     def weights(self):
         """(N,) normalized particle weights."""
         w = np.exp(self.log_weights - self.log_weights.max())

@@ -98,7 +98,7 @@ class LikelihoodPyramid:
         return np.where(inside, v, 0.0)
 
 
-def _rotated_cells(pyramid, pose, points, yaws):
+def rotated_cells(pyramid, pose, points, yaws):
     """(A, B, 2) cells of the points (B, 2) at the pose's position with yaw pose[2] + yaws (A,)."""
     a = pose[2] + yaws
     c, s = np.cos(a)[:, None], np.sin(a)[:, None]
@@ -199,7 +199,7 @@ def wide_search(hits, pose, points, translation_window, angle_window, resolution
     step = resolution / reach
     m = int(np.ceil(angle_window / step))
     yaws = np.arange(-m, m + 1) * step if m > 0 else np.zeros(1)
-    cells = _rotated_cells(pyramid, pose, points, yaws)
+    cells = rotated_cells(pyramid, pose, points, yaws)
     size = 2 ** levels
     starts = np.arange(-n, n + 1, size)
     ga, gi, gj = np.meshgrid(np.arange(yaws.size), starts, starts, indexing='ij')

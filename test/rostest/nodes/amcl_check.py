@@ -27,6 +27,7 @@ from project4.geometry import compose, inverse
 from project4.sim.lidar import RayCaster
 from project4.maps import load_map
 from project4.ros.conversions import array_to_pose, array_to_transform, covariance_3x3_to_6x6, pose_to_array
+from project4.testing import seeded_rng
 
 START = np.array([-3.0, 12.0, 0.0])
 LASER = np.array([0.265, 0.0, 0.0])
@@ -48,7 +49,7 @@ class AmclCheck(unittest.TestCase):
         cls.lock = threading.Lock()
         rospy.Subscriber('/amcl_pose', PoseWithCovarianceStamped, cls.on_pose)
         cls.initial_pub = rospy.Publisher('/initialpose', PoseWithCovarianceStamped, queue_size=1)
-        cls.rng = np.random.default_rng(0)
+        cls.rng = seeded_rng(0)
         cls.truth = START.copy()
 
     @classmethod

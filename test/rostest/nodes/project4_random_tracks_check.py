@@ -1,5 +1,7 @@
 #!/usr/bin/env python3
-"""rostest node: tools/make_track + tools/evaluate on random tracks; each run completes its lap cleanly."""
+"""rostest node: tools/make_track + tools/evaluate on random tracks; each run completes its lap cleanly.
+
+The track seeds name the scenarios (maps); the runs' own draws take the shifted seed (P4_TEST_SEED_SHIFT)."""
 import json
 import os
 import subprocess
@@ -10,6 +12,8 @@ import unittest
 import rospkg
 import rospy
 import rostest
+
+from project4.testing import shifted_seed
 
 ROOT = rospkg.RosPack().get_path('project4')
 
@@ -24,7 +28,8 @@ class RandomTracks(unittest.TestCase):
                                 '--out', base], check=True, timeout=60)
                 report = base + '_report.json'
                 run = subprocess.run([sys.executable, os.path.join(ROOT, 'tools', 'evaluate'), '--map', base + '.yaml',
-                                      '--laps', '1', '--report', report, '--no-png'], timeout=180,
+                                      '--laps', '1', '--report', report, '--no-png',
+                                      '--seed', str(shifted_seed(1))], timeout=180,
                                      capture_output=True, text=True)
                 self.assertEqual(run.returncode, 0, run.stderr[-2000:])
                 with open(report) as f:

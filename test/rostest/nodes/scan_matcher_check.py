@@ -16,6 +16,7 @@ from project4.geometry import compose
 from project4.maps import OccupancyMap
 from project4.ros.conversions import transform_to_array
 from project4.sim.lidar import Lidar, LidarModel, RayCaster
+from project4.testing import seeded_rng
 
 B2L = np.array([0.265, 0.0, 0.0])
 STEP = 0.025           # [m] per scan
@@ -69,7 +70,7 @@ class ScanMatcherCheck(unittest.TestCase):
     def drive(cls):
         model = LidarModel(range_noise_std=0.01)
         lidar = Lidar(room_caster(), model)
-        rng = np.random.default_rng(1)
+        rng = seeded_rng(1)
         start = np.array([2.0, 2.5, 0.1])
         rate = rospy.Rate(RATE)
         # Hold still until the node answers: on a loaded machine its tf (base_link -> laser) can arrive late,

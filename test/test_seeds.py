@@ -1,0 +1,45 @@
+"""Every random seed a test gives comes through project4.testing (P4_TEST_SEED_SHIFT shifts it)."""
+import glob
+import os
+import re
+
+import pytest
+
+from data_paths import REPO
+from project4.testing import SEED_SHIFT_ENV, seed_shift, seeded_rng, shifted_seed
+
+TEST_DIR = os.path.join(REPO, 'test')
+FIXED = '# fixed scenario'   # a line that builds a scenario (a map) from a seed on purpose says so
+
+
+def _python_tests():
+    return [p for p in glob.glob(os.path.join(TEST_DIR, '**', '*.py'), recursive=True)
+            if os.path.basename(p) != 'test_seeds.py']
+
+
+@pytest.mark.parametrize('path', _python_tests(), ids=lambda p: os.path.relpath(p, TEST_DIR))
+def test_no_bare_generator_seed_in_tests(path):
+    with open(path) as f:
+        bad = [f'{k}: {line.strip()}' for k, line in enumerate(f, 1)
+               if re.search(r'default_rng\(|RandomState\(|random\.seed\(', line) and FIXED not in line]
+    assert not bad, f'{path}: seeds must come from project4.testing: {bad}'
+
+
+@pytest.mark.parametrize('path', sorted(glob.glob(os.path.join(TEST_DIR, 'rostest', '*.test'))),
+                         ids=os.path.basename)
+def test_rostest_seeds_take_the_shift(path):
+    with open(path) as f:
+        text = f.read()
+    literal = re.findall(r'name="(?:random_)?seed"\s+(?:value|default)="(\d+)"', text)
+    assert not literal, f'{path}: a literal seed; use $(eval int(optenv(\'{SEED_SHIFT_ENV}\', \'0\')) + n)'
+
+
+def test_the_shift_moves_every_seed(monkeypatch):
+    monkeypatch.setenv(SEED_SHIFT_ENV, '3')
+    assert seed_shift() == 3 and shifted_seed(4) == 7
+    assert seeded_rng(4).random() == seeded_rng(4).random()
+    monkeypatch.delenv(SEED_SHIFT_ENV)
+    assert shifted_seed(4) == 4
+    monkeypatch.setenv(SEED_SHIFT_ENV, 'two')
+    with pytest.raises(ValueError, match=SEED_SHIFT_ENV):
+        shifted_seed(1)
