@@ -17,7 +17,7 @@ REPORT ?= $(ROOT)/out/report.json
 MAX_SPEED ?=
 SEED   ?=
 
-.PHONY: setup demo test unit-test rostest e2e bench evaluate clean
+.PHONY: setup demo test unit-test rostest e2e bench eval evaluate clean
 .DEFAULT_GOAL := demo
 
 setup: $(STAMP)/apt $(STAMP)/venv $(STAMP)/catkin
@@ -81,6 +81,14 @@ e2e: setup
 
 bench: setup
 	@$(RUN) python benchmarks/run_all.py
+
+# Long multi-seed evaluations with the real nodes (about an hour on 2 cores); JSON reports in out/eval/.
+EVAL_DIR ?= $(ROOT)/out/eval
+eval: setup
+	@mkdir -p $(EVAL_DIR)
+	@$(RUN) tools/eval_amcl_recovery --seeds 10 --json $(EVAL_DIR)/amcl_recovery.json; \
+	  r1=$$?; $(RUN) tools/eval_laps --json $(EVAL_DIR)/laps.json; r2=$$?; \
+	  echo "eval: reports in $(EVAL_DIR)"; [ $$r1 -eq 0 ] && [ $$r2 -eq 0 ]
 
 evaluate: setup
 	@$(RUN) python tools/evaluate --map "$(MAP)" --laps "$(LAPS)" --report "$(REPORT)" \

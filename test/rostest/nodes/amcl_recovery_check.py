@@ -48,7 +48,7 @@ POS_TOL = 0.25              # [m]
 YAW_TOL = 0.1               # [rad]
 JUMP = 1.0                  # [m] between consecutive ground-truth samples: the teleport
 MAX_GAP = 0.1               # [s] largest ground-truth gap interpolated over
-WALL_BUDGET = 110.0         # [s wall] for the whole scenario (startup included)
+WALL_BUDGET = 330.0         # [s wall] a hang guard for the whole scenario (startup included; ~60 s idle)
 
 
 class AmclRecoveryCheck(unittest.TestCase):

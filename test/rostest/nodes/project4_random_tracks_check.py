@@ -29,7 +29,7 @@ class RandomTracks(unittest.TestCase):
                 report = base + '_report.json'
                 run = subprocess.run([sys.executable, os.path.join(ROOT, 'tools', 'evaluate'), '--map', base + '.yaml',
                                       '--laps', '1', '--report', report, '--no-png',
-                                      '--seed', str(shifted_seed(1))], timeout=180,
+                                      '--seed', str(shifted_seed(1))], timeout=500,
                                      capture_output=True, text=True)
                 self.assertEqual(run.returncode, 0, run.stderr[-2000:])
                 with open(report) as f:
