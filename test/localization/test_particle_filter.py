@@ -77,7 +77,7 @@ def test_global_localization_converges_in_the_room(room, scan_sim):
                                         global_lost_particles=3000), rng=seeded_rng(seed))
         amcl.global_localization()
         assert amcl.n_particles == 20000 and not amcl.converged and amcl.lost
-        assert amcl._in_free_space(amcl.particles).all()
+        assert amcl.in_free_space(amcl.particles).all()
         err = _run(amcl, scan_sim, true, odom, rng)
         ok += err[-10:, 0].max() < 0.1 and err[-10:, 1].max() < 0.05
     assert ok >= 2
@@ -165,8 +165,8 @@ def test_sensor_resetting_draws_poses_that_fit_the_scan(room, scan_sim):
     def near_fraction(candidates):
         amcl = AmclFilter(room, _config(recovery_candidates=candidates, global_likelihood_power=0.1),
                           rng=seeded_rng(1))
-        p = amcl._random_poses(500, beams, scan_sim.laser_pose)
-        assert p.shape == (500, 3) and amcl._in_free_space(p).all()
+        p = amcl.random_poses(500, beams, scan_sim.laser_pose)
+        assert p.shape == (500, 3) and amcl.in_free_space(p).all()
         return np.mean((np.hypot(*(p[:, :2] - true[:2]).T) < 0.5) & (abs(wrap_angle(p[:, 2] - true[2])) < 0.3))
 
     uniform, resetting = near_fraction(0), near_fraction(20000)
@@ -218,7 +218,7 @@ def test_resampling_with_injection_keeps_the_random_poses_and_draws_the_rest_sys
     amcl.update(odom, ranges, -np.pi / 2, np.pi / 180, 0.05, 10.0)
     prev = amcl.particles.copy()
     assert amcl.update(odom, ranges, -np.pi / 2, np.pi / 180, 0.05, 10.0).resampled and not amcl.lost
-    inj = amcl._injected
+    inj = amcl.injected
     n = np.count_nonzero(~inj)
     assert len(inj) == amcl.n_particles < cfg.max_particles   # KLD sized the set below the draws
     assert 0.02 < inj.mean() < 0.09
@@ -390,7 +390,7 @@ def test_a_trickle_of_random_poses_does_not_make_the_filter_lost(room, scan_sim)
         amcl.recovery.log_w_fast = 0.0
         amcl.recovery.log_w_slow = -np.log1p(-fraction)      # random_fraction == fraction before the update
         r = scan_sim.update(amcl, odom[k], true[k], rng)
-        assert r.resampled and amcl._injected.any()
+        assert r.resampled and amcl.injected.any()
         assert amcl.lost == lost
 
 
@@ -425,20 +425,33 @@ def test_hypothesis_margin_drops_the_worse_cluster_and_the_estimate_follows_the_
             assert on_true and not near_wrong.any() and not amcl.lost
 
 
-@pytest.mark.parametrize('strong', [False, True])
-def test_recovery_power_tempers_the_lost_regime_after_a_strong_injection_only(room, scan_sim, strong):
-    """In a lost episode flagged strong (an injection reached recovery_power_fraction) the tempered power's base
-    is recovery_likelihood_power (here 0.1, 5 x global_likelihood_power 0.02); unflagged it stays
-    global_likelihood_power."""
-    def flag(amcl):
-        assert amcl.lost and not amcl._strong_loss
-        amcl._global_lost, amcl._strong_loss = False, strong   # as after such an injection
+@pytest.mark.parametrize('fraction, strong', [(0.15, False), (0.5, True)])
+def test_recovery_power_tempers_a_lost_episode_after_a_strong_injection_only(room, scan_sim, fraction, strong):
+    """A kidnap-sized injection (1 - w_fast / w_slow >= global_lost_fraction, 0.1) makes a tracking filter lost. When
+    it reaches recovery_power_fraction (0.2) the lost episode weighs with recovery_likelihood_power (here 0.1, 5 x
+    global_likelihood_power 0.02); a smaller one keeps global_likelihood_power."""
+    def log_weights(**kw):
+        rng = seeded_rng(3)
+        true = _drive(3)
+        odom = _odometry(true, rng)
+        cfg = _config(initial_pose_x=PATH_START[0], initial_pose_y=PATH_START[1], initial_pose_a=PATH_START[2],
+                      initial_cov_xx=0.05 ** 2, initial_cov_yy=0.05 ** 2, initial_cov_aa=0.02 ** 2,
+                      recovery_alpha_slow=0.001, recovery_alpha_fast=0.1, recovery_candidates=0,
+                      recovery_lost_particles=2000, max_particles=2000, global_lost_fraction=0.1,
+                      recovery_power_fraction=0.2, global_likelihood_power=0.02, resample_interval=2, **kw)
+        amcl = AmclFilter(room, cfg, rng=seeded_rng(4))
+        assert not scan_sim.update(amcl, odom[0], true[0], rng).resampled
+        amcl.recovery.log_w_fast, amcl.recovery.log_w_slow = 0.0, -np.log1p(-fraction)
+        assert scan_sim.update(amcl, odom[1], true[1], rng).resampled          # the injection
+        assert amcl.mode == ('kidnap_strong' if strong else 'kidnap')
+        assert not scan_sim.update(amcl, odom[2], true[2], rng).resampled      # weighed from equal weights
+        with np.errstate(divide='ignore'):                                      # off free space: weight 0
+            logs = np.log(amcl.weights)
+        ok = np.isfinite(logs)
+        return logs[ok] - logs[ok].mean()
 
-    def log_weight_change(**kw):
-        return _lost_log_weight_change(room, scan_sim, 0.05, flag, global_likelihood_power=0.02, **kw)[0]
-
-    plain = log_weight_change()
-    recovery = log_weight_change(recovery_likelihood_power=0.1)
+    plain = log_weights()
+    recovery = log_weights(recovery_likelihood_power=0.1)
     assert plain.std() > 0.01
     np.testing.assert_allclose(recovery, (5.0 if strong else 1.0) * plain, rtol=1e-6, atol=1e-6)
 
@@ -463,7 +476,7 @@ def test_a_kidnap_opens_the_recovery_power_gate_and_the_exit_closes_it(room, sca
         for o, z in zip(odom, scans):
             amcl.update(o, z, scan_sim.angle_min, scan_sim.angle_increment, 0.05, scan_sim.range_max,
                         scan_sim.laser_pose)
-            strong.append(amcl._strong_loss)
+            strong.append(amcl.mode == 'kidnap_strong')
             lost.append(amcl.lost)
             peak.append(amcl.recovery.random_fraction)
         strong, lost = np.array(strong), np.array(lost)
@@ -484,7 +497,7 @@ def test_a_kidnap_opens_the_recovery_power_gate_and_the_exit_closes_it(room, sca
         assert amcl.recovery.random_fraction >= 0.5 - 1e-9
         r = amcl.update(o, z, scan_sim.angle_min, scan_sim.angle_increment, 0.05, scan_sim.range_max,
                         scan_sim.laser_pose)
-        assert r.resampled and amcl.lost and amcl._lost_injection and not amcl._strong_loss
+        assert r.resampled and amcl.mode == 'global' and amcl.lost_injection
 
 
 @pytest.mark.parametrize('floor', [0.0, 0.3])
@@ -497,7 +510,7 @@ def test_a_lost_filter_keeps_injecting_at_lost_injection_floor(room, scan_sim, f
         amcl.recovery.log_w_fast = amcl.recovery.log_w_slow = -50.0
 
     def injected_share(amcl):
-        return 0.0 if amcl._injected is None else float(amcl._injected.mean())
+        return 0.0 if amcl.injected is None else float(amcl.injected.mean())
 
     rng = seeded_rng(12)
     true = _drive(5)
@@ -513,10 +526,10 @@ def test_a_lost_filter_keeps_injecting_at_lost_injection_floor(room, scan_sim, f
     assert r.resampled and not amcl.lost and injected_share(amcl) == 0.0
     amcl.recovery.log_w_fast, amcl.recovery.log_w_slow = 0.0, -np.log1p(-0.3)   # a kidnap: 30 % injected
     scan_sim.update(amcl, odom[2], true[2], rng)
-    assert amcl.lost and amcl._lost_injection
+    assert amcl.lost and amcl.lost_injection
     agree(amcl)
     r = scan_sim.update(amcl, odom[3], true[3], rng)
-    assert r.resampled and amcl.recovery.random_fraction == 0.0 and not amcl._lost_injection
+    assert r.resampled and amcl.recovery.random_fraction == 0.0 and not amcl.lost_injection
     assert injected_share(amcl) == pytest.approx(floor, abs=0.03)
     # the cloud found the car again (all on the true pose): the floor's poses aside, the episode ends
     amcl.particles = true[3] + rng.normal(0.0, [0.02, 0.02, 0.01], (amcl.n_particles, 3))

@@ -294,6 +294,32 @@ class AmclFilter:
         return int(self.particles.shape[0])
 
     @property
+    def injected(self):
+        """(N,) bool: the particles that the last resampling drew at random (None: none were)."""
+        return self._injected
+
+    @property
+    def mode(self):
+        """The filter's regime: 'tracking'; lost since global_localization ('global'); lost since a kidnap-sized
+        injection ('kidnap'), one of which reached recovery_power_fraction ('kidnap_strong')."""
+        if not self.lost:
+            return 'tracking'
+        if self._global_lost:
+            return 'global'
+        return 'kidnap_strong' if self._strong_loss else 'kidnap'
+
+    @property
+    def lost_injection(self):
+        """Whether the last resampling injected because the filter lost the car (1 - w_fast / w_slow at least
+        global_lost_fraction; lost_injection_floor's poses do not count)."""
+        return self._lost_injection
+
+    @property
+    def lost_travel(self):
+        """[m] odometry travel since the filter got lost (0 while tracking)."""
+        return self._lost_travel
+
+    @property
     def estimate(self):
         """The latest Estimate (heaviest cluster)."""
         return self._estimate
@@ -380,7 +406,8 @@ class AmclFilter:
         if total > 0.0:
             self.weights = w / total
 
-    def _in_free_space(self, particles):
+    def in_free_space(self, particles):
+        """(N,) bool: which poses (N, 3) lie on the map's free cells."""
         i, j = self.map.world_to_cell(particles[:, 0], particles[:, 1])
         inside = self.map.contains(i, j)
         free = np.zeros(len(particles), dtype=bool)
@@ -418,7 +445,7 @@ class AmclFilter:
         if lost and power > 0.0:
             log_p = power * beams.n_valid * fit
         if self.free_space_only:
-            free = self._in_free_space(particles)
+            free = self.in_free_space(particles)
             log_p = np.where(free, log_p, -np.inf)
             fit = np.where(free, fit, -np.inf)
         return log_p, fit
@@ -477,7 +504,7 @@ class AmclFilter:
             rand = self.rng.random(m) < inject
             k = int(np.count_nonzero(rand))
             if k:
-                cand[rand] = self._random_poses(k, beams, laser_pose)
+                cand[rand] = self.random_poses(k, beams, laser_pose)
                 cand_fit[rand] = -np.inf
                 if w_diff > 0.0 and w_diff >= c.global_lost_fraction:
                     # a real drop of the likelihood (kidnap), not the trickle of w_fast's noise
@@ -540,7 +567,7 @@ class AmclFilter:
             self.recovery.reset()
         return True
 
-    def _random_poses(self, k, beams, laser_pose):
+    def random_poses(self, k, beams, laser_pose):
         """(k, 3) poses to inject: uniform over free space, or with recovery_candidates > 0 drawn from that
         many uniform free-space poses in proportion to their unconverged-regime weight for this scan
         (sensor resetting, Lenser & Veloso 2000)."""

@@ -311,7 +311,7 @@ class AmclNode:
         f = self.filter
         est = f.estimate
         row = (time.time(), stamp, rospy.get_time(), update_ms, result.n_particles, int(f.lost),
-               int(f._global_lost), f.recovery.random_fraction, f._lost_travel, int(result.resampled),
+               int(f.mode == 'global'), f.recovery.random_fraction, f.lost_travel, int(result.resampled),
                est.pose[0], est.pose[1], est.pose[2], est.weight, est.n_clusters)
         try:
             self.trace.write(','.join(f'{v:.6f}' if isinstance(v, float) else str(v) for v in row) + '\n')
