@@ -75,3 +75,35 @@ def test_gate_counts_a_waypoint_passed_wide():
     wps = np.array([[5, 0], [0, 6.5], [-5, 0], [0, -5], [5, 0]], float)  # waypoint 1 is 1.5 m off the route
     assert len(count_laps(t, xy, wps, visit_radius=0.5)[1]) == 1
     assert count_laps(t, xy, wps, visit_radius=0.5, gate_half_width=1.0)[1] == []
+
+
+def _evaluate_tool():
+    from importlib.machinery import SourceFileLoader
+    from importlib.util import module_from_spec, spec_from_loader
+    loader = SourceFileLoader('evaluate_tool', os.path.join(ROOT, 'tools', 'evaluate'))
+    module = module_from_spec(spec_from_loader('evaluate_tool', loader))
+    loader.exec_module(module)
+    return module
+
+
+def test_a_run_whose_planning_failed_reports_no_lap():
+    """slam_main finished with a planning error and the car never moved: no lap, not completed, the error."""
+    import argparse
+    import types
+    tool = _evaluate_tool()
+    start = np.array([-3.5, 12.0, 0.0])
+    args = argparse.Namespace(map=COURSE_MAP, world=None, laps=1, max_speed=None, set=[], sync_topic='/odom')
+    still = [[t, *start] for t in np.arange(0.0, 10.0, 0.05)]     # (t, x, y, yaw) standing at the start
+    error = 'RRT failed from waypoint 9 to waypoint 10 after 4 attempts'
+    rec = types.SimpleNamespace(truth=still, amcl=still, waypoints=None, path=None, collisions=0, drive=None,
+                                result={'error': error, 'laps_completed': 0})
+    report, _, _, _ = tool.score(args, start, rec, True, 10.0, 10.0)
+    assert report['laps_completed'] == 0 and report['lap_times_s'] == [] and not report['completed']
+    assert report['error'] == error and report['distance_m'] == 0.0
+
+
+def test_count_laps_without_a_planned_loop_counts_none():
+    t = np.linspace(0, 10, 101)
+    xy = np.zeros((101, 2))
+    assert count_laps(t, xy, np.zeros((0, 2))) == ([], [])
+    assert count_laps(t, xy, np.zeros((2, 2))) == ([], [])          # start and end only: no loop

@@ -16,10 +16,15 @@ def count_laps(times, xy, waypoints, visit_radius=1.0, t0=None, start_dir=None, 
 
     A waypoint is passed when the car comes within visit_radius of it or crosses its gate: the segment of
     half-length gate_half_width through it, across the loop's direction there (the start's: across start_dir
-    (2,), e.g. the planned path's tangent next to the start; default from the neighbouring waypoints). Waypoints count only in order; passing the start's gate after the last one ends a lap.
+    (2,), e.g. the planned path's tangent next to the start; default from the neighbouring waypoints).
+    Waypoints count only in order; passing the start's gate after the last one ends a lap. Fewer than three
+    waypoints (no loop was planned) give no lap.
     """
-    wps = np.asarray(waypoints, dtype=float)[:, :2]
+    wps = np.asarray(waypoints, dtype=float)
+    wps = wps[:, :2] if wps.ndim == 2 else np.zeros((0, 2))
     xy = np.asarray(xy, dtype=float)
+    if len(wps) < 3 or len(times) == 0:
+        return [], []
     targets = np.vstack([wps[1:-1], wps[-1:]])
     dirs = np.vstack([wps[2:] - wps[:-2], wps[1:2] - wps[-2:-1]])
     if start_dir is not None:
