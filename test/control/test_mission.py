@@ -196,3 +196,19 @@ def test_a_stop_while_running_brakes_and_the_ramp_model_follows_it():
     assert all(d.speed == 0.0 for d in stops) and stops[0].acceleration == config.a_decel
     again = mission.tick(4.1, off)
     assert 0.0 < again.speed <= config.lost_speed and again.acceleration == config.cmd_accel
+
+
+def test_untrusted_poses_stop_the_car_and_each_stop_is_counted():
+    """No trusted pose before the start: the car waits (not a stop); while running each loss of the pose stops
+    it (counted once per loss) and it drives on when the pose comes back."""
+    mission = LapMission(MainConfig(laps=1), seeded_rng(0))
+    assert mission.plan(RotatedMap.from_occupancy(load_map(COURSE_MAP)))
+    on, ahead = mission.pursuit.point_at(5.0), mission.pursuit.point_at(5.1)
+    pose = np.array([on[0], on[1], np.arctan2(*(ahead - on)[::-1])])
+    assert all(mission.tick(k / 60, None).speed == 0.0 for k in range(30))     # waiting for a trusted pose
+    assert mission.pose_stops == 0
+    assert mission.tick(0.5, pose).speed > 0.0
+    assert mission.tick(0.6, None).speed == 0.0 and mission.tick(0.7, None).speed == 0.0
+    assert mission.tick(0.8, pose).speed > 0.0
+    assert mission.tick(0.9, None).speed == 0.0
+    assert mission.pose_stops == 2 and mission.result()['pose_stops'] == 2

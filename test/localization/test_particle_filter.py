@@ -576,3 +576,23 @@ def test_set_map_with_a_bad_pose_leaves_the_filter_as_it_was(room):
         np.testing.assert_array_equal(amcl.particles, before)
     amcl.set_map(other, [1.0, 1.0, 0.0], 0.01 * np.eye(3))
     assert amcl.map is other and np.hypot(*(amcl.particles[:, :2].mean(axis=0) - 1.0)) < 0.05
+
+
+def test_a_lost_filter_reports_a_covariance_that_spans_its_hypotheses(room, scan_sim):
+    """Lost with two compact clusters 2.5 m apart, the estimate is one of them but its covariance spans both
+    (never a confident pose while ambiguous); once tracking, the covariance is the cluster's own."""
+    rng = seeded_rng(9)
+    a, b = np.array([1.0, 0.0, 0.0]), np.array([3.5, 0.0, 0.0])
+    amcl = AmclFilter(room, _config(global_particles=2000, global_lost_particles=2000, global_hypothesis_margin=1e6,
+                                    resample_interval=10), rng=seeded_rng(5))
+    amcl.global_localization()
+    amcl.particles = np.vstack([a + rng.normal(0.0, [0.03, 0.03, 0.01], (1000, 3)),
+                                b + rng.normal(0.0, [0.03, 0.03, 0.01], (1000, 3))])
+    r = amcl.update(np.zeros(3), np.full(181, np.nan), scan_sim.angle_min, scan_sim.angle_increment, 0.05, 10.0)
+    est = r.estimate
+    assert amcl.lost and est.n_clusters == 2 and len(amcl.clusters) == 2
+    assert np.sqrt(est.cov[0, 0]) > 1.0                                  # half the 2.5 m between the modes
+    assert min(np.hypot(*(est.pose[:2] - m[:2])) for m in (a, b)) < 0.05  # the pose is one of them
+    tracking = AmclFilter(room, _config(initial_pose_x=a[0], initial_pose_y=a[1], initial_cov_xx=0.03 ** 2,
+                                        initial_cov_yy=0.03 ** 2, initial_cov_aa=0.01 ** 2), rng=seeded_rng(6))
+    assert not tracking.lost and np.sqrt(tracking.estimate.cov[0, 0]) < 0.06

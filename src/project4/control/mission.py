@@ -66,6 +66,10 @@ class MainConfig:
     replan_period: float = 0.5      # [s] between the end of one detour planning and the next
     lost_speed: float = 1.0         # [m/s] speed limit while off the path without a detour
     pose_timeout: float = 1.0       # [s] no AMCL pose for this long: stop and wait
+    max_pose_std_xy: float = 0.25   # [m] drive only on a pose whose position std (largest direction) is within
+    max_pose_std_yaw: float = 0.1   # [rad] ... and whose yaw std is within this (control.pose_trust)
+    nomotion_update_period: float = 0.5  # [s] while stopped on an untrusted pose, ask amcl for an update
+    #                                      without motion this often (request_nomotion_update; 0: never)
     odom_frame: str = 'odom'
     base_frame: str = 'base_link'
     map_frame: str = 'map'
@@ -75,13 +79,16 @@ class MainConfig:
     def validate(self):
         for name in ('MaxStep', 'max_alpha', 'wheelbase', 'rate', 'v_max', 'v_min', 'a_lat_max', 'a_accel',
                      'a_decel', 'cmd_accel', 'lookahead_min', 'lookahead_max', 'max_steering', 'path_clearance',
-                     'kappa_max', 'replan_distance', 'rejoin_distance', 'replan_period', 'lost_speed', 'pose_timeout'):
+                     'kappa_max', 'replan_distance', 'rejoin_distance', 'replan_period', 'lost_speed', 'pose_timeout',
+                     'max_pose_std_xy', 'max_pose_std_yaw'):
             value = getattr(self, name)
             if not (np.isfinite(value) and value > 0):
                 raise ValueError(f'{name} must be a positive number, got {value!r}')
         if self.laps < 1 or self.K < 1 or self.margin < 0 or self.waypoint_margin < 1:
             raise ValueError(f'laps and K must be >= 1, margin >= 0, waypoint_margin >= 1; got laps={self.laps!r}, '
                              f'K={self.K!r}, margin={self.margin!r}, waypoint_margin={self.waypoint_margin!r}')
+        if not (np.isfinite(self.nomotion_update_period) and self.nomotion_update_period >= 0):
+            raise ValueError(f'nomotion_update_period must be >= 0, got {self.nomotion_update_period!r}')
         if not (np.isfinite(self.finish_overshoot) and self.finish_overshoot >= 0):
             raise ValueError(f'finish_overshoot must be >= 0, got {self.finish_overshoot!r}')
         if not np.isfinite([self.start_x, self.start_y, self.start_yaw]).all():
@@ -181,6 +188,8 @@ class LapMission:
         self.finish_time = None
         self.distance = 0.0
         self.replans = 0
+        self.pose_stops = 0      # times the car stopped while running because no trusted pose came
+        self._driving = False    # the last tick had a pose
         self._last_pose = None
         self._speed = 0.0
         self._ramp = (0.0, 0.0, 0.0, None)   # the car's speed set-point [m/s] as the commands ramp it, the
@@ -236,12 +245,17 @@ class LapMission:
         return None
 
     def tick(self, t, pose):
-        """Drive command for pose (3,) [map frame] at time t [s]; None pose: stop (no localization)."""
+        """Drive command for pose (3,) [map frame] at time t [s]; None pose: stop (no trusted localization; the
+        car waits there before its start and stops while running, counted in pose_stops)."""
         stop = Drive(0.0, 0.0, self.config.a_decel)
         if self.state != State.RUNNING:
             return stop
         if pose is None or not np.isfinite(pose).all():
+            if self._driving:
+                self.pose_stops += 1
+                self._driving = False
             return self.stop(t)
+        self._driving = True
         pose = np.asarray(pose, dtype=float)
         if self.start_time is None:
             self.start_time = self.lap_start = t
@@ -307,7 +321,7 @@ class LapMission:
         return {
             'state': self.state.name, 'error': self.error, 'laps_completed': self.laps_completed(),
             'laps_requested': self.config.laps, 'lap_times_s': [round(v, 3) for v in self.lap_times],
-            'distance_m': round(self.distance, 3), 'replans': self.replans,
+            'distance_m': round(self.distance, 3), 'replans': self.replans, 'pose_stops': self.pose_stops,
             'planning_time_s': None if self.circuit is None else round(self.circuit.planning_time, 3),
             'path_length_m': None if self.pursuit is None else round(self.pursuit.length, 3),
             'drive_time_s': None if self.finish_time is None else round(running, 3),

@@ -21,7 +21,8 @@ Python API (what a replay or the ROS node uses)::
     #   or a no-motion update was requested); r.resampled; r.estimate (Estimate or None): the new pose
     #   estimate when amcl would publish one (after a resampling step, even one that selective_resampling
     #   skipped, or the first update)
-    f.estimate            # Estimate(pose (3,), cov (3, 3), weight, n_clusters): heaviest cluster
+    f.estimate            # Estimate(pose (3,), cov (3, 3), weight, n_clusters): heaviest cluster; while lost
+    #                       its cov is the whole set's, which spans every hypothesis (f.clusters)
     f.map_to_odom(odom_pose)  # (3,) the map->odom transform that puts odom_pose at the estimate
     f.particles, f.weights    # (N, 3), (N,) normalized
     f.request_nomotion_update(); f.reset_odometry()   # next update takes its odom pose as the reference
@@ -136,7 +137,7 @@ import numpy as np
 from project4.geometry import compose, inverse, wrap_angle
 from project4.localization.beam_model import BeamModel
 from project4.localization.beams import Beams, select_beams
-from project4.localization.clustering import clusters
+from project4.localization.clustering import cluster_stats, clusters
 from project4.localization.config import AmclConfig
 from project4.localization.hypotheses import HYPOTHESIS_STEP, HYPOTHESIS_TIE, HypothesisTracker
 from project4.localization.kld import adaptive_count
@@ -173,8 +174,10 @@ def make_laser_model(occupancy_map, config, **options):
 class Estimate(NamedTuple):
     """The filter's pose estimate: mean of the heaviest cluster.
 
-    pose (3,) (x [m], y [m], yaw [rad]) in the map frame; cov (3, 3) (x, y, yaw); weight: the cluster's
-    share of the total weight; n_clusters: how many clusters the particles form.
+    pose (3,) (x [m], y [m], yaw [rad]) in the map frame; cov (3, 3) (x, y, yaw): the cluster's, and while the
+    filter is lost the whole weighted set's (it spans every hypothesis: an ambiguous filter never reports a
+    confident pose); weight: the cluster's share of the total weight; n_clusters: how many clusters the
+    particles form.
     """
     pose: np.ndarray
     cov: np.ndarray
@@ -292,6 +295,12 @@ class AmclFilter:
     @property
     def n_particles(self):
         return int(self.particles.shape[0])
+
+    @property
+    def clusters(self):
+        """The hypotheses at the last estimate: the particles' clusters (clustering.Cluster: weight, mean (3,),
+        cov (3, 3), count), heaviest first."""
+        return self._clusters
 
     @property
     def injected(self):
@@ -623,7 +632,13 @@ class AmclFilter:
                     and abs(wrap_angle(c.mean[2] - q[2])) <= h.match_a]
             if near:
                 best = cl[min(near, key=lambda k: np.hypot(cl[k].mean[0] - q[0], cl[k].mean[1] - q[1]))]
-        return Estimate(best.mean, best.cov, best.weight, len(cl))
+        self._clusters = cl
+        cov = best.cov
+        if self.lost:
+            # ambiguous: the covariance spans every live hypothesis (the whole weighted set), so that no
+            # consumer takes one mode for the answer
+            cov = cluster_stats(self.particles, self.weights, np.zeros(self.n_particles, dtype=np.int64), 1)[0].cov
+        return Estimate(best.mean, cov, best.weight, len(cl))
 
     def _refresh_estimate(self):
         self._estimate = self._compute_estimate()

@@ -6,7 +6,10 @@ Subscribes
 Publishes
   amcl_pose (geometry_msgs/PoseWithCovarianceStamped, frame ~global_frame_id, latched): the heaviest
     cluster's weighted mean and its covariance (ROS amcl reports the whole set's covariance, which a
-    multi-modal cloud makes large; the cluster's describes the pose published);
+    multi-modal cloud makes large; the cluster's describes the pose published); while the filter is lost
+    the whole set's, which spans every hypothesis, so an ambiguous filter never reports a confident pose;
+  ~hypotheses (geometry_msgs/PoseArray, latched) and ~hypothesis_weights (std_msgs/Float32MultiArray):
+    the clusters' means, heaviest first, and their shares of the weight, with every amcl_pose;
   particlecloud (geometry_msgs/PoseArray, at most ~gui_publish_rate Hz, latched);
   tf ~global_frame_id -> ~odom_frame_id, stamped scan time + ~transform_tolerance (~tf_broadcast).
 Services
@@ -36,6 +39,7 @@ from geometry_msgs.msg import PoseArray, PoseWithCovarianceStamped
 from nav_msgs.msg import OccupancyGrid
 from nav_msgs.srv import GetMap, SetMap, SetMapResponse
 from sensor_msgs.msg import LaserScan
+from std_msgs.msg import Float32MultiArray
 from std_srvs.srv import Empty, EmptyResponse
 
 from project4.geometry import compose, relative
@@ -83,6 +87,10 @@ class AmclNode:
         self.tf_broadcaster = tf2_ros.TransformBroadcaster()
         self.pose_pub = rospy.Publisher('amcl_pose', PoseWithCovarianceStamped, queue_size=2, latch=True)
         self.cloud_pub = rospy.Publisher('particlecloud', PoseArray, queue_size=2, latch=True)
+        # the filter's hypotheses (its clusters' means, heaviest first) and their weights, with every pose
+        self.hypotheses_pub = rospy.Publisher('~hypotheses', PoseArray, queue_size=2, latch=True)
+        self.hypothesis_weights_pub = rospy.Publisher('~hypothesis_weights', Float32MultiArray, queue_size=2,
+                                                      latch=True)
         rospy.Service('global_localization', Empty, self.on_global_localization)
         rospy.Service('request_nomotion_update', Empty, self.on_nomotion_update)
         rospy.Service('set_map', SetMap, self.on_set_map)
@@ -326,6 +334,12 @@ class AmclNode:
         msg.pose.pose = array_to_pose(estimate.pose)
         msg.pose.covariance = covariance_3x3_to_6x6(estimate.cov)
         self.pose_pub.publish(msg)
+        clusters = self.filter.clusters
+        hyp = PoseArray()
+        hyp.header = msg.header
+        hyp.poses = [array_to_pose(c.mean) for c in clusters]
+        self.hypotheses_pub.publish(hyp)
+        self.hypothesis_weights_pub.publish(Float32MultiArray(data=[float(c.weight) for c in clusters]))
 
     def publish_cloud(self, stamp):
         rate = self.config.gui_publish_rate

@@ -5,7 +5,9 @@ Loop at ~rate (60 Hz). INIT loads ~map_file (the YAML the map server serves) and
 (project4.planning.circuit); RUNNING follows the path (project4.control.mission); FINISH sends a stop and
 stays stopped. The pose is /amcl_pose (geometry_msgs/PoseWithCovarianceStamped) extrapolated to now with the tf
 odom -> base_link (map -> odom from AMCL's pose and the odom pose at its stamp, composed with the latest
-odom pose). Ground truth is never read.
+odom pose). The car drives only on a trusted pose (control.pose_trust): a stale /amcl_pose (pose_timeout) or one
+whose covariance is past max_pose_std_xy / max_pose_std_yaw stops it (before its start it waits), and meanwhile
+the node calls amcl's request_nomotion_update every nomotion_update_period s. Ground truth is never read.
 
 Publishes: /vesc/high_level/ackermann_cmd_mux/input/nav_0 (ackermann_msgs/AckermannDriveStamped), /waypoints
 (visualization_msgs/MarkerArray), /planned_path (nav_msgs/Path), /rrt_tree (MarkerArray, ~publish_tree),
@@ -21,9 +23,11 @@ from ackermann_msgs.msg import AckermannDriveStamped
 from geometry_msgs.msg import Point, PoseStamped, PoseWithCovarianceStamped
 from nav_msgs.msg import Path
 from std_msgs.msg import ColorRGBA, String
+from std_srvs.srv import Empty
 from visualization_msgs.msg import Marker, MarkerArray
 
 from project4.control.mission import LapMission, MainConfig, PoseExtrapolator, State
+from project4.control.pose_trust import pose_std, pose_trusted
 from project4.maps import MapError, load_map
 from project4.planning.map_rotation import RotatedMap
 from project4.ros.conversions import array_to_pose, pose_to_array
@@ -94,6 +98,10 @@ class MainNode:
         self.mission = LapMission(config, np.random.default_rng(seed))
         self.extrapolator = PoseExtrapolator()
         self.last_amcl = None
+        self.amcl_trusted = False     # the last /amcl_pose's covariance is within max_pose_std_xy / _yaw
+        self.amcl_std = (np.inf, np.inf)
+        self._last_nomotion = -np.inf
+        self.nomotion = rospy.ServiceProxy('request_nomotion_update', Empty)
         self.tf_buffer = tf2_ros.Buffer(cache_time=rospy.Duration(10.0))
         self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
         self.drive_pub = rospy.Publisher(DRIVE_TOPIC, AckermannDriveStamped, queue_size=1)
@@ -130,7 +138,39 @@ class MainNode:
             if odom is not None:
                 self.warn('no odom -> base_link at the AMCL stamp: using the latest', 'odom_latest')
         self.extrapolator.on_amcl(pose, odom)
+        self.amcl_std = pose_std(msg.pose.covariance)
+        self.amcl_trusted = pose_trusted(msg.pose.covariance, self.config.max_pose_std_xy,
+                                         self.config.max_pose_std_yaw)
         self.last_amcl = rospy.get_time()
+
+    def trusted_pose(self, t):
+        """The pose now, or None (with a throttled warning while running) when /amcl_pose is stale or its
+        covariance is past max_pose_std_xy / max_pose_std_yaw."""
+        running = self.mission.state == State.RUNNING
+        if self.last_amcl is None:
+            return None
+        if t - self.last_amcl > self.config.pose_timeout:
+            if running:
+                self.warn(f'no /amcl_pose for {t - self.last_amcl:.1f} s: stopped', 'amcl_timeout')
+            return None
+        if not self.amcl_trusted:
+            if running:
+                self.warn(f'/amcl_pose not trusted (std {self.amcl_std[0]:.2f} m, {self.amcl_std[1]:.2f} rad; limits '
+                          f'{self.config.max_pose_std_xy} m, {self.config.max_pose_std_yaw} rad): stopped', 'untrusted')
+            return None
+        return self.extrapolator.current(self.odom_pose(rospy.Time(0)))
+
+    def request_nomotion_update(self, t):
+        """While stopped on an untrusted pose: ask amcl to update on the current scan (every
+        nomotion_update_period s), so a filter that can decide from where the car stands does."""
+        period = self.config.nomotion_update_period
+        if period <= 0 or t - self._last_nomotion < period:
+            return
+        self._last_nomotion = t
+        try:
+            self.nomotion()
+        except (rospy.ServiceException, rospy.ROSException) as e:
+            self.warn(f'request_nomotion_update failed: {e}', 'nomotion')
 
     def publish_state(self):
         name = self.mission.state.name
@@ -194,11 +234,9 @@ class MainNode:
             self.finish()
         while not rospy.is_shutdown():
             t = rospy.get_time()
-            pose = None
-            if self.last_amcl is not None and t - self.last_amcl <= self.config.pose_timeout:
-                pose = self.extrapolator.current(self.odom_pose(rospy.Time(0)))
-            elif self.mission.state == State.RUNNING and self.last_amcl is not None:
-                self.warn(f'no /amcl_pose for {t - self.last_amcl:.1f} s: stopped', 'amcl_timeout')
+            pose = self.trusted_pose(t)
+            if pose is None and self.mission.state == State.RUNNING and self.last_amcl is not None:
+                self.request_nomotion_update(t)
             try:
                 drive = self.mission.tick(t, pose)
             except (ValueError, FloatingPointError) as e:  # a bad pose: stop this tick, keep running
