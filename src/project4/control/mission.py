@@ -67,7 +67,7 @@ class MainConfig:
     lost_speed: float = 1.0         # [m/s] speed limit while off the path without a detour
     pose_timeout: float = 1.0       # [s] no AMCL pose for this long: stop and wait
     max_pose_std_xy: float = 0.25   # [m] drive only on a pose whose position std (largest direction) is within
-    max_pose_std_yaw: float = 0.1   # [rad] ... and whose yaw std is within this (control.pose_trust)
+    max_pose_std_yaw: float = 0.2   # [rad] ... and whose yaw std is within this (control.pose_trust)
     nomotion_update_period: float = 0.5  # [s] while stopped on an untrusted pose, ask amcl for an update
     #                                      without motion this often (request_nomotion_update; 0: never)
     odom_frame: str = 'odom'

@@ -101,8 +101,11 @@ class TrustedStart(unittest.TestCase):
         self.assertLess(yaw_err[first], YAW_TOL)
         first_move = cmds[(cmds[:, 0] > t_global) & (cmds[:, 1] > 0.0), 0].min()
         self.assertGreaterEqual(first_move, ps[first, 0] - 0.1, 'slam_main drove before amcl was trusted')
+        lap = ps[first:]
         print(f'pushed {pushed:.1f} m; first trusted pose {ps[first, 0] - t_global:.1f} s after global_localization, '
-              f'{err[first]:.3f} m off; result {json.dumps(got["result"])}', flush=True)
+              f'{err[first]:.3f} m off; then std up to {lap[:, 4].max():.3f} m, {lap[:, 5].max():.3f} rad (median '
+              f'{np.median(lap[:, 4]):.3f} m, {np.median(lap[:, 5]):.3f} rad), error up to {err[first:].max():.3f} m; '
+              f'result {json.dumps(got["result"])}', flush=True)
         result = got['result']
         self.assertIsNotNone(result, 'slam_main did not finish')
         self.assertEqual(result['error'], '')
