@@ -6,3 +6,4 @@ occupied_thresh: 0.65
 free_thresh: 0.196
 start_pose: [-3.5, 12.0, 0.0]
 direction: clockwise
+floor_texture: floor_texture.yaml

@@ -4,6 +4,8 @@
     sim.command(speed=1.0, steering_angle=0.1)      # like one AckermannDriveStamped message
     for event in sim.advance(1.0):                   # 1 s of simulated time
         ...                                          # Scan, EncoderReading, ImuReading, GroundTruth, Collision
+    # with a depth camera (project4.sim.depth_camera): CameraReading events at its rate as well
+    sim = Simulator(config, grid, rng, camera_config=DepthCameraConfig(), floor_texture=texture)
 
 Time is `step_count / physics_rate` [s] from 0. A sensor of rate f fires on the physics steps where
 floor(step * f / physics_rate) increases, so it runs at exactly f on average (40 Hz lidar = every 5th
@@ -19,6 +21,7 @@ import Box2D
 import numpy as np
 
 from project4.sim.config import SimulatorConfig
+from project4.sim.depth_camera import CameraFrame, DepthCamera, DepthCameraConfig, default_floor_texture
 from project4.sim.lidar import Lidar, LidarModel, RayCaster
 from project4.sim.sensors import Imu, WheelEncoders
 from project4.sim.vehicle import Car
@@ -58,6 +61,12 @@ class Collision(NamedTuple):
     stamp: float
     count: int
     position: np.ndarray
+
+
+class CameraReading(NamedTuple):
+    """A depth camera frame: stamp [s] and the rendered `CameraFrame` (depth, rgb, labels, base pose)."""
+    stamp: float
+    frame: CameraFrame
 
 
 class CommandResult(NamedTuple):
@@ -118,7 +127,10 @@ class ClockSchedule:
 class Simulator:
     """The racecar world. Not thread-safe: the caller serialises `command`, `advance`, `reset`, `teleport`."""
 
-    def __init__(self, config: SimulatorConfig, occupancy_map, rng: np.random.Generator):
+    def __init__(self, config: SimulatorConfig, occupancy_map, rng: np.random.Generator,
+                 camera_config: DepthCameraConfig = None, floor_texture=None):
+        """camera_config: a depth camera rendering at its rate (None: no camera); floor_texture: its
+        FloorTexture (None: `default_floor_texture` of the map)."""
         self.config = config.validate()
         c = config
         self.rng = rng
@@ -141,6 +153,15 @@ class Simulator:
                                       c.encoder_velocity_noise_std, encoder_rng)
         self.imu = Imu(c.imu_gyro_noise_std, c.imu_gyro_bias, c.imu_accel_noise_std,
                        (c.imu_accel_bias_x, c.imu_accel_bias_y), c.gravity, imu_rng)
+        self.camera = None
+        if camera_config is not None:
+            if camera_config.rate > c.physics_rate:
+                raise ValueError(f'camera parameter rate ({camera_config.rate!r} Hz) must not exceed physics_rate '
+                                 f'({c.physics_rate!r} Hz)')
+            texture = floor_texture if floor_texture is not None else default_floor_texture(occupancy_map)
+            self.camera = DepthCamera(camera_config, self.caster, texture)
+            self.camera_rng = np.random.default_rng(rng.integers(0, 2 ** 63))  # drawn after the others: they
+            #                                                                   stay as without a camera
         self.dt = 1.0 / c.physics_rate
         self.step_count = 0
         self.collisions = 0
@@ -151,6 +172,9 @@ class Simulator:
         self._schedule = [[kind, rate, 1, _first_step(1, rate, c.physics_rate)] for kind, rate in (
             ('scan', c.scan_rate), ('encoders', c.encoder_rate), ('imu', c.imu_rate),
             ('ground_truth', c.ground_truth_rate))]
+        if self.camera is not None:
+            rate = self.camera.config.rate
+            self._schedule.append(['camera', rate, 1, _first_step(1, rate, c.physics_rate)])
 
     @property
     def time(self):
@@ -256,6 +280,8 @@ class Simulator:
                 events.append(Scan(t, self.lidar.scan(laser, self.lidar_rng), laser))
             elif kind == 'encoders':
                 events.append(EncoderReading(t, *self.encoders.read()))
+            elif kind == 'camera':
+                events.append(CameraReading(t, self.camera.render(self.car.pose, self.camera_rng)))
             elif kind == 'imu':
                 yaw = self.car.body.angle
                 cy, sy = math.cos(yaw), math.sin(yaw)
