@@ -2,7 +2,7 @@
   <!-- simulator: Box2D racecar world (the /clock source; it also publishes the static tf base_link -> laser
        from its laser_x/y/z parameters) + map_server.
        Topics: /scan, /wheel_encoders, /imu, /ground_truth/odom (evaluation only), /ground_truth/path,
-       /simulator/collisions, /simulator/footprint; drive on /vesc/high_level/ackermann_cmd_mux/input/nav_0;
+       /simulator/collisions, /simulator/footprint; with camera:=true the depth camera's images (camera/...); drive on /vesc/high_level/ackermann_cmd_mux/input/nav_0;
        /simulator/reset (std_srvs/Empty), /simulator/teleport (geometry_msgs/Pose2D). -->
   <arg name="map" default="$(find project4)/maps/mymap.yaml" doc="map_server YAML: walls and /map"/>
   <arg name="x" default="-3.5" doc="start x [m], map frame"/>
@@ -14,6 +14,7 @@
   <arg name="random_seed" default="-1" doc="-1 = from entropy"/>
   <arg name="sync_topic" default="" doc="lockstep: never run more than sync_lead ahead of this topic's stamps ('' = off)"/>
   <arg name="map_server" default="true" doc="also serve $(arg map) as /map (false: the caller serves /map)"/>
+  <arg name="camera" default="false" doc="the depth camera: /camera/depth/image_raw, /camera/color/image_raw, camera_info, /ground_truth/camera/labels"/>
 
   <param name="/use_sim_time" value="true"/>
 
@@ -31,6 +32,7 @@
     <param name="publish_odom_tf" value="$(arg publish_odom_tf)"/>
     <param name="random_seed" value="$(arg random_seed)"/>
     <param name="sync_topic" value="$(arg sync_topic)"/>
+    <param name="publish_camera" value="$(arg camera)"/>
   </node>
 
   <node if="$(arg gui)" pkg="rviz" type="rviz" name="rviz" args="-d $(find project4)/rviz/project4.rviz"/>

@@ -31,6 +31,13 @@ base_link, no orientation), /ground_truth/odom (nav_msgs/Odometry map -> base_li
 ~collisions (std_msgs/UInt32 running count, latched, on change and at 1 Hz), and with ~publish_odom_tf the
 ideal tf odom -> base_link (odom frame == map frame); the static tf base_link -> laser (laser_x, laser_y,
 laser_z: where the scans are taken). Every stamp is the simulator's own time.
+
+Depth camera (~publish_camera; parameters ~camera/<name> of project4.sim.depth_camera.DepthCameraConfig, at
+~camera/rate), topics as a ROS RGB-D driver's with depth registered to colour (one optical frame):
+camera/depth/image_raw (32FC1 [m], NaN = no reading), camera/color/image_raw (rgb8), camera/color/camera_info
+and camera/depth/camera_info (the same intrinsics), all in frame camera_optical; ground_truth/camera/labels
+(mono8: 0 none, 1 floor, 2 wall; evaluation only); static tf base_link -> camera_link -> camera_optical.
+The floor texture is ~camera/floor_texture, else the map YAML's `floor_texture` field, else plain tiles.
 """
 import math
 import struct
@@ -45,20 +52,23 @@ from ackermann_msgs.msg import AckermannDriveStamped
 from geometry_msgs.msg import Point32, Pose2D, PolygonStamped, PoseStamped, TransformStamped
 from nav_msgs.msg import Odometry, Path
 from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import Imu, JointState, LaserScan
+from sensor_msgs.msg import CameraInfo, Image, Imu, JointState, LaserScan
 from std_msgs.msg import UInt32
 from std_srvs.srv import Empty, EmptyResponse
 
 from project4.maps import MapError, load_map
+from project4.ros.camera_conversions import array_to_image, camera_info, matrix_to_transform
 from project4.ros.conversions import array_to_pose, array_to_transform
 from project4.ros.params import load_config_or_exit
 from project4.ros.throttle import ThrottledLog
 from project4.sim.config import SimulatorConfig
+from project4.sim.depth_camera import DepthCameraConfig, resolve_floor_texture
 from project4.sim.sensors import WHEEL_NAMES
-from project4.sim.simulator import (ClockSchedule, Collision, EncoderReading, GroundTruth, ImuReading, Scan,
-                                    Simulator)
+from project4.sim.simulator import (CameraReading, ClockSchedule, Collision, EncoderReading, GroundTruth,
+                                    ImuReading, Scan, Simulator)
 
 MAP_FRAME, ODOM_FRAME, BASE_FRAME, LASER_FRAME = 'map', 'odom', 'base_link', 'laser'
+CAMERA_FRAME, OPTICAL_FRAME = 'camera_link', 'camera_optical'
 CMD_TOPIC = '/vesc/high_level/ackermann_cmd_mux/input/nav_0'
 WARN_PERIOD = 5.0  # [s] between repeats of one warning
 PATH_MIN_STEP = 0.1  # [m] between poses kept in /ground_truth/path
@@ -68,10 +78,10 @@ PATH_MAX_POSES = 5000  # the oldest are dropped (keeps serialisation cheap)
 class SimulatorNode:
     """Wires a Simulator to topics; `run()` is the stepping loop (callbacks only queue under a lock)."""
 
-    def __init__(self, config: SimulatorConfig, occupancy_map, rng):
+    def __init__(self, config: SimulatorConfig, occupancy_map, rng, camera_config=None, floor_texture=None):
         self.config = config
         self._warn = ThrottledLog('simulator', WARN_PERIOD)
-        self.sim = Simulator(config, occupancy_map, rng)
+        self.sim = Simulator(config, occupancy_map, rng, camera_config, floor_texture)
         self.lock = threading.Lock()
         queue = config.publish_queue_size or None  # None: rospy's synchronous publishing
         with warnings.catch_warnings():  # rospy warns about queue_size None; here it is chosen (see Speed)
@@ -81,12 +91,27 @@ class SimulatorNode:
             self.encoder_pub = rospy.Publisher('wheel_encoders', JointState, queue_size=queue)
             self.imu_pub = rospy.Publisher('imu', Imu, queue_size=queue)
             self.truth_pub = rospy.Publisher('ground_truth/odom', Odometry, queue_size=queue)
+            if self.sim.camera is not None:
+                self.depth_pub = rospy.Publisher('camera/depth/image_raw', Image, queue_size=queue)
+                self.color_pub = rospy.Publisher('camera/color/image_raw', Image, queue_size=queue)
+                self.color_info_pub = rospy.Publisher('camera/color/camera_info', CameraInfo, queue_size=queue)
+                self.depth_info_pub = rospy.Publisher('camera/depth/camera_info', CameraInfo, queue_size=queue)
+                self.labels_pub = rospy.Publisher('ground_truth/camera/labels', Image, queue_size=queue)
         self.path_pub = rospy.Publisher('ground_truth/path', Path, queue_size=1, latch=True)
         self.footprint_pub = rospy.Publisher('~footprint', PolygonStamped, queue_size=1, latch=True)
         self.collision_pub = rospy.Publisher('~collisions', UInt32, queue_size=10, latch=True)
         self.tf = tf2_ros.TransformBroadcaster() if config.publish_odom_tf else None
         self.static_tf = tf2_ros.StaticTransformBroadcaster()
-        self.static_tf.sendTransform(self._laser_mount())
+        mounts = [self._laser_mount()]
+        if self.sim.camera is not None:
+            cam = self.sim.camera.config
+            link = cam.link_to_base()
+            mounts.append(matrix_to_transform(link, BASE_FRAME, CAMERA_FRAME))
+            mounts.append(matrix_to_transform(np.linalg.inv(link) @ cam.optical_to_base(), CAMERA_FRAME,
+                                              OPTICAL_FRAME))
+            self._images = {name: Image() for name in ('depth', 'color', 'labels')}
+            self._info_msg = camera_info(self.sim.camera.camera, OPTICAL_FRAME)
+        self.static_tf.sendTransform(mounts)  # one latched message: a second call would replace the first
         self.path = Path()
         self.path.header.frame_id = MAP_FRAME
         self._clock_msg = Clock()
@@ -244,6 +269,15 @@ class SimulatorNode:
             if len(poses) > PATH_MAX_POSES:
                 del poses[:len(poses) - PATH_MAX_POSES]
 
+    def publish_camera(self, e: CameraReading, stamp):
+        f, m = e.frame, self._images
+        self.depth_pub.publish(array_to_image(f.depth, '32FC1', stamp, OPTICAL_FRAME, m['depth']))
+        self.color_pub.publish(array_to_image(f.rgb, 'rgb8', stamp, OPTICAL_FRAME, m['color']))
+        self._info_msg.header.stamp = stamp
+        self.color_info_pub.publish(self._info_msg)
+        self.depth_info_pub.publish(self._info_msg)
+        self.labels_pub.publish(array_to_image(f.labels, 'mono8', stamp, OPTICAL_FRAME, m['labels']))
+
     def publish_collision(self, e: Collision, stamp):
         rospy.logwarn(f'simulator: collision #{e.count} at ({e.position[0]:.2f}, {e.position[1]:.2f}) '
                       f't={e.stamp:.2f} s')
@@ -270,7 +304,8 @@ class SimulatorNode:
     def run(self):
         """Step, publish and pace until shutdown."""
         handlers = {Scan: self.publish_scan, EncoderReading: self.publish_encoders, ImuReading: self.publish_imu,
-                    GroundTruth: self.publish_truth, Collision: self.publish_collision}
+                    GroundTruth: self.publish_truth, Collision: self.publish_collision,
+                    CameraReading: self.publish_camera}
         rtf = self.config.real_time_factor
         clock = ClockSchedule(self.config.clock_rate, self.config.physics_rate)
         wall0, sim0 = time.monotonic(), self.sim.time
@@ -317,8 +352,20 @@ def main():
     except MapError as e:
         rospy.logfatal(f'simulator: {e}')
         raise SystemExit(2)
+    camera_config = texture = None
+    if config.publish_camera:
+        camera_config = load_config_or_exit(DepthCameraConfig, ns='~camera/')
+        try:
+            texture = resolve_floor_texture(camera_config.floor_texture, config.map_file, occupancy_map)
+        except MapError as e:
+            rospy.logfatal(f'simulator: camera floor texture: {e}')
+            raise SystemExit(2)
     rng = np.random.default_rng(None if config.random_seed < 0 else config.random_seed)
-    node = SimulatorNode(config, occupancy_map, rng)
+    try:
+        node = SimulatorNode(config, occupancy_map, rng, camera_config, texture)
+    except ValueError as e:  # a camera rate above physics_rate
+        rospy.logfatal(f'simulator: {e}')
+        raise SystemExit(2)
     if not rospy.get_param('/use_sim_time', False):
         rospy.logwarn('simulator: /use_sim_time is not true; other nodes will not follow the simulated /clock')
     node.run()

@@ -30,6 +30,8 @@ class SimulatorConfig:
     publish_odom_tf: bool = False        # publish ideal odom -> base_link (odom frame == map frame)
     ground_truth_rate: float = 50.0      # [Hz] /ground_truth/odom (and odom tf)
     path_publish_rate: float = 2.0       # [Hz] /ground_truth/path
+    publish_camera: bool = False         # the depth camera (project4.sim.depth_camera; its parameters are
+    #                                      ~camera/<name>, DepthCameraConfig)
     # Car body and wheels
     wheelbase: float = 0.325             # [m] rear to front axle
     track: float = 0.2                   # [m] left to right wheel centres
