@@ -24,3 +24,11 @@ def lookup_mount(buffer, target, source, timeout):
     reason). upside_down: the sensor's z axis points down (conversions.is_upside_down)."""
     t, error = _lookup(buffer, target, source, rospy.Time(0), timeout)
     return (None, None, error) if t is None else (transform_to_array(t), is_upside_down(t), None)
+
+
+def lookup_matrix(buffer, target, source, timeout, stamp=None):
+    """(4x4 target <- source (the latest tf, or at `stamp`), None) or (None, reason): a 3-D mount such as a
+    camera's."""
+    from project4.ros.camera_conversions import transform_to_matrix
+    t, error = _lookup(buffer, target, source, rospy.Time(0) if stamp is None else stamp, timeout)
+    return (None, error) if t is None else (transform_to_matrix(t.transform), None)
