@@ -34,11 +34,16 @@ class GroundResult(NamedTuple):
     heights: np.ndarray     # (H, W) [m] above the plane, NaN where invalid
 
 
+def configured_mount(config: GroundDetectionConfig) -> np.ndarray:
+    """4x4 base_link <- optical frame of the config's camera_* mount."""
+    return optical_to_base(config.camera_x, config.camera_y, config.camera_height, config.camera_pitch,
+                           config.camera_roll, config.camera_yaw)
+
+
 def mount_prior(config: GroundDetectionConfig, base_from_optical: np.ndarray | None = None) -> FloorPrior:
     """The floor prior from a base_link <- optical transform (tf), or from the config's camera_* mount."""
     if base_from_optical is None:
-        base_from_optical = optical_to_base(config.camera_x, config.camera_y, config.camera_height,
-                                            config.camera_pitch, config.camera_roll, config.camera_yaw)
+        base_from_optical = configured_mount(config)
     return FloorPrior(plane_from_mount(base_from_optical), config.prior_max_angle, config.prior_max_offset)
 
 

@@ -1,7 +1,9 @@
-"""tf lookups for the nodes: a planar pose (and a sensor mount's orientation), or None with the reason."""
+"""tf lookups for the nodes: a planar pose (and a sensor mount's orientation), a 3-D mount as a matrix, or
+None with the reason."""
 import rospy
 import tf2_ros
 
+from project4.ros.camera_conversions import transform_to_matrix
 from project4.ros.conversions import is_upside_down, transform_to_array
 
 
@@ -29,6 +31,5 @@ def lookup_mount(buffer, target, source, timeout):
 def lookup_matrix(buffer, target, source, timeout, stamp=None):
     """(4x4 target <- source (the latest tf, or at `stamp`), None) or (None, reason): a 3-D mount such as a
     camera's."""
-    from project4.ros.camera_conversions import transform_to_matrix
     t, error = _lookup(buffer, target, source, rospy.Time(0) if stamp is None else stamp, timeout)
     return (None, error) if t is None else (transform_to_matrix(t.transform), None)
