@@ -51,7 +51,7 @@ def normal_channels(x: np.ndarray, y: np.ndarray, z: np.ndarray, radius: int = 2
         scale = 1.0 / np.sqrt(nx * nx + ny * ny + nz * nz)
         scale = np.where(nx * x + ny * y + nz * z > 0.0, -scale, scale)
         scale[~valid] = np.nan
-    return nx * scale, ny * scale, nz * scale
+        return nx * scale, ny * scale, nz * scale
 
 
 def surface_normals(points: np.ndarray, radius: int = 2, min_support: float = 0.5) -> np.ndarray:
