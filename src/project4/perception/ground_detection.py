@@ -12,7 +12,8 @@ from typing import NamedTuple
 import numpy as np
 
 from .config import GroundDetectionConfig
-from .floor_plane import FloorPrior, Plane, fit_floor, height_pitch_roll, optical_to_base, plane_from_mount
+from .floor_plane import (FloorPrior, Plane, fit_floor, height_pitch_roll, optical_to_base, plane_from_mount,
+                          ransac_plane)
 from .normals import normal_channels
 from .pinhole import PinholeCamera
 
@@ -45,6 +46,25 @@ def mount_prior(config: GroundDetectionConfig, base_from_optical: np.ndarray | N
     if base_from_optical is None:
         base_from_optical = configured_mount(config)
     return FloorPrior(plane_from_mount(base_from_optical), config.prior_max_angle, config.prior_max_offset)
+
+
+UP_IN_IMAGE = np.array([0.0, -1.0, 0.0])   # the optical frame's "up" (image rows grow downwards)
+
+
+def dominant_plane_prior(points: np.ndarray, config: GroundDetectionConfig, rng: np.random.Generator,
+                         first_row: float = 0.5, max_tilt: float = np.radians(60.0)) -> FloorPrior | None:
+    """The prior of a camera without a known mount: the floor is the dominant plane (most RANSAC consensus
+    within ransac_threshold) among the points (H, W, 3) of the image rows below `first_row` (a share of the
+    height), facing up in the image within `max_tilt` [rad]; gated as the mount's prior is. None when no
+    plane is found."""
+    s = config.ransac_stride
+    lower = points[int(first_row * points.shape[0])::s, ::s].reshape(-1, 3)
+    lower = lower[np.isfinite(lower).all(axis=1)]
+    wide = FloorPrior(Plane(UP_IN_IMAGE, 0.0), max_tilt, np.inf)
+    plane, consensus = ransac_plane(lower, wide, 4 * config.ransac_iterations, config.ransac_threshold, rng)
+    if plane is None or consensus < config.min_plane_points:
+        return None
+    return FloorPrior(plane, config.prior_max_angle, config.prior_max_offset)
 
 
 class GroundDetector:
