@@ -20,7 +20,7 @@ from scipy.spatial import cKDTree
 
 from project4.config_values import config_from_values
 from project4.perception.config import GroundDetectionConfig
-from project4.perception.floor_plane import Plane
+from project4.perception.floor_plane import Plane, refine_plane
 from project4.perception.ground_detection import GroundDetector, dominant_plane_prior
 from project4.perception.normals import normal_channels
 
@@ -76,7 +76,6 @@ def half_fit_spread(result, rng: np.random.Generator, irls_iterations: int = 4):
     """(angle [deg], offset [m]) between least-squares planes fitted to the left and the right half of one
     frame's ground pixels (camera frame, offsets compared at the ground points' centroid): what one fit's
     own data and the sensor's distortion leave undetermined, without any pose."""
-    from project4.perception.floor_plane import refine_plane
     cols = np.nonzero(result.mask)[1]
     points = result.points[result.mask]
     split = np.median(cols)

@@ -54,7 +54,7 @@ UP_IN_IMAGE = np.array([0.0, -1.0, 0.0])   # the optical frame's "up" (image row
 def dominant_plane_prior(points: np.ndarray, config: GroundDetectionConfig, rng: np.random.Generator,
                          first_row: float = 0.5, max_tilt: float = np.radians(60.0)) -> FloorPrior | None:
     """The prior of a camera without a known mount: the floor is the dominant plane (most RANSAC consensus
-    within ransac_threshold) among the points (H, W, 3) of the image rows below `first_row` (a share of the
+    within ransac_threshold, over 4 * ransac_iterations hypotheses: no gate narrows them) among the points (H, W, 3) of the image rows below `first_row` (a share of the
     height), facing up in the image within `max_tilt` [rad]; gated as the mount's prior is. None when no
     plane is found."""
     s = config.ransac_stride
