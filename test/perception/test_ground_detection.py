@@ -7,7 +7,7 @@ import pytest
 from project4.evaluation.synthetic_depth import LABEL_FLOOR, default_boxes, render_boxes
 from project4.perception.config import GroundDetectionConfig
 from project4.perception.floor_plane import optical_to_base
-from project4.perception.ground_detection import GroundDetector, mount_prior
+from project4.perception.ground_detection import GroundDetector, dominant_plane_prior, mount_prior
 from project4.perception.pinhole import PinholeCamera
 from project4.testing import seeded_rng
 
@@ -54,3 +54,20 @@ def test_wrong_size_is_an_error():
 def test_validate_names_the_parameter(name, value):
     with pytest.raises(ValueError, match=name):
         dataclasses.replace(GroundDetectionConfig(), **{name: value}).validate()
+
+
+def test_dominant_plane_prior_without_a_mount():
+    """A hand-held camera 1.3 m up, pitched 20 deg and rolled 5 deg, over a floor with a table-like box in
+    the lower half: the dominant-plane prior finds the floor, and the detector then fits it."""
+    cfg = GroundDetectionConfig()
+    mount = optical_to_base(0.0, 0.0, 1.3, np.radians(20.0), np.radians(5.0))
+    table = np.array([[1.8, 2.6, -0.6, 0.4, 0.0, 0.75]])
+    frame = render_boxes(CAMERA, mount, table, rng=seeded_rng(15))
+    det = GroundDetector(cfg, CAMERA, seeded_rng(16))
+    prior = dominant_plane_prior(det.points(frame.depth), cfg, seeded_rng(17))
+    assert prior is not None
+    res = det.detect(frame.depth, prior)
+    assert res.status == ''
+    assert res.height == pytest.approx(1.3, abs=0.01)
+    assert res.pitch == pytest.approx(np.radians(20.0), abs=np.radians(0.5))
+    assert res.roll == pytest.approx(np.radians(5.0), abs=np.radians(0.5))
