@@ -16,6 +16,7 @@ LAPS   ?= 1
 REPORT ?= $(ROOT)/out/report.json
 MAX_SPEED ?=
 SEED   ?=
+GROUND ?=
 
 .PHONY: setup demo test unit-test rostest e2e bench evaluate clean
 .DEFAULT_GOAL := demo
@@ -84,7 +85,8 @@ bench: setup
 
 evaluate: setup
 	@$(RUN) python tools/evaluate --map "$(MAP)" --laps "$(LAPS)" --report "$(REPORT)" \
-		$(if $(START),--start "$(START)") $(if $(MAX_SPEED),--max-speed "$(MAX_SPEED)") $(if $(SEED),--seed "$(SEED)")
+		$(if $(START),--start "$(START)") $(if $(MAX_SPEED),--max-speed "$(MAX_SPEED)") $(if $(SEED),--seed "$(SEED)") \
+		$(if $(filter 1 true yes,$(GROUND)),--ground)
 
 clean:
 	rm -rf $(WS) $(STAMP)

@@ -14,6 +14,9 @@
   <arg name="random_seed" default="-1" doc="-1 = from entropy (simulator, amcl and slam_main)"/>
   <arg name="sync_topic" default="/odom" doc="the simulator waits for the odometry (scan matcher) on this topic; '' = never"/>
   <arg name="localization" default="amcl" doc="amcl | fake (test stand-in from ground truth)"/>
+  <arg name="ground" default="false" doc="ground detection + ground map (ground_detection, ground_mapper; turns the camera on)"/>
+  <arg name="camera" default="$(arg ground)" doc="the simulator's depth camera"/>
+  <arg name="ground_save_as" default="" doc="ground map basename saved at the end (.png + .yaml; '' = none)"/>
 
   <include file="$(find project4)/launch/simulator.launch">
     <arg name="map" value="$(arg world)"/>
@@ -24,6 +27,7 @@
     <arg name="real_time_factor" value="$(arg real_time_factor)"/>
     <arg name="gui" value="$(arg gui)"/>
     <arg name="random_seed" value="$(arg random_seed)"/>
+    <arg name="camera" value="$(arg camera)"/>
     <arg name="sync_topic" value="$(arg sync_topic)"/>
   </include>
 
@@ -51,5 +55,14 @@
     <param name="start_yaw" value="$(arg yaw)"/>
     <param name="laps" value="$(arg laps)"/>
     <param name="random_seed" value="$(arg random_seed)"/>
+  </node>
+
+  <!-- ground:=true: ground pixels of the depth camera (ground_detection) laid into a colour grid of the map
+       (ground_mapper: /ground_map, /ground_map/image; saved to ground_save_as .png/.yaml on shutdown) -->
+  <node if="$(arg ground)" pkg="project4" type="ground_detection" name="ground_detection" output="screen">
+    <param name="random_seed" value="$(arg random_seed)"/>
+  </node>
+  <node if="$(arg ground)" pkg="project4" type="ground_mapper" name="ground_mapper" output="screen">
+    <param name="save_on_shutdown" value="$(arg ground_save_as)"/>
   </node>
 </launch>

@@ -18,6 +18,9 @@
   <arg name="save_as" default="$(env HOME)/slam_map" doc="map basename saved at the end ('' = none)"/>
   <arg name="random_seed" default="-1"/>
   <arg name="align" default="true" doc="SLAM map frame = the frame of the start pose x, y, yaw"/>
+  <arg name="ground" default="false" doc="ground detection + ground map (ground_detection, ground_mapper; turns the camera on)"/>
+  <arg name="camera" default="$(arg ground)" doc="the simulator's depth camera"/>
+  <arg name="ground_save_as" default="$(env HOME)/ground_map" doc="ground map basename saved at the end (.png + .yaml; '' = none)"/>
 
   <include file="$(find project4)/launch/simulator.launch">
     <arg name="map" value="$(arg map)"/>
@@ -28,6 +31,7 @@
     <arg name="real_time_factor" value="$(arg real_time_factor)"/>
     <arg name="gui" value="$(arg gui)"/>
     <arg name="random_seed" value="$(arg random_seed)"/>
+    <arg name="camera" value="$(arg camera)"/>
   </include>
 
   <include if="$(eval odom == 'scan_matcher')" file="$(find project4)/launch/laser_scan_matcher.launch"/>
@@ -58,5 +62,14 @@
     <param name="max_speed" value="$(arg speed)"/>
     <param name="wait_for_frame" value="map"/>
     <remap from="scan" to="/scan"/>
+  </node>
+
+  <!-- ground:=true: ground pixels of the depth camera (ground_detection) laid into a colour grid of the map
+       (ground_mapper: /ground_map, /ground_map/image; saved to ground_save_as .png/.yaml on shutdown) -->
+  <node if="$(arg ground)" pkg="project4" type="ground_detection" name="ground_detection" output="screen">
+    <param name="random_seed" value="$(arg random_seed)"/>
+  </node>
+  <node if="$(arg ground)" pkg="project4" type="ground_mapper" name="ground_mapper" output="screen">
+    <param name="save_on_shutdown" value="$(arg ground_save_as)"/>
   </node>
 </launch>

@@ -109,19 +109,50 @@ def evaluate_ground_map(occupancy_map, texture, rng, speed=2.5, laps=1.0, camera
         map_from_base[:2, :2] = [[math.cos(yaw), -math.sin(yaw)], [math.sin(yaw), math.cos(yaw)]]
         map_from_base[:2, 3] = (x, y)
         ground.add_frame(mask, frame.rgb, frame.depth, intrinsics, map_from_base @ base_from_optical)
-    region = driven_region(occupancy_map, poses[:, :2], coverage_radius)
-    seen = ground.seen
-    colour = ground.colour()
+    figures = score_ground_map(ground.texture(), texture, occupancy_map, poses[:, :2], coverage_radius)
+    return GroundMapResult(
+        coverage=figures.coverage, colour_error=figures.colour_error, colour_error_rgb=figures.colour_error_rgb,
+        lane_precision=figures.lane_precision, lane_recall=figures.lane_recall, frames=len(poses),
+        region_cells=figures.region_cells, seen_cells=int(ground.seen.sum()),
+        pose_error_rmse=float(np.sqrt(np.mean(np.sum(errors[:, :2] ** 2, axis=1)))),
+        yaw_error_rmse=float(np.sqrt(np.mean(errors[:, 2] ** 2))), ground=ground, region=figures.region)
+
+
+class GroundMapScore(NamedTuple):
+    """The figures of a ground map against the floor texture (see the module doc)."""
+    coverage: float
+    colour_error: float
+    colour_error_rgb: tuple
+    lane_precision: float
+    lane_recall: float
+    region_cells: int
+    region: np.ndarray  # (H, W) bool on the texture's grid
+
+
+def score_ground_map(ground, texture, occupancy_map, path_xy, coverage_radius=3.0):
+    """Score a ground map (a FloorTexture, valid = seen, on any grid) against the floor `texture` on the
+    world's `occupancy_map` grid (the texture's), around the driven line `path_xy` (N, 2) [m].
+
+    The ground map is read at the centres of the texture's cells (nearest cell), so a map on another grid
+    (a SLAM map's) is scored in the world frame."""
+    if texture.image.shape[:2] != occupancy_map.data.shape:
+        raise ValueError(f'floor texture {texture.image.shape[:2]} and world map {occupancy_map.data.shape} differ in size')
+    jj, ii = np.mgrid[0:texture.height, 0:texture.width]
+    x, y = occupancy_map.map_to_world(ii + 0.5, jj + 0.5)
+    gi, gj = ground.cells(x, y)
+    inside = (gi >= 0) & (gi < ground.width) & (gj >= 0) & (gj < ground.height)
+    gi, gj = np.clip(gi, 0, ground.width - 1), np.clip(gj, 0, ground.height - 1)
+    seen = inside & ground.valid[gj, gi]
+    colour = ground.image[gj, gi]
+    region = driven_region(occupancy_map, np.asarray(path_xy, dtype=float), coverage_radius)
     floor_seen = seen & occupancy_map.free & texture.valid
     diff = np.abs(colour[floor_seen].astype(np.int16) - texture.image[floor_seen].astype(np.int16))
     per_channel = tuple(float(v) for v in diff.mean(axis=0)) if diff.size else (math.nan,) * 3
     painted = lane_mask(texture) & floor_seen
     found = lane_cells(colour) & floor_seen
-    precision = float((found & _near(painted)).sum() / max(found.sum(), 1))
-    recall = float((painted & _near(found)).sum() / max(painted.sum(), 1))
-    return GroundMapResult(
+    return GroundMapScore(
         coverage=float((seen & region).sum() / max(region.sum(), 1)), colour_error=float(np.mean(per_channel)),
-        colour_error_rgb=per_channel, lane_precision=precision, lane_recall=recall, frames=len(poses),
-        region_cells=int(region.sum()), seen_cells=int(seen.sum()),
-        pose_error_rmse=float(np.sqrt(np.mean(np.sum(errors[:, :2] ** 2, axis=1)))),
-        yaw_error_rmse=float(np.sqrt(np.mean(errors[:, 2] ** 2))), ground=ground, region=region)
+        colour_error_rgb=per_channel,
+        lane_precision=float((found & _near(painted)).sum() / max(found.sum(), 1)),
+        lane_recall=float((painted & _near(found)).sum() / max(painted.sum(), 1)),
+        region_cells=int(region.sum()), region=region)

@@ -47,9 +47,10 @@ class GroundMapperNode:
         self.image_pub = rospy.Publisher('ground_map/image', Image, queue_size=1, latch=True)
         rospy.Subscriber('map', OccupancyGrid, self.on_map, queue_size=1)
         rospy.Subscriber('camera/color/camera_info', CameraInfo, self.on_info, queue_size=1)
-        subs = [message_filters.Subscriber('camera/depth/image_raw', Image, queue_size=5),
-                message_filters.Subscriber('camera/color/image_raw', Image, queue_size=5),
-                message_filters.Subscriber(config.mask_topic, Image, queue_size=5)]
+        big = 2 ** 22  # [bytes] rospy's receive buffer: a whole image (its 64 KiB default drops old ones)
+        subs = [message_filters.Subscriber('camera/depth/image_raw', Image, queue_size=5, buff_size=big),
+                message_filters.Subscriber('camera/color/image_raw', Image, queue_size=5, buff_size=big),
+                message_filters.Subscriber(config.mask_topic, Image, queue_size=5, buff_size=big)]
         self.sync = message_filters.TimeSynchronizer(subs, 10)
         self.sync.registerCallback(self.on_frame)
         rospy.Service('~save', Trigger, self.on_save)

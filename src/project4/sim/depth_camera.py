@@ -55,14 +55,15 @@ WALL_SHADE_DISTANCE = 8.0  # [m] a wall this far shows half its colour
 class DepthCameraConfig:
     """The simulated depth camera's parameters (the simulator node reads them from ~camera/<name>).
 
-    Defaults: a Kinect-v1-like structured-light sensor (58 deg horizontal field of view) at 320x240,
-    mounted like the racecar's front camera: 0.1 m ahead of the lidar (laser_x 0.265), 0.12 m above the
-    floor, pitched down 15 deg.
+    Defaults: the racecar's front RGB-D camera (the RealSense D435i of the MIT RACECAR: 87 deg horizontal
+    field of view; 58 deg, a Kinect v1's, sees too little of a corridor's inside after each turn for the
+    ground map's coverage, docs/BENCHMARKS.md) at 320x240, 0.1 m ahead of the lidar (laser_x 0.265),
+    0.12 m above the floor, pitched down 15 deg; its depth noise as a structured-light sensor's.
     """
 
     width: int = 320                     # [px]
     height: int = 240                    # [px]
-    horizontal_fov: float = 1.0123       # [rad] (58 deg; square pixels, principal point at the centre)
+    horizontal_fov: float = 1.5184       # [rad] (87 deg; square pixels, principal point at the centre)
     rate: float = 15.0                   # [Hz] frames
     camera_x: float = 0.365              # [m] camera_link in base_link
     camera_y: float = 0.0                # [m]
