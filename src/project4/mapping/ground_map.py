@@ -113,23 +113,27 @@ class GroundMap:
         return out
 
     def _pixel_rays(self, camera):
-        key = (camera.width, camera.height, camera.fx, camera.fy, camera.cx, camera.cy)
+        """(N, 3) float32 rays (z = 1) of the pixels of every pixel_stride-th row and column, and their
+        squared lengths (N,), cached per camera."""
+        s = self.config.pixel_stride
+        key = (camera.width, camera.height, camera.fx, camera.fy, camera.cx, camera.cy, s)
         rays = self._rays.get(key)
         if rays is None:
-            rays = self._rays[key] = camera.pixel_rays().astype(np.float32)
+            r = np.ascontiguousarray(camera.pixel_rays()[::s, ::s].reshape(-1, 3), dtype=np.float32)
+            rays = self._rays[key] = (r, np.einsum('ij,ij->i', r, r))
         return rays
 
     def add_frame(self, mask, rgb, depth, camera, map_from_optical):
         """Lay one frame's ground pixels; returns how many pixels were laid.
 
-        mask: (H, W) bool (True = ground) or uint8 (config.ground_value = ground); rgb: (H, W, 3) uint8 registered to the depth;
-        depth: (H, W) [m] along the optical axis (NaN = none); camera: the PinholeCamera of these images;
-        map_from_optical: 4x4 map <- camera optical frame at the frame's stamp. ValueError on mismatched
-        shapes or a non-finite transform.
+        mask: (H, W) bool (True = ground) or uint8 (config.ground_value = ground); rgb: (H, W, 3) uint8
+        registered to the depth; depth: (H, W) [m] along the optical axis (NaN = none); camera: the
+        PinholeCamera of these images; map_from_optical: 4x4 map <- camera optical frame at the frame's
+        stamp. ValueError on mismatched shapes or a non-finite transform.
         """
         c = self.config
         shape = (camera.height, camera.width)
-        depth = np.asarray(depth, dtype=np.float32)
+        depth = np.asarray(depth)
         mask = np.asarray(mask)
         rgb = np.asarray(rgb)
         if depth.shape != shape or mask.shape != shape or rgb.shape != shape + (3,):
@@ -139,36 +143,38 @@ class GroundMap:
         if t.shape != (4, 4) or not np.all(np.isfinite(t)):
             raise ValueError('ground map frame: map <- camera transform must be a finite 4x4 matrix')
         s = c.pixel_stride
-        rays = self._pixel_rays(camera)[::s, ::s]
-        depth, mask, rgb = depth[::s, ::s], mask[::s, ::s], rgb[::s, ::s]
+        if s > 1:
+            depth, mask, rgb = depth[::s, ::s], mask[::s, ::s], rgb[::s, ::s]
+        z = depth.astype(np.float32, copy=False).ravel()
+        ground = (mask if mask.dtype == bool else mask == c.ground_value).ravel()
         with np.errstate(invalid='ignore'):
-            ground = mask if mask.dtype == bool else mask == c.ground_value
-            use = ground & (depth >= c.min_depth) & (depth <= c.max_depth)
-        z = depth[use]
-        if z.size == 0:
-            self.frames += 1
+            use = np.flatnonzero(ground & (z >= c.min_depth) & (z <= c.max_depth))
+        self.frames += 1
+        if use.size == 0:
             return 0
-        p = rays[use] * z[:, None]  # (N, 3) optical frame [m]
-        distance = np.sqrt(np.einsum('ij,ij->i', p, p))
-        r = t[:3, :3].astype(np.float32)
-        px = p @ r[0] + np.float32(t[0, 3])
-        py = p @ r[1] + np.float32(t[1, 3])
+        rays, norm2 = self._pixel_rays(camera)
+        z = z[use]
+        # cell coordinates of the points: cells = A (z * ray) + b, A = rows of R(-yaw) R_map_optical / resolution
         ox, oy, yaw = self.origin
         co, si = math.cos(yaw), math.sin(yaw)
-        dx, dy = px - ox, py - oy
-        inv = 1.0 / self.resolution
-        i = np.floor((co * dx + si * dy) * inv).astype(np.intp)
-        j = np.floor((-si * dx + co * dy) * inv).astype(np.intp)
+        to_grid = np.array([[co, si], [-si, co]]) / self.resolution
+        a = to_grid @ t[:2, :3]
+        b = to_grid @ (t[:2, 3] - (ox, oy))
+        uv = rays[use] @ a.T.astype(np.float32)  # (N, 2)
+        i = np.floor(z * uv[:, 0] + np.float32(b[0])).astype(np.intp)
+        j = np.floor(z * uv[:, 1] + np.float32(b[1])).astype(np.intp)
         inside = (i >= 0) & (i < self.width) & (j >= 0) & (j < self.height)
-        cell = (j * self.width + i)[inside]
-        w = distance[inside].astype(np.float64) ** -c.distance_weight_power if c.distance_weight_power else \
-            np.ones(int(inside.sum()))
+        if not inside.all():
+            use, z, i, j = use[inside], z[inside], i[inside], j[inside]
+        cell = j * self.width + i
+        d2 = (z * z * norm2[use]).astype(np.float64)  # squared viewing distance [m^2]
+        p = c.distance_weight_power
+        w = 1.0 / d2 if p == 2.0 else d2 ** (-0.5 * p)
         n = self.width * self.height
         self.weight += np.bincount(cell, w, n)
-        colours = rgb[use][inside]
+        colours = rgb.reshape(-1, 3)[use]
         for k in range(3):
             self.colour_sum[k] += np.bincount(cell, w * colours[:, k], n)
-        self.frames += 1
         return int(cell.size)
 
     @property

@@ -79,6 +79,10 @@ class FloorTexture:
         """(..., 3) uint8 colours of the cells under world points x, y [m] (nearest cell; OUTSIDE_COLOUR
         beyond the grid)."""
         i, j = self.cells(x, y)
+        return self.colour_of_cells(i, j)
+
+    def colour_of_cells(self, i, j):
+        """(..., 3) uint8 colours of integer cells (i, j) (OUTSIDE_COLOUR beyond the grid)."""
         inside = (i >= 0) & (i < self.width) & (j >= 0) & (j < self.height)
         out = self.image[np.clip(j, 0, self.height - 1), np.clip(i, 0, self.width - 1)]
         if not np.all(inside):

@@ -169,8 +169,8 @@ class DepthCamera:
         cam_x, cam_y = t[0, 3], t[1, 3]
         fin = np.isfinite(floor_depth)
         # floor point in base_link (the horizon's rays never meet the floor: placed at the camera)
-        self._floor_bx = np.where(fin, cam_x + np.where(fin, floor_depth, 0.0) * rx, cam_x)
-        self._floor_by = np.where(fin, cam_y + np.where(fin, floor_depth, 0.0) * ry, cam_y)
+        self._floor_bx = np.where(fin, cam_x + np.where(fin, floor_depth, 0.0) * rx, cam_x).astype(np.float32)
+        self._floor_by = np.where(fin, cam_y + np.where(fin, floor_depth, 0.0) * ry, cam_y).astype(np.float32)
         self._cam_xy = (cam_x, cam_y)
         self.cast_range = 2.0 * c.max_depth * float(h.max()) + 1.0  # [m] 2-D cast reach (colour beyond depth)
         self._wall_rgb = np.asarray(c.wall_color, np.float32)
@@ -222,10 +222,17 @@ class DepthCamera:
         # colour
         rgb = np.empty((depth.size, 3), np.uint8)
         rgb[:] = self._sky_rgb
-        co, si = math.cos(yaw), math.sin(yaw)
         fb = np.flatnonzero(floor)
+        # texture cell of each floor point: cell = A (bx, by) + b, the base_link -> texture grid affine map
+        tex = self.texture
+        tx, ty, tyaw = tex.origin
+        to_grid = np.array([[math.cos(tyaw), math.sin(tyaw)], [-math.sin(tyaw), math.cos(tyaw)]]) / tex.resolution
+        a = (to_grid @ np.array([[math.cos(yaw), -math.sin(yaw)], [math.sin(yaw), math.cos(yaw)]])).astype(np.float32)
+        b = to_grid @ (x - tx, y - ty)
         bx, by = self._floor_bx[fb], self._floor_by[fb]
-        rgb[fb] = self.texture.colour_at(x + co * bx - si * by, y + si * bx + co * by)
+        ti = np.floor(a[0, 0] * bx + a[0, 1] * by + np.float32(b[0])).astype(np.intp)
+        tj = np.floor(a[1, 0] * bx + a[1, 1] * by + np.float32(b[1])).astype(np.intp)
+        rgb[fb] = tex.colour_of_cells(ti, tj)
         wb = np.flatnonzero(wall)
         shade = 1.0 / (1.0 + s_wall[wb] / WALL_SHADE_DISTANCE)
         rgb[wb] = (shade[:, None] * self._wall_rgb).astype(np.uint8)
