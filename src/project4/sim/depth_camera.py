@@ -106,7 +106,11 @@ class DepthCameraConfig:
                              f'({self.wall_height!r})')
         for name in ('wall_color', 'sky_color'):
             value = getattr(self, name)
-            if len(value) != 3 or not all(0 <= v <= 255 for v in value):
+            try:
+                ok = len(value) == 3 and all(0 <= float(v) <= 255 for v in value)
+            except (TypeError, ValueError):
+                ok = False
+            if not ok:
                 raise ValueError(f'camera parameter {name} must be three values in 0..255, got {value!r}')
         return self
 
