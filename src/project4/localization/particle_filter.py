@@ -21,8 +21,8 @@ Python API (what a replay or the ROS node uses)::
     #   or a no-motion update was requested); r.resampled; r.estimate (Estimate or None): the new pose
     #   estimate when amcl would publish one (after a resampling step, even one that selective_resampling
     #   skipped, or the first update)
-    f.estimate            # Estimate(pose (3,), cov (3, 3), weight, n_clusters): heaviest cluster; while lost
-    #                       its cov is the whole set's, which spans every hypothesis (f.clusters)
+    f.estimate            # Estimate(pose (3,), cov (3, 3), weight, n_clusters): the heaviest cluster's mean,
+    #                       the covariance of every hypothesis together (f.clusters)
     f.map_to_odom(odom_pose)  # (3,) the map->odom transform that puts odom_pose at the estimate
     f.particles, f.weights    # (N, 3), (N,) normalized
     f.request_nomotion_update(); f.reset_odometry()   # next update takes its odom pose as the reference
@@ -174,10 +174,10 @@ def make_laser_model(occupancy_map, config, **options):
 class Estimate(NamedTuple):
     """The filter's pose estimate: mean of the heaviest cluster.
 
-    pose (3,) (x [m], y [m], yaw [rad]) in the map frame; cov (3, 3) (x, y, yaw): the cluster's, and while the
-    filter is lost the whole weighted set's (it spans every hypothesis: an ambiguous filter never reports a
-    confident pose); weight: the cluster's share of the total weight; n_clusters: how many clusters the
-    particles form.
+    pose (3,) (x [m], y [m], yaw [rad]) in the map frame; cov (3, 3) (x, y, yaw): the weighted set's without the
+    random poses just injected, so it spans every hypothesis the filter holds (an ambiguous filter never
+    reports a confident pose); weight: the cluster's share of the total weight; n_clusters: how many clusters
+    the particles form.
     """
     pose: np.ndarray
     cov: np.ndarray
@@ -633,12 +633,17 @@ class AmclFilter:
             if near:
                 best = cl[min(near, key=lambda k: np.hypot(cl[k].mean[0] - q[0], cl[k].mean[1] - q[1]))]
         self._clusters = cl
-        cov = best.cov
-        if self.lost:
-            # ambiguous: the covariance spans every live hypothesis (the whole weighted set), so that no
-            # consumer takes one mode for the answer
-            cov = cluster_stats(self.particles, self.weights, np.zeros(self.n_particles, dtype=np.int64), 1)[0].cov
-        return Estimate(best.mean, cov, best.weight, len(cl))
+        return Estimate(best.mean, self._hypotheses_cov(), best.weight, len(cl))
+
+    def _hypotheses_cov(self):
+        """(3, 3) covariance of the weighted set without the poses the last resampling drew at random: one
+        hypothesis gives its own spread, several give a spread that spans them all (as ROS amcl reports the
+        set's covariance), so an ambiguous filter never reports a confident pose."""
+        keep = np.ones(self.n_particles, dtype=bool) if self._injected is None else ~self._injected
+        if not keep.any() or not self.weights[keep].sum() > 0.0:
+            keep = np.ones(self.n_particles, dtype=bool)
+        return cluster_stats(self.particles[keep], self.weights[keep], np.zeros(int(keep.sum()), dtype=np.int64),
+                             1)[0].cov
 
     def _refresh_estimate(self):
         self._estimate = self._compute_estimate()

@@ -5,9 +5,8 @@ Subscribes
   map (nav_msgs/OccupancyGrid) when ~use_map_topic (else the map comes from the `static_map` service).
 Publishes
   amcl_pose (geometry_msgs/PoseWithCovarianceStamped, frame ~global_frame_id, latched): the heaviest
-    cluster's weighted mean and its covariance (ROS amcl reports the whole set's covariance, which a
-    multi-modal cloud makes large; the cluster's describes the pose published); while the filter is lost
-    the whole set's, which spans every hypothesis, so an ambiguous filter never reports a confident pose;
+    cluster's weighted mean, and as ROS amcl the whole set's covariance (less the random poses just
+    injected): it spans every hypothesis, so an ambiguous filter never reports a confident pose;
   ~hypotheses (geometry_msgs/PoseArray, latched) and ~hypothesis_weights (std_msgs/Float32MultiArray):
     the clusters' means, heaviest first, and their shares of the weight, with every amcl_pose;
   particlecloud (geometry_msgs/PoseArray, at most ~gui_publish_rate Hz, latched);
@@ -66,6 +65,7 @@ class AmclNode:
         self.lock = threading.RLock()
         self.filter = None
         self.pending_initial_pose = None
+        self.pending_global = False          # a global_localization call that came before the map
         self.laser_mounts = {}             # scan frame -> (pose (3,) in base_frame_id, upside down)
         self.last_stamp = None
         self.last_count = None
@@ -153,6 +153,10 @@ class AmclNode:
             if self.pending_initial_pose is not None:
                 self.filter.initialize(*self.pending_initial_pose)
                 self.pending_initial_pose = None
+            if self.pending_global:
+                rospy.loginfo('amcl: initializing with uniform distribution over free space')
+                self.filter.global_localization()
+                self.pending_global = False
         return True
 
     def pose_from_server(self):
@@ -219,7 +223,10 @@ class AmclNode:
 
     def on_global_localization(self, _req):
         with self.lock:
-            if self.filter is not None:
+            if self.filter is None:
+                rospy.loginfo('amcl: global_localization before the map: done once the map arrives')
+                self.pending_global = True
+            else:
                 rospy.loginfo('amcl: initializing with uniform distribution over free space')
                 self.filter.global_localization()
         return EmptyResponse()
