@@ -68,7 +68,13 @@ $(STAMP)/catkin: $(CATKIN_INPUTS) $(STAMP)/apt
 demo: setup
 	@$(RUN) python tools/run_demo
 
-test: setup unit-test rostest
+# make test: the unit tests, then the rostests (each run's output also in out/test/), then one closing line.
+TEST_LOGS := $(ROOT)/out/test
+test: setup
+	@mkdir -p $(TEST_LOGS)
+	@set -o pipefail; $(RUN) python -m pytest -q test 2>&1 | tee $(TEST_LOGS)/unit.log
+	@set -o pipefail; $(RUN) bash tools/run_rostests 2>&1 | tee $(TEST_LOGS)/rostest.log
+	@$(RUN) python tools/test_summary $(TEST_LOGS)/unit.log $(TEST_LOGS)/rostest.log
 
 unit-test: setup
 	@$(RUN) python -m pytest -q test
