@@ -3,7 +3,7 @@ import dataclasses
 
 import pytest
 
-from project4.config_values import coerce, config_from_values, parse_assignments
+from project4.config_values import coerce, config_from_values, parse_assignments, unknown_parameter_warnings
 from project4.localization import AmclConfig
 
 
@@ -62,3 +62,22 @@ def test_text_fields_stay_raw_and_bad_yaml_is_a_value_error():
     assert parse_assignments(['name=no', 'count=3'], _Config) == {'name': 'no', 'count': 3}
     with pytest.raises(ValueError, match='not a valid value'):
         parse_assignments(['limits=[1'])
+
+
+def test_unknown_parameter_warnings_name_the_closest_known_parameter():
+    known = [f.name for f in dataclasses.fields(AmclConfig)]
+    warnings = unknown_parameter_warnings('amcl', ['max_particle', 'min_particles', 'laser_z_hti', 'zzz'], known)
+    assert warnings == ['amcl: unknown parameter ~laser_z_hti (did you mean laser_z_hit?)',
+                        'amcl: unknown parameter ~max_particle (did you mean max_particles?)',
+                        'amcl: unknown parameter ~zzz']
+
+
+def test_unknown_parameter_warnings_match_case_and_separator_slips():
+    warnings = unknown_parameter_warnings('slam', ['LinearUpdate', 'max-urange'], ['linearUpdate', 'maxUrange', 'str'])
+    assert warnings == ['slam: unknown parameter ~LinearUpdate (did you mean linearUpdate?)',
+                        'slam: unknown parameter ~max-urange (did you mean maxUrange?)']
+
+
+def test_known_parameters_and_aliases_give_no_warning():
+    assert unknown_parameter_warnings('slam', ['str', 'linearUpdate'], ['str', 'str_', 'linearUpdate']) == []
+    assert unknown_parameter_warnings('n', [], []) == []

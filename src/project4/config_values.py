@@ -5,6 +5,7 @@ source into an instance of it, converting each value to the type of the field's 
 parameter in the error when a value does not fit.
 """
 import dataclasses
+import difflib
 
 import yaml
 
@@ -91,3 +92,27 @@ def parse_assignments(items, config_class=None):
         except yaml.YAMLError:
             raise ValueError(f'{item!r}: {value!r} is not a valid value') from None
     return out
+
+
+def unknown_parameter_warnings(node, names, known, prefix='~'):
+    """One warning per name in `names` that is not in `known`, naming the closest known one.
+
+    node: the node's name as the warning shows it; names: the parameter names found (e.g. the node's
+    private parameters on the ROS parameter server, without the namespace); known: every name the node
+    reads (its config's fields and aliases, and the parameters it reads itself). A name whose closest
+    known names are too far apart (difflib similarity below 0.6) gets a warning without a suggestion.
+    Returns the warnings in the order of sorted(names), e.g.
+    ['amcl: unknown parameter ~max_particle (did you mean max_particles?)'].
+    """
+    known = sorted(set(known))
+    warnings = []
+    for name in sorted(set(names) - set(known)):
+        close = difflib.get_close_matches(name, known, n=1)
+        if not close:
+            # Case and separator slips ('maxParticles', 'max-particles') score low on raw strings.
+            folded = {k.lower().replace('_', ''): k for k in known}
+            match = difflib.get_close_matches(name.lower().replace('_', '').replace('-', ''), list(folded), n=1)
+            close = [folded[m] for m in match]
+        hint = f' (did you mean {close[0]}?)' if close else ''
+        warnings.append(f'{node}: unknown parameter {prefix}{name}{hint}')
+    return warnings

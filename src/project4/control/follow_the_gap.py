@@ -23,15 +23,15 @@ class FollowTheGapConfig:
     centre_fraction: float = 0.5    # the target is searched in this central part of the gap
     fov: float = 1.9                # [rad] half field of view used (beams beyond it are ignored)
     gain: float = 0.9               # steering per heading error [rad/rad]
-    max_steering: float = 0.34      # [rad]
-    max_speed: float = 2.0          # [m/s]
-    min_speed: float = 0.8          # [m/s]
+    max_steering: float = 0.34      # [rad] steering command limit
+    max_speed: float = 2.0          # [m/s] speed on a straight clear way
+    min_speed: float = 0.8          # [m/s] speed at full steering or close to an obstacle
     front_slow_distance: float = 1.5  # [m] slow down when the way ahead is shorter than this
     lap_min_distance: float = 20.0  # [m] of travel before a lap can count as done
     lap_radius: float = 1.5         # [m] half-width of the start line
-    drive_topic: str = '/vesc/high_level/ackermann_cmd_mux/input/nav_0'
-    odom_frame: str = 'odom'
-    base_frame: str = 'base_link'
+    drive_topic: str = '/vesc/high_level/ackermann_cmd_mux/input/nav_0'  # topic of the AckermannDriveStamped commands
+    odom_frame: str = 'odom'            # the odometry frame (lap counting)
+    base_frame: str = 'base_link'       # the robot base frame
     laps: int = 1                   # stop after this many laps (0: never)
 
     def validate(self):

@@ -42,21 +42,21 @@ class MainConfig:
     MaxStep: float = 2.0            # [m] longest RRT arc (course)
     waypoint_margin: int = 24       # [px] clearance the waypoint loop seeks (course)
     max_alpha: float = 0.2          # [rad] RRT steering limit
-    wheelbase: float = 0.325        # [m]
+    wheelbase: float = 0.325        # [m] rear to front axle (RRT car model, pure pursuit)
     start_x: float = -3.5           # [m] start pose (course start)
-    start_y: float = 12.0
-    start_yaw: float = 0.0          # [rad]
-    laps: int = 1
+    start_y: float = 12.0               # [m] start pose y
+    start_yaw: float = 0.0          # [rad] start pose yaw
+    laps: int = 1                       # laps to drive before FINISH
     rate: float = 60.0              # [Hz] control loop
-    v_max: float = 4.5              # [m/s]
-    v_min: float = 0.5
-    a_lat_max: float = 4.0          # [m/s^2]
-    a_accel: float = 3.0
-    a_decel: float = 4.0
+    v_max: float = 4.5              # [m/s] speed limit of the speed profile
+    v_min: float = 0.5                  # [m/s] lowest planned speed
+    a_lat_max: float = 4.0          # [m/s^2] lateral acceleration limit of the speed profile
+    a_accel: float = 3.0                # [m/s^2] speeding-up limit of the speed profile
+    a_decel: float = 4.0                # [m/s^2] braking limit of the speed profile
     cmd_accel: float = 3.0          # [m/s^2] AckermannDrive.acceleration sent while not braking (then a_decel)
     lookahead_min: float = 0.6      # [m] pure pursuit
-    lookahead_gain: float = 0.35    # [s]
-    lookahead_max: float = 2.5      # [m]
+    lookahead_gain: float = 0.35    # [s] pure pursuit: look-ahead grows by speed times this
+    lookahead_max: float = 2.5      # [m] pure pursuit: longest look-ahead distance
     max_steering: float = 0.34      # [rad] steering command limit
     path_clearance: float = PATH_CLEARANCE  # [m] clearance of the smoothed path (at most what the track allows)
     kappa_max: float = KAPPA_MAX    # [1/m] curvature target of the smoothed path (capped at kappa_limit)
@@ -66,9 +66,9 @@ class MainConfig:
     replan_period: float = 0.5      # [s] between the end of one detour planning and the next
     lost_speed: float = 1.0         # [m/s] speed limit while off the path without a detour
     pose_timeout: float = 1.0       # [s] no AMCL pose for this long: stop and wait
-    odom_frame: str = 'odom'
-    base_frame: str = 'base_link'
-    map_frame: str = 'map'
+    odom_frame: str = 'odom'            # the odometry frame
+    base_frame: str = 'base_link'       # the robot base frame
+    map_frame: str = 'map'              # the map frame (of /amcl_pose and the planned path)
     publish_tree: bool = True       # /rrt_tree (MarkerArray) of the last RRT segment
     random_seed: int = -1           # -1 = from entropy
 

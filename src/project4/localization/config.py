@@ -29,11 +29,11 @@ class AmclConfig:
     recovery_alpha_slow: float = 0.001  # decay of the slow average weight (0 disables recovery)
     recovery_alpha_fast: float = 0.1    # decay of the fast average weight (0 disables recovery)
     initial_pose_x: float = 0.0         # [m] initial pose mean, frame global_frame_id
-    initial_pose_y: float = 0.0         # [m]
-    initial_pose_a: float = 0.0         # [rad]
-    initial_cov_xx: float = 0.5 * 0.5   # [m^2] initial covariance
-    initial_cov_yy: float = 0.5 * 0.5   # [m^2]
-    initial_cov_aa: float = (math.pi / 12.0) ** 2  # [rad^2]
+    initial_pose_y: float = 0.0         # [m] initial pose mean y
+    initial_pose_a: float = 0.0         # [rad] initial pose mean yaw
+    initial_cov_xx: float = 0.5 * 0.5   # [m^2] initial covariance of x
+    initial_cov_yy: float = 0.5 * 0.5   # [m^2] initial covariance of y
+    initial_cov_aa: float = (math.pi / 12.0) ** 2  # [rad^2] initial covariance of yaw
     gui_publish_rate: float = -1.0      # [Hz] max rate of particlecloud publication (-1: every update)
     save_pose_rate: float = 0.5         # [Hz] rate of storing the pose into ~initial_pose_* (-1: never)
     use_map_topic: bool = False         # subscribe to `map` instead of calling `static_map`
@@ -62,9 +62,9 @@ class AmclConfig:
     odom_alpha3: float = 0.2            # translation noise from translation
     odom_alpha4: float = 0.2            # translation noise from rotation
     odom_alpha5: float = 0.2            # strafe noise from translation (omni models)
-    odom_frame_id: str = 'odom'
-    base_frame_id: str = 'base_link'
-    global_frame_id: str = 'map'
+    odom_frame_id: str = 'odom'         # the odometry frame
+    base_frame_id: str = 'base_link'    # the robot base frame
+    global_frame_id: str = 'map'        # the map frame: of the published pose, particle cloud and map -> odom tf
     tf_broadcast: bool = True           # publish map->odom
     random_seed: int = -1               # seed of the filter's generator (-1: from entropy)
     # ours, not ROS amcl's: the unconverged regime and sensor-resetting recovery (particle_filter.py)

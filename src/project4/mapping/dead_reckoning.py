@@ -32,11 +32,11 @@ class OdometryConfig:
     wheel_separation: float = 0.2           # [m] B, the track between the left and right wheels
     slip_factor: float = 1.0                # c: dtheta = (ds_r - ds_l) / (c * B)
     use_imu: bool = False                   # heading from the gyro's yaw rate, distance from the wheels
-    odom_frame: str = 'odom'
-    base_frame: str = 'base_link'
+    odom_frame: str = 'odom'            # frame of the published odometry
+    base_frame: str = 'base_link'       # child frame of the published odometry
     publish_tf: bool = True                 # broadcast odom -> base_link
-    left_wheel_joint: str = 'rear_left_wheel'
-    right_wheel_joint: str = 'rear_right_wheel'
+    left_wheel_joint: str = 'rear_left_wheel'  # JointState name of the left encoder wheel
+    right_wheel_joint: str = 'rear_right_wheel'  # JointState name of the right encoder wheel
     integration: str = 'end'                # 'end' | 'midpoint' | 'arc' (see the module docstring)
     gyro_bias_time: float = 1.0             # [s] stationary time at the start averaged for the gyro bias
     gyro_bias_rate: float = 0.01            # weight of one stationary gyro sample in the running bias after that

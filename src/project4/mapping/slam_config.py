@@ -18,9 +18,9 @@ class SlamConfig:
     """Parameters of project4.mapping.slam.ParticleSlam (units in the comments)."""
 
     # frames (node only)
-    base_frame: str = 'base_link'
-    map_frame: str = 'map'
-    odom_frame: str = 'odom'
+    base_frame: str = 'base_link'       # the robot base frame
+    map_frame: str = 'map'              # the frame of the map built
+    odom_frame: str = 'odom'            # the odometry frame
     throttle_scans: int = 1              # process one scan in this many
     map_update_interval: float = 1.0     # [s] between /map publications (gmapping 5.0)
     transform_publish_period: float = 0.05  # [s] between map -> odom broadcasts (0: none)
@@ -113,25 +113,25 @@ class SlamConfig:
     angularUpdate: float = 0.1           # [rad] of turn between updates (gmapping 0.5)
     temporalUpdate: float = -1.0         # [s] also update after this long (<0: never)
     resampleThreshold: float = 0.5       # resample when N_eff < resampleThreshold * particles
-    particles: int = 30
+    particles: int = 30                 # number of particles (map hypotheses)
     # map
     xmin: float = -10.0                  # [m] initial map extent in the map frame (at most 40 m a side is made at
     #                                      first, slam.initial_extent); the map grows (gmapping -100)
-    ymin: float = -10.0
-    xmax: float = 10.0
-    ymax: float = 10.0
+    ymin: float = -10.0                 # [m] initial map extent: lower y
+    xmax: float = 10.0                  # [m] initial map extent: upper x
+    ymax: float = 10.0                  # [m] initial map extent: upper y
     delta: float = 0.05                  # [m] cell size
     occ_thresh: float = 0.25             # a cell is a wall when hits / visits exceeds this (as gmapping)
     lo_occ: float = 0.85                 # log-odds added to the cell at a beam's end
     lo_free: float = -0.4                # log-odds added to each cell a beam crosses
     lo_min: float = -4.0                 # log-odds clamp
-    lo_max: float = 4.0
+    lo_max: float = 4.0                 # log-odds clamp: upper bound
     lo_wall: float = 0.0                 # cells above this log-odds are walls for the scan matcher
     # where the map frame is (names as amcl's initial pose)
     use_initial_pose: bool = False       # False: the map frame is the odom frame at the first scan (gmapping)
     initial_pose_x: float = 0.0          # [m] pose of the odom frame's origin in the map frame
-    initial_pose_y: float = 0.0          # [m]
-    initial_pose_a: float = 0.0          # [rad]
+    initial_pose_y: float = 0.0          # [m] y of that pose
+    initial_pose_a: float = 0.0          # [rad] yaw of that pose
     # misc
     random_seed: int = -1                # -1: from entropy
     save_on_shutdown: str = ''           # node only: map basename saved on shutdown ('' = none)

@@ -42,6 +42,7 @@ from project4.geometry import compose, relative
 from project4.localization import AmclConfig, AmclFilter, scan_problem
 from project4.ros.conversions import (array_to_pose, array_to_transform, covariance_3x3_to_6x6,
                                       covariance_6x6_to_3x3, msg_to_occupancy_map, pose_to_array, upright)
+from project4.ros.interface import NodeInterface, Topic, Transform
 from project4.ros.params import load_config_or_exit
 from project4.ros.tf_lookup import lookup_mount, lookup_pose
 
@@ -52,6 +53,36 @@ TF_TIMEOUT = 0.3        # [s] (ROS time) wait for the odom tf at a scan's stamp:
 BACKWARDS_SLACK = 0.5   # [s] a scan this much older than the previous one means time went backwards
 TRACE_FIELDS = ('wall', 'stamp', 'ros_now', 'update_ms', 'particles', 'lost', 'global_lost', 'random_fraction',
                 'lost_travel', 'resampled', 'x', 'y', 'a', 'cluster_weight', 'clusters')
+
+
+INTERFACE = NodeInterface(
+    executable='amcl',
+    summary="KLD-sampling Monte Carlo localization (project4.localization.AmclFilter) with ROS amcl's parameters, "
+            "topics and services.",
+    usage='rosrun project4 amcl',
+    config=AmclConfig,
+    subscribes=(
+        Topic('scan', 'sensor_msgs/LaserScan', 'the laser scans (a laser mounted upside down works)'),
+        Topic('initialpose', 'geometry_msgs/PoseWithCovarianceStamped',
+              'restart the filter around this pose (frame ~global_frame_id)'),
+        Topic('map', 'nav_msgs/OccupancyGrid', 'the map', when='~use_map_topic'),
+    ),
+    publishes=(
+        Topic('amcl_pose', 'geometry_msgs/PoseWithCovarianceStamped',
+              "latched: the heaviest cluster's weighted mean and covariance, frame ~global_frame_id"),
+        Topic('particlecloud', 'geometry_msgs/PoseArray', 'latched: the particles, at most ~gui_publish_rate Hz'),
+    ),
+    services=(
+        Topic('global_localization', 'std_srvs/Empty', 'spread the particles over the free space'),
+        Topic('request_nomotion_update', 'std_srvs/Empty', 'a filter update with the next scan, without motion'),
+        Topic('set_map', 'nav_msgs/SetMap', 'a new map and the initial pose on it'),
+    ),
+    service_calls=(Topic('static_map', 'nav_msgs/GetMap', 'the map, at start', when='~use_map_topic false'),),
+    tf_broadcasts=(Transform('~global_frame_id', '~odom_frame_id', 'the correction of the odometry, dated '
+                             'scan time + ~transform_tolerance', when='~tf_broadcast'),),
+    tf_needs=(Transform('~odom_frame_id', '~base_frame_id', "the odometry at each scan's stamp (waits up to 0.3 s)"),
+              Transform('~base_frame_id', 'the scan frame', 'where the laser is mounted')),
+)
 
 
 class AmclNode:

@@ -17,10 +17,25 @@ from sensor_msgs.msg import LaserScan
 from project4.control.follow_the_gap import LapCounter, follow_the_gap
 from project4.mapping.explorer_config import ExplorerConfig
 from project4.ros.conversions import scan_to_data
+from project4.ros.interface import NodeInterface, Topic, Transform
 from project4.ros.params import load_config_or_exit
 from project4.ros.tf_lookup import lookup_pose
 
 WARN_PERIOD = 5.0
+
+
+INTERFACE = NodeInterface(
+    executable='explorer',
+    summary='Drives an unknown loop by itself with follow-the-gap (project4.control.follow_the_gap) while SLAM '
+            'maps it, and stops after ~laps laps.',
+    usage='rosrun project4 explorer',
+    config=ExplorerConfig,
+    subscribes=(Topic('scan', 'sensor_msgs/LaserScan', 'the laser scans it steers by'),),
+    publishes=(Topic('/vesc/high_level/ackermann_cmd_mux/input/nav_0', 'ackermann_msgs/AckermannDriveStamped',
+                     'drive commands', param='drive_topic'),),
+    tf_needs=(Transform('~odom_frame', '~base_frame', 'odometry, to count laps'),
+              Transform('~wait_for_frame', '~base_frame', 'the car waits until it exists', when='~wait_for_frame')),
+)
 
 
 def float32_safe(value, limit):

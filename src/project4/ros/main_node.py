@@ -27,12 +27,33 @@ from project4.control.mission import LapMission, MainConfig, PoseExtrapolator, S
 from project4.maps import MapError, load_map
 from project4.planning.map_rotation import RotatedMap
 from project4.ros.conversions import array_to_pose, pose_to_array
+from project4.ros.interface import NodeInterface, Topic, Transform
 from project4.ros.params import load_config_or_exit
 from project4.ros.tf_lookup import lookup_pose
 from project4.ros.throttle import ThrottledLog
 
 DRIVE_TOPIC = '/vesc/high_level/ackermann_cmd_mux/input/nav_0'
 WARN_PERIOD = 2.0  # [s] between repeats of one kind of warning
+
+
+INTERFACE = NodeInterface(
+    executable='slam_main',
+    summary="The course's main node: loads the map, plans a loop of waypoints with a car-like RRT, then drives "
+            "the laps on AMCL's pose (states INIT, PATH_PLANNING, RUNNING, FINISH).",
+    usage='rosrun project4 slam_main _map_file:=maps/mymap.yaml',
+    config=MainConfig,
+    subscribes=(Topic('/amcl_pose', 'geometry_msgs/PoseWithCovarianceStamped', 'the pose, extrapolated to now '
+                      'with the odometry'),),
+    publishes=(
+        Topic(DRIVE_TOPIC, 'ackermann_msgs/AckermannDriveStamped', 'drive commands at ~rate Hz'),
+        Topic('~state', 'std_msgs/String', 'latched: INIT, PATH_PLANNING, RUNNING or FINISH'),
+        Topic('~result', 'std_msgs/String', 'latched: a JSON summary of the run, on FINISH'),
+        Topic('/waypoints', 'visualization_msgs/MarkerArray', 'latched: the waypoint loop'),
+        Topic('/planned_path', 'nav_msgs/Path', 'latched: the smoothed closed path'),
+        Topic('/rrt_tree', 'visualization_msgs/MarkerArray', 'latched: the last RRT tree', when='~publish_tree'),
+    ),
+    tf_needs=(Transform('~odom_frame', '~base_frame', 'the odometry between AMCL poses'),),
+)
 
 
 def path_msg(points, frame, stamp):

@@ -20,6 +20,17 @@ from nav_msgs.msg import OccupancyGrid
 from project4.maps import save_map
 from project4.maps.map_io import THRESHOLD_FREE, THRESHOLD_OCCUPIED
 from project4.ros.conversions import msg_to_occupancy_map
+from project4.ros.interface import NodeInterface, Topic
+from project4.ros.params import warn_unknown_parameters
+
+
+INTERFACE = NodeInterface(
+    executable='map_saver',
+    summary="Saves the `map` topic as a trinary PGM + YAML, as map_server's map_saver, written atomically.",
+    usage='rosrun project4 map_saver [-f basename] [--occ 65] [--free 25] [--timeout 0]',
+    subscribes=(Topic('map', 'nav_msgs/OccupancyGrid', 'the map to save (the first one received)'),),
+    notes='Exits 0 after one map, 1 if it could not be saved or none came within --timeout s.',
+)
 
 
 def parse_args(argv):
@@ -39,6 +50,7 @@ def main(argv=None):
     argv = rospy.myargv(sys.argv)[1:] if argv is None else argv
     args = parse_args(argv)
     rospy.init_node('map_saver', anonymous=True)
+    warn_unknown_parameters(INTERFACE.parameter_names())
     done = threading.Event()
     result = {}
 

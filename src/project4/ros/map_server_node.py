@@ -13,18 +13,30 @@ from nav_msgs.srv import GetMap, GetMapResponse
 
 from project4.maps import MapError, load_map
 from project4.ros.conversions import occupancy_map_to_msg
+from project4.ros.interface import NodeInterface, Topic
 from project4.ros.params import load_config_or_exit
 
 
 @dataclass(frozen=True)
 class MapServerConfig:
-    """map_server's parameters. frame_id: frame of the published map; yaml_filename: the map when not on argv."""
-    frame_id: str = 'map'
-    yaml_filename: str = ''
+    """map_server's parameters."""
+    frame_id: str = 'map'               # frame of the published map
+    yaml_filename: str = ''             # the map YAML when none is on the command line
 
     def validate(self):
         if not self.frame_id or self.frame_id.strip() != self.frame_id:
             raise ValueError(f'parameter frame_id must be a non-empty frame name, got {self.frame_id!r}')
+
+
+INTERFACE = NodeInterface(
+    executable='map_server',
+    summary="Serves a map_server map (YAML + PGM/PNG) with ROS map_server's command line, topics and service.",
+    usage='rosrun project4 map_server maps/mymap.yaml',
+    config=MapServerConfig,
+    publishes=(Topic('map', 'nav_msgs/OccupancyGrid', 'latched: the map'),
+               Topic('map_metadata', 'nav_msgs/MapMetaData', 'latched: its metadata')),
+    services=(Topic('static_map', 'nav_msgs/GetMap', 'the map'),),
+)
 
 
 class MapServerNode:

@@ -15,6 +15,7 @@ from sensor_msgs.msg import Imu, JointState
 
 from project4.mapping.dead_reckoning import DeadReckoner, GyroIntegrator, OdometryConfig
 from project4.ros.conversions import array_to_pose, array_to_transform, covariance_3x3_to_6x6
+from project4.ros.interface import NodeInterface, Topic, Transform
 from project4.ros.params import load_config_or_exit
 
 _WARNINGS = {
@@ -25,6 +26,20 @@ _WARNINGS = {
 
 
 NOT_ESTIMATED = 1e6  # variance published for what the wheels do not measure (vy, z, roll, pitch)
+
+
+INTERFACE = NodeInterface(
+    executable='odometry',
+    summary='Dead reckoning from the wheel encoders (and the gyro): an odometry source besides the scan matcher.',
+    usage='rosrun project4 odometry',
+    config=OdometryConfig,
+    subscribes=(
+        Topic('wheel_encoders', 'sensor_msgs/JointState', 'cumulative wheel angles [rad] of the two wheel joints'),
+        Topic('imu', 'sensor_msgs/Imu', 'yaw rate (angular_velocity.z)', when='~use_imu'),
+    ),
+    publishes=(Topic('odom', 'nav_msgs/Odometry', 'pose, body twist and covariances, frame ~odom_frame'),),
+    tf_broadcasts=(Transform('~odom_frame', '~base_frame', 'the dead-reckoned pose', when='~publish_tf'),),
+)
 
 
 def twist_covariance_6x6(cov2):

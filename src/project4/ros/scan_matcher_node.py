@@ -27,6 +27,7 @@ from std_msgs.msg import String
 
 from project4.ros.conversions import array_to_pose, array_to_transform, covariance_3x3_to_6x6, pose_to_array, \
     scan_to_data, upright_scan
+from project4.ros.interface import NodeInterface, Topic, Transform
 from project4.ros.params import load_config_or_exit
 from project4.ros.tf_lookup import lookup_mount
 from project4.scan_matching.config import ACCEPTED_WITHOUT_EFFECT, LaserScanMatcherConfig
@@ -35,6 +36,35 @@ from project4.scan_matching.prediction_inputs import PoseBuffer, YawRateBuffer
 
 WARN_PERIOD = 5.0  # [s] between repeats of one warning
 NOT_ESTIMATED = 1e6  # variance published for z, roll, pitch (and the cap of the twist variances)
+
+
+INTERFACE = NodeInterface(
+    executable='laser_scan_matcher',
+    summary="PL-ICP laser odometry against keyframes (project4.scan_matching) with laser_scan_matcher's "
+            "parameters and topics.",
+    usage='rosrun project4 laser_scan_matcher',
+    config=LaserScanMatcherConfig,
+    subscribes=(
+        Topic('scan', 'sensor_msgs/LaserScan', 'the laser scans'),
+        Topic('imu/data', 'sensor_msgs/Imu', 'yaw rate (angular_velocity.z) for the rotation prediction',
+              when='~use_imu'),
+        Topic('wheel_odom', 'nav_msgs/Odometry', 'wheel odometry for the prediction', when='~use_odom',
+              param='odom_topic'),
+    ),
+    publishes=(
+        Topic('pose2D', 'geometry_msgs/Pose2D', 'the pose in ~fixed_frame', when='~publish_pose'),
+        Topic('pose_stamped', 'geometry_msgs/PoseStamped', 'the pose', when='~publish_pose_stamped'),
+        Topic('pose_with_covariance', 'geometry_msgs/PoseWithCovariance', 'the pose and its covariance',
+              when='~publish_pose_with_covariance'),
+        Topic('pose_with_covariance_stamped', 'geometry_msgs/PoseWithCovarianceStamped',
+              'the pose and its covariance', when='~publish_pose_with_covariance_stamped'),
+        Topic('odom', 'nav_msgs/Odometry', 'pose, body twist and covariances, frame ~fixed_frame',
+              when='~publish_odom'),
+        Topic('~diagnostics', 'std_msgs/String', 'latched, 1 Hz: counts of scans, matches, fallbacks, keyframes'),
+    ),
+    tf_broadcasts=(Transform('~fixed_frame', '~base_frame', 'the matched pose', when='~publish_tf'),),
+    tf_needs=(Transform('~base_frame', 'the scan frame', 'where the laser is mounted (looked up once)'),),
+)
 
 
 def pose_covariance_36(cov3, cfg):

@@ -51,6 +51,7 @@ from std_srvs.srv import Empty, EmptyResponse
 
 from project4.maps import MapError, load_map
 from project4.ros.conversions import array_to_pose, array_to_transform
+from project4.ros.interface import NodeInterface, Topic, Transform
 from project4.ros.params import load_config_or_exit
 from project4.ros.throttle import ThrottledLog
 from project4.sim.config import SimulatorConfig
@@ -63,6 +64,33 @@ CMD_TOPIC = '/vesc/high_level/ackermann_cmd_mux/input/nav_0'
 WARN_PERIOD = 5.0  # [s] between repeats of one warning
 PATH_MIN_STEP = 0.1  # [m] between poses kept in /ground_truth/path
 PATH_MAX_POSES = 5000  # the oldest are dropped (keeps serialisation cheap)
+
+
+INTERFACE = NodeInterface(
+    executable='simulator',
+    summary='The Box2D racecar in the walls of a map, with lidar, wheel encoders and IMU; the clock of the system.',
+    usage='rosrun project4 simulator _map_file:=maps/mymap.yaml   (with /use_sim_time true)',
+    config=SimulatorConfig,
+    subscribes=(
+        Topic(CMD_TOPIC, 'ackermann_msgs/AckermannDriveStamped', 'drive commands (stale after ~cmd_timeout)'),
+        Topic('~teleport', 'geometry_msgs/Pose2D', 'move the car to this pose (map frame), at rest'),
+        Topic('', 'any', 'lockstep: a stamped topic the slowest consumer publishes per input', when='~sync_topic',
+              param='sync_topic'),
+    ),
+    publishes=(
+        Topic('/clock', 'rosgraph_msgs/Clock', 'simulated time, at least ~clock_rate Hz'),
+        Topic('scan', 'sensor_msgs/LaserScan', 'the lidar, frame laser (+inf: no return)'),
+        Topic('wheel_encoders', 'sensor_msgs/JointState', 'rear wheel angles [rad] (quantized to ticks) and rates'),
+        Topic('imu', 'sensor_msgs/Imu', 'yaw rate and accelerations, frame base_link, no orientation'),
+        Topic('ground_truth/odom', 'nav_msgs/Odometry', 'the true pose map -> base_link (evaluation only)'),
+        Topic('ground_truth/path', 'nav_msgs/Path', 'latched: the true path, ~path_publish_rate Hz'),
+        Topic('~footprint', 'geometry_msgs/PolygonStamped', 'latched: the collision box in base_link'),
+        Topic('~collisions', 'std_msgs/UInt32', 'latched: running count of collisions'),
+    ),
+    services=(Topic('~reset', 'std_srvs/Empty', 'back to the start pose at rest'),),
+    tf_broadcasts=(Transform('base_link', 'laser', 'the lidar mount (~laser_x, ~laser_y, ~laser_z)', static=True),
+                   Transform('odom', 'base_link', 'ideal odometry (odom frame == map frame)', when='~publish_odom_tf')),
+)
 
 
 class SimulatorNode:

@@ -34,11 +34,33 @@ from project4.mapping.slam import ParticleSlam, SlamInputError, SlamOdomJump, Sl
 from project4.mapping.slam_config import SLAM_PARAM_ALIASES, SlamConfig
 from project4.ros.conversions import array_to_pose, array_to_transform, map_metadata, occupancy_map_to_msg, \
     scan_to_data, upright_scan
+from project4.ros.interface import NodeInterface, Topic, Transform
 from project4.ros.params import load_config_or_exit
 from project4.ros.tf_lookup import lookup_mount, lookup_pose
 
 WARN_PERIOD = 5.0   # [s] between repeats of one warning
 TF_TIMEOUT = 1.0    # [s] to wait for odom -> base at a scan's time (the odometry may lag under load)
+
+
+INTERFACE = NodeInterface(
+    executable='slam',
+    summary="Rao-Blackwellized particle-filter SLAM (project4.mapping.slam) with slam_gmapping's parameters and "
+            "topics.",
+    usage='rosrun project4 slam',
+    config=SlamConfig,
+    aliases=SLAM_PARAM_ALIASES,
+    subscribes=(Topic('scan', 'sensor_msgs/LaserScan', 'the laser scans'),),
+    publishes=(
+        Topic('map', 'nav_msgs/OccupancyGrid', 'latched: the best particle\'s map, at most every ~map_update_interval s'),
+        Topic('map_metadata', 'nav_msgs/MapMetaData', 'latched: its metadata'),
+        Topic('~trajectory', 'nav_msgs/Path', "latched: the best particle's poses, with each map"),
+    ),
+    services=(Topic('dynamic_map', 'nav_msgs/GetMap', 'the current map'),),
+    tf_broadcasts=(Transform('~map_frame', '~odom_frame', 'the correction of the odometry, every '
+                             '~transform_publish_period s'),),
+    tf_needs=(Transform('~odom_frame', '~base_frame', "the odometry at each scan's stamp"),
+              Transform('~base_frame', 'the scan frame', 'where the laser is mounted')),
+)
 
 
 class SlamNode:

@@ -12,8 +12,21 @@ import rospy
 import tf2_ros
 from geometry_msgs.msg import TransformStamped
 
+from project4.ros.interface import NodeInterface, Transform
+from project4.ros.params import warn_unknown_parameters
+
 USAGE = ('usage: static_transform_publisher x y z yaw pitch roll frame_id child_frame_id\n'
          '   or: static_transform_publisher x y z qx qy qz qw frame_id child_frame_id')
+
+
+INTERFACE = NodeInterface(
+    executable='static_transform_publisher',
+    summary="tf2_ros's static_transform_publisher, in Python: one latched transform on /tf_static.",
+    usage='rosrun project4 static_transform_publisher x y z yaw pitch roll frame_id child_frame_id\n'
+          'rosrun project4 static_transform_publisher x y z qx qy qz qw frame_id child_frame_id',
+    tf_broadcasts=(Transform('frame_id', 'child_frame_id', "the command line's transform: translation [m], "
+                             'rotation Rz(yaw) Ry(pitch) Rx(roll) [rad] or a quaternion', static=True),),
+)
 
 
 def ypr_to_quaternion(yaw, pitch, roll):
@@ -62,6 +75,7 @@ def main():
         sys.stderr.write(f'static_transform_publisher: {e}\n{USAGE}\n')
         sys.exit(2)
     rospy.init_node('static_transform_publisher', anonymous=True)
+    warn_unknown_parameters(INTERFACE.parameter_names())
     msg.header.stamp = rospy.Time.now()
     broadcaster = tf2_ros.StaticTransformBroadcaster()
     broadcaster.sendTransform(msg)

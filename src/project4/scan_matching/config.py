@@ -51,7 +51,7 @@ class LaserScanMatcherConfig:
     """Parameters of the PL-ICP laser odometry (laser_scan_matcher's names; units in the comments)."""
 
     # Frames
-    base_frame: str = 'base_link'
+    base_frame: str = 'base_link'       # the robot base frame: the published pose is its pose
     fixed_frame: str = 'world'          # laser_scan_matcher's default; project4's launch sets 'odom'
 
     # Prediction sources (priority for rotation: imu > odom > constant velocity > zero;
@@ -59,18 +59,18 @@ class LaserScanMatcherConfig:
     use_imu: bool = True                # yaw rate of sensor_msgs/Imu on `imu/data`
     use_odom: bool = True               # nav_msgs/Odometry on `odom_topic` (see below)
     use_vel: bool = True                # constant velocity from the last matched motion (see module doc)
-    use_cloud_input: bool = False
-    cloud_range_min: float = 0.1        # [m]
-    cloud_range_max: float = 50.0       # [m]
-    cloud_res: float = 0.05             # [m]
-    stamped_vel: bool = False
+    use_cloud_input: bool = False       # accepted, no effect (laser_scan_matcher: PointCloud input)
+    cloud_range_min: float = 0.1        # [m] accepted, no effect (PointCloud input)
+    cloud_range_max: float = 50.0       # [m] accepted, no effect (PointCloud input)
+    cloud_res: float = 0.05             # [m] accepted, no effect (PointCloud input)
+    stamped_vel: bool = False           # accepted, no effect (laser_scan_matcher: the vel topic is stamped)
 
     # Keyframes: a new keyframe after this much motion since the last one; 0 = match scan to scan
-    kf_dist_linear: float = 0.10        # [m]
-    kf_dist_angular: float = 0.175      # [rad] (10 deg)
+    kf_dist_linear: float = 0.10        # [m] translation since the keyframe that makes a new one
+    kf_dist_angular: float = 0.175      # [rad] rotation since the keyframe that makes a new one (10 deg)
 
     # Outputs
-    publish_tf: bool = True
+    publish_tf: bool = True             # broadcast fixed_frame -> base_frame
     publish_pose: bool = True           # geometry_msgs/Pose2D on pose2D
     publish_pose_stamped: bool = False  # geometry_msgs/PoseStamped on pose_stamped
     publish_pose_with_covariance: bool = False          # PoseWithCovariance on pose_with_covariance
@@ -79,32 +79,32 @@ class LaserScanMatcherConfig:
     orientation_covariance: tuple = (1e-9, 1e-9, 1e-9)  # [rad^2] floor added to roll, pitch, yaw
 
     # ICP
-    max_iterations: int = 10
+    max_iterations: int = 10            # most ICP iterations per match
     max_correspondence_dist: float = 0.3    # [m] farthest reference point a reading may pair with
     max_angular_correction_deg: float = 45.0  # [deg] largest accepted |match - prediction| in yaw
     max_linear_correction: float = 0.50     # [m] largest accepted |match - prediction| in position
     epsilon_xy: float = 0.000001        # [m] stop when the step is below both epsilons
-    epsilon_theta: float = 0.000001     # [rad]
+    epsilon_theta: float = 0.000001     # [rad] stop when the rotation step is below this (and xy's below epsilon_xy)
     sigma: float = 0.010                # [m] range noise; sigma / 2 floors the robust residual scale
-    use_corr_tricks: int = 1
-    restart: int = 0
-    restart_threshold_mean_error: float = 0.01
-    restart_dt: float = 1.0
-    restart_dtheta: float = 0.1
+    use_corr_tricks: int = 1            # 1: search beams around the projected bearing; 0: k-d tree nearest point
+    restart: int = 0                    # accepted, no effect (CSM: restart the match from a perturbed guess)
+    restart_threshold_mean_error: float = 0.01  # accepted, no effect (CSM restart)
+    restart_dt: float = 1.0             # [m] accepted, no effect (CSM restart)
+    restart_dtheta: float = 0.1         # [rad] accepted, no effect (CSM restart)
     clustering_threshold: float = 0.25  # [m] a gap this large between consecutive points ends a line
     orientation_neighbourhood: int = 20  # accepted; line fits use normal_fit_length instead
     use_point_to_line_distance: int = 1  # 0 = point-to-point ICP
-    do_alpha_test: int = 0
-    do_alpha_test_thresholdDeg: float = 20.0
-    outliers_maxPerc: float = 0.90
+    do_alpha_test: int = 0              # accepted, no effect (CSM: discard correspondences by the normals' angle)
+    do_alpha_test_thresholdDeg: float = 20.0  # [deg] accepted, no effect (CSM alpha test)
+    outliers_maxPerc: float = 0.90      # accepted, no effect (CSM: keep this fraction of the best correspondences)
     outliers_adaptive_order: float = 0.7  # quantile of |residual| giving the robust scale
     outliers_adaptive_mult: float = 2.0   # Cauchy weight width, in robust scales
-    do_visibility_test: int = 0
-    outliers_remove_doubles: int = 1
-    do_compute_covariance: int = 0
-    debug_verify_tricks: int = 0
-    use_ml_weights: int = 0
-    use_sigma_weights: int = 0
+    do_visibility_test: int = 0         # accepted, no effect (CSM visibility test)
+    outliers_remove_doubles: int = 1    # accepted, no effect (CSM: one reading per reference point)
+    do_compute_covariance: int = 0      # accepted, no effect (a covariance is always computed)
+    debug_verify_tricks: int = 0        # accepted, no effect (CSM debugging)
+    use_ml_weights: int = 0             # accepted, no effect (CSM: weights from the ML error)
+    use_sigma_weights: int = 0          # accepted, no effect (CSM: weights from per-reading sigma)
 
     # project4 extensions
     min_correspondences: int = 40       # fewer weighted correspondences than this: match failed

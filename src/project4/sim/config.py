@@ -14,8 +14,8 @@ class SimulatorConfig:
     # World and start
     map_file: str = ''                   # map_server YAML the walls are built from
     initial_pose_x: float = -3.5         # [m] start pose in the map frame (course start)
-    initial_pose_y: float = 12.0         # [m]
-    initial_pose_a: float = 0.0          # [rad]
+    initial_pose_y: float = 12.0         # [m] start pose y
+    initial_pose_a: float = 0.0          # [rad] start pose yaw
     physics_rate: float = 200.0          # [Hz] Box2D steps per simulated second (>= 200)
     real_time_factor: float = 1.0        # simulated / wall time; 0 = as fast as possible
     clock_rate: float = 100.0            # [Hz] of sim time: /clock at least this often, and on every step that
@@ -33,11 +33,11 @@ class SimulatorConfig:
     # Car body and wheels
     wheelbase: float = 0.325             # [m] rear to front axle
     track: float = 0.2                   # [m] left to right wheel centres
-    wheel_radius: float = 0.05           # [m]
+    wheel_radius: float = 0.05           # [m] wheel radius
     body_length: float = 0.5             # [m] collision box
-    body_width: float = 0.3              # [m]
+    body_width: float = 0.3              # [m] collision box width
     body_rear_overhang: float = 0.0875   # [m] box's rear edge behind the rear axle
-    mass: float = 3.5                    # [kg]
+    mass: float = 3.5                    # [kg] car mass
     front_weight_fraction: float = 0.45  # share of the weight on the front axle
     tire_friction: float = 0.9           # Coulomb friction coefficient tire/floor (caps lateral grip)
     # Actuator limits (commands beyond them are clamped)
@@ -49,27 +49,27 @@ class SimulatorConfig:
     max_decel: float = 6.0               # [m/s^2] braking
     cmd_timeout: float = 0.5             # [s] sim time: an older command means stop
     # Lidar (Hokuyo), mounted at (laser_x, laser_y, laser_z) in base_link
-    laser_x: float = 0.265               # [m]
-    laser_y: float = 0.0                 # [m]
-    laser_z: float = 0.075               # [m] (static tf only)
-    scan_rate: float = 40.0              # [Hz]
-    num_beams: int = 1081
-    angle_min: float = -2.356194         # [rad]
-    angle_max: float = 2.356194          # [rad]
-    range_min: float = 0.1               # [m]
-    range_max: float = 10.0              # [m]
+    laser_x: float = 0.265               # [m] lidar position ahead of the rear axle
+    laser_y: float = 0.0                 # [m] lidar position to the left
+    laser_z: float = 0.075               # [m] lidar height (static tf only)
+    scan_rate: float = 40.0              # [Hz] scans per second
+    num_beams: int = 1081               # beams per scan
+    angle_min: float = -2.356194         # [rad] bearing of the first beam
+    angle_max: float = 2.356194          # [rad] bearing of the last beam
+    range_min: float = 0.1               # [m] shorter returns read as no return
+    range_max: float = 10.0              # [m] farthest return
     range_noise_std: float = 0.01        # [m] Gaussian noise per return
     dropout_probability: float = 0.001   # chance a beam returns nothing (reads +inf)
     # Rear wheel encoders
-    encoder_rate: float = 50.0           # [Hz]
+    encoder_rate: float = 50.0           # [Hz] /wheel_encoders messages per second
     encoder_ticks_per_rev: int = 1024    # position quantum = 2 pi / ticks [rad]
     encoder_slip_std: float = 0.01       # relative std of each step's wheel rotation vs ground travel
     encoder_velocity_noise_std: float = 0.05  # [rad/s] on the reported wheel rates
     # IMU at base_link
-    imu_rate: float = 100.0              # [Hz]
-    imu_gyro_noise_std: float = 0.005    # [rad/s]
+    imu_rate: float = 100.0              # [Hz] /imu messages per second
+    imu_gyro_noise_std: float = 0.005    # [rad/s] Gaussian noise of the yaw rate
     imu_gyro_bias: float = 0.002         # [rad/s] constant
-    imu_accel_noise_std: float = 0.05    # [m/s^2]
+    imu_accel_noise_std: float = 0.05    # [m/s^2] Gaussian noise of the accelerations
     imu_accel_bias_x: float = 0.02       # [m/s^2] constant
     imu_accel_bias_y: float = -0.02      # [m/s^2] constant
     gravity: float = 9.81                # [m/s^2] (linear_acceleration.z)

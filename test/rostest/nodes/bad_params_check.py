@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """rostest: a node started with a bad parameter value exits at once with status 2 and one line naming the
-parameter and the value (project4.ros.params.load_config_or_exit); each node runs as a child process under a
-name of its own (private parameters stay on the server after a run)."""
+parameter and the value (project4.ros.params.load_config_or_exit), and a misspelt parameter gets a warning
+naming the closest known one; each node runs as a child process under a name of its own (private parameters
+stay on the server after a run)."""
 import subprocess
 import sys
 import unittest
@@ -28,6 +29,15 @@ class BadParams(unittest.TestCase):
                 for w in words:
                     self.assertIn(w, last)
                 self.assertNotIn('Traceback', run.stderr)
+
+    def test_a_misspelt_parameter_is_named_with_the_closest_known_one(self):
+        # The bad model type stops the node right after the start-up warnings.
+        run = subprocess.run(['rosrun', 'project4', 'amcl', '__name:=amcl_misspelt', '_max_particle:=500',
+                              '_odom_model_type:=ackermann', '_use_map_topic:=true'],
+                             capture_output=True, text=True, timeout=60)
+        self.assertEqual(run.returncode, 2, run.stderr[-2000:])
+        self.assertIn('amcl_misspelt: unknown parameter ~max_particle (did you mean max_particles?)', run.stderr)
+        self.assertEqual(run.stderr.count('unknown parameter'), 1, run.stderr[-2000:])
 
 
 if __name__ == '__main__':
