@@ -1,8 +1,8 @@
 """docs/nodes/ is what tools/render_node_docs writes now, every parameter has a meaning, and each node's
 declared INTERFACE matches what its source subscribes, advertises, serves, broadcasts and loads.
 
-The source check reads the node module's syntax tree: the name and type given to every rospy.Subscriber,
-Publisher, Service and ServiceProxy (a name from `config.<field>` is that field's default), the tf
+The source check reads the node module's syntax tree: the name and type given to every rospy (or
+message_filters) Subscriber, Publisher, Service and ServiceProxy (a name from `config.<field>` is that field's default), the tf
 broadcasters and listeners it constructs, the config class it passes to load_config_or_exit and the
 private parameters it reads by literal name. The launch files' parameters are checked against the names
 each node knows, as the node's start-up warning does.
@@ -47,13 +47,14 @@ def test_docs_nodes_are_what_the_generator_writes():
 
 @pytest.mark.parametrize('executable', sorted(NODES))
 def test_every_config_field_has_a_meaning(executable):
-    config = _module(executable).INTERFACE.config
-    if config is None:
+    interface = _module(executable).INTERFACE
+    if interface.config is None:
         pytest.skip(f'{executable} has no config')
-    docs = field_docs(config)
-    assert [d.name for d in docs] == [f.name for f in dataclasses.fields(config)]
-    missing = [d.name for d in docs if not d.meaning]
-    assert not missing, f'{config.__name__} fields without a comment giving their meaning: {missing}'
+    for config in [interface.config] + [cls for _, cls in interface.sub_configs]:
+        docs = field_docs(config)
+        assert [d.name for d in docs] == [f.name for f in dataclasses.fields(config)]
+        missing = [d.name for d in docs if not d.meaning]
+        assert not missing, f'{config.__name__} fields without a comment giving their meaning: {missing}'
 
 
 def test_field_docs_read_unit_meaning_continuation_and_section():
@@ -87,7 +88,7 @@ def _source_calls(module, config):
         if not isinstance(node, ast.Call) or not isinstance(node.func, ast.Attribute):
             continue
         owner, attr = ast.unparse(node.func.value), node.func.attr
-        if owner == 'rospy' and attr in ROSPY_KINDS:
+        if owner in ('rospy', 'message_filters') and attr in ROSPY_KINDS:
             name, param = _resolve(module, config, node.args[0])
             msg_type = node.args[1]
             short = msg_type.attr if isinstance(msg_type, ast.Attribute) else msg_type.id
@@ -152,10 +153,13 @@ def test_node_loads_the_declared_config_and_reads_only_known_parameters(executab
     if interface.config is None:
         assert not loads
     else:
-        assert [ast.unparse(n.args[0]) for n in loads] == [interface.config.__name__]
+        assert [ast.unparse(n.args[0]) for n in loads] == [interface.config.__name__] + [
+            cls.__name__ for _, cls in interface.sub_configs]
         keywords = {k.arg: ast.unparse(k.value) for k in loads[0].keywords}
         assert ('aliases' in keywords) == bool(interface.aliases)
-        assert ('known' in keywords) == bool(interface.params)
+        assert ('known' in keywords) == bool(interface.params or interface.sub_configs)
+        for (ns, _), call in zip(interface.sub_configs, loads[1:]):
+            assert {k.arg: ast.literal_eval(k.value) for k in call.keywords}.get('ns') == f'~{ns}/'
     private = {name[1:] for name in reads if name.startswith('~')}
     assert private <= set(interface.parameter_names())
 

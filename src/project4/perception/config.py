@@ -31,11 +31,11 @@ class GroundDetectionConfig:
     # The mount prior (used when use_tf_mount is false or the tf is not there)
     use_tf_mount: bool = True            # read base_link -> camera optical frame from tf once
     camera_x: float = 0.365              # [m] camera_link in base_link
-    camera_y: float = 0.0                # [m]
+    camera_y: float = 0.0                # [m] camera_link's lateral offset in base_link
     camera_height: float = 0.12          # [m] above the floor
     camera_pitch: float = 0.2618         # [rad] positive looks down
-    camera_roll: float = 0.0             # [rad]
-    camera_yaw: float = 0.0              # [rad]
+    camera_roll: float = 0.0             # [rad] about the optical axis
+    camera_yaw: float = 0.0              # [rad] left of the car's heading
     # Input
     depth_format: str = 'depth'          # 'depth' (32FC1 m / 16UC1 mm) or 'kinect_disparity' (16UC1 raw Kinect v1)
     min_depth: float = 0.1               # [m] nearer readings are invalid
@@ -45,9 +45,9 @@ class GroundDetectionConfig:
     scan_max_height: float = 0.5         # [m] highest
     scan_angle_increment: float = 0.005  # [rad] angular bin width
     scan_range_min: float = 0.1          # [m] from base_link's origin, in its xy plane
-    scan_range_max: float = 8.0          # [m]
+    scan_range_max: float = 8.0          # [m] farthest obstacle point the scan keeps
     # Node
-    base_frame: str = 'base_link'
+    base_frame: str = 'base_link'        # the frame of the obstacle scan and of the mount
     tf_timeout: float = 1.0              # [s] wait for the camera's tf
     publish_overlay: bool = True         # ground_detection/overlay (mask over colour) for rviz
     random_seed: int = -1                # RANSAC's generator (-1: from entropy)

@@ -72,8 +72,13 @@ INTERFACE = NodeInterface(
     ),
     publishes=(
         Topic('amcl_pose', 'geometry_msgs/PoseWithCovarianceStamped',
-              "latched: the heaviest cluster's weighted mean and covariance, frame ~global_frame_id"),
+              "latched: the heaviest cluster's weighted mean and the set's covariance (it spans every "
+              'hypothesis), frame ~global_frame_id'),
         Topic('particlecloud', 'geometry_msgs/PoseArray', 'latched: the particles, at most ~gui_publish_rate Hz'),
+        Topic('~hypotheses', 'geometry_msgs/PoseArray', "latched: the clusters' means, heaviest first, with every "
+              'amcl_pose'),
+        Topic('~hypothesis_weights', 'std_msgs/Float32MultiArray', "latched: the clusters' shares of the weight, "
+              'in the order of ~hypotheses'),
     ),
     services=(
         Topic('global_localization', 'std_srvs/Empty', 'spread the particles over the free space'),

@@ -27,11 +27,38 @@ from project4.perception.depth_to_scan import DepthToScan
 from project4.perception.ground_detection import GroundDetector, configured_mount, mount_prior
 from project4.perception.kinect import disparity_to_depth
 from project4.ros.camera_conversions import array_to_image, camera_from_info, depth_image_metres, image_to_array
+from project4.ros.interface import NodeInterface, Topic, Transform
 from project4.ros.params import load_config_or_exit
 from project4.ros.throttle import ThrottledLog
 from project4.ros.tf_lookup import lookup_matrix
 
 PLANE_LAYOUT = ('a', 'b', 'c', 'd', 'height', 'pitch', 'roll', 'inlier_share', 'fitted')
+
+INTERFACE = NodeInterface(
+    executable='ground_detection',
+    summary='The ground pixels of a depth camera (surface normals and a robust floor-plane fit), the floor plane '
+            'and the obstacles above it as a laser scan.',
+    usage='rosrun project4 ground_detection',
+    config=GroundDetectionConfig,
+    subscribes=(
+        Topic('camera/depth/image_raw', 'sensor_msgs/Image', 'depth: 32FC1 [m] or 16UC1 [mm] (or raw Kinect '
+              'disparities with ~depth_format kinect_disparity)'),
+        Topic('camera/color/image_raw', 'sensor_msgs/Image', 'colour (rgb8 or bgr8), for the overlay'),
+        Topic('camera/color/camera_info', 'sensor_msgs/CameraInfo', "the depth image's intrinsics (depth "
+              'registered to colour)'),
+    ),
+    publishes=(
+        Topic('ground_detection/mask', 'sensor_msgs/Image', 'mono8, 255 where ground; stamped and framed as the '
+              'depth image'),
+        Topic('ground_detection/plane', 'std_msgs/Float32MultiArray', 'the floor plane in the optical frame, the '
+              'camera height, pitch and roll it implies, the inlier share and whether it was fitted (PLANE_LAYOUT)'),
+        Topic('ground_detection/scan', 'sensor_msgs/LaserScan', 'the nearest obstacle above the floor per angle, '
+              'in ~base_frame'),
+        Topic('ground_detection/overlay', 'sensor_msgs/Image', 'rgb8: the ground tinted over the colour image',
+              when='~publish_overlay'),
+    ),
+    tf_needs=(Transform('~base_frame', 'the depth image frame', 'the camera mount, read once (~use_tf_mount)'),),
+)
 OVERLAY_TINT = np.array([0, 255, 0], np.float32)
 
 

@@ -27,10 +27,34 @@ from project4.mapping.ground_map import GroundMap, GroundMapConfig
 from project4.ros.camera_conversions import (array_to_image, camera_from_info, depth_image_metres,
                                              image_to_array, transform_to_matrix)
 from project4.ros.conversions import msg_to_occupancy_map, occupancy_map_to_msg
+from project4.ros.interface import NodeInterface, Topic, Transform
 from project4.ros.params import load_config_or_exit
 from project4.ros.throttle import ThrottledLog
 
 WARN_PERIOD = 5.0  # [s]
+
+
+
+INTERFACE = NodeInterface(
+    executable='ground_mapper',
+    summary="The ground pixels of every depth frame laid into a colour grid of the map's resolution and origin "
+            '(a running mean weighted by viewing distance), and its coverage as an OccupancyGrid.',
+    usage='rosrun project4 ground_mapper',
+    config=GroundMapConfig,
+    subscribes=(
+        Topic('map', 'nav_msgs/OccupancyGrid', "the occupancy map: the grid's resolution and origin"),
+        Topic('camera/color/camera_info', 'sensor_msgs/CameraInfo', 'the intrinsics'),
+        Topic('camera/depth/image_raw', 'sensor_msgs/Image', 'depth [m], matched by stamp with the colour and mask'),
+        Topic('camera/color/image_raw', 'sensor_msgs/Image', 'colour (rgb8 or bgr8)'),
+        Topic('ground_detection/mask', 'sensor_msgs/Image', 'mono8 ground mask (255 = ground)', param='mask_topic'),
+    ),
+    publishes=(
+        Topic('/ground_map', 'nav_msgs/OccupancyGrid', 'latched: free where ground was seen, unknown elsewhere'),
+        Topic('ground_map/image', 'sensor_msgs/Image', 'latched: the colour grid (rgb8, row 0 at the top)'),
+    ),
+    services=(Topic('~save', 'std_srvs/Trigger', 'write ~save_on_shutdown now (.png + .yaml, atomic)'),),
+    tf_needs=(Transform('~map_frame', 'the depth image frame', "the camera's pose at each frame's stamp"),),
+)
 
 
 class GroundMapperNode:

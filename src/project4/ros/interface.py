@@ -52,12 +52,15 @@ class Param:
 
 @dataclass(frozen=True)
 class NodeInterface:
-    """One node's declared interface. `config` is the frozen dataclass the node fills from `~` parameters."""
+    """One node's declared interface. `config` is the frozen dataclass the node fills from `~` parameters;
+    `sub_configs` ((namespace, dataclass), ...) those it fills from `~namespace/` parameters (e.g. the
+    simulator's camera under `~camera/`)."""
 
     executable: str
     summary: str
     usage: str = ''
     config: Optional[type] = None
+    sub_configs: tuple = ()
     aliases: dict = field(default_factory=dict)
     params: tuple = ()
     subscribes: tuple = ()
@@ -71,8 +74,9 @@ class NodeInterface:
     def parameter_names(self):
         """Every private parameter name the node reads: config fields, their aliases, `params`."""
         names = [f.name for f in dataclasses.fields(self.config)] if self.config is not None else []
+        names += [f'{ns}/{f.name}' for ns, cls in self.sub_configs for f in dataclasses.fields(cls)]
         return names + list(self.aliases) + [p.name for p in self.params]
 
     def extra_parameter_names(self):
-        """The names of `params`: pass as load_config_or_exit(..., known=...)."""
-        return tuple(p.name for p in self.params)
+        """The names of `params` and of the sub-config namespaces: pass as load_config_or_exit(..., known=...)."""
+        return tuple(p.name for p in self.params) + tuple(ns for ns, _ in self.sub_configs)

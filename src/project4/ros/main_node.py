@@ -56,6 +56,8 @@ INTERFACE = NodeInterface(
         Topic('/planned_path', 'nav_msgs/Path', 'latched: the smoothed closed path'),
         Topic('/rrt_tree', 'visualization_msgs/MarkerArray', 'latched: the last RRT tree', when='~publish_tree'),
     ),
+    service_calls=(Topic('request_nomotion_update', 'std_srvs/Empty', "amcl's update without motion, every "
+                         '~nomotion_update_period s while stopped on an untrusted pose'),),
     tf_needs=(Transform('~odom_frame', '~base_frame', 'the odometry between AMCL poses'),),
 )
 

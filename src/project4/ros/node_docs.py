@@ -118,6 +118,12 @@ def _parameter_section(interface):
             section = title
         lines.append(f'| `~{d.name}` | {d.type} | {_value(d.default, d.default_source)} | {_cell(d.unit)} | '
                      f'{_cell(d.meaning)} |')
+    for ns, cls in interface.sub_configs:
+        lines += ['', f'### Under `~{ns}/` ({_cell(cls.__module__)}.{cls.__name__})', '',
+                  '| name | type | default | unit | meaning |', '|---|---|---|---|---|']
+        for d in field_docs(cls):
+            lines.append(f'| `~{ns}/{d.name}` | {d.type} | {_value(d.default, d.default_source)} | {_cell(d.unit)} | '
+                         f'{_cell(d.meaning)} |')
     if interface.params:
         lines += ['', '### Read by the node itself', '', '| name | type | default | unit | meaning |',
                   '|---|---|---|---|---|']

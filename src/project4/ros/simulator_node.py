@@ -81,6 +81,7 @@ INTERFACE = NodeInterface(
     summary='The Box2D racecar in the walls of a map, with lidar, wheel encoders and IMU; the clock of the system.',
     usage='rosrun project4 simulator _map_file:=maps/mymap.yaml   (with /use_sim_time true)',
     config=SimulatorConfig,
+    sub_configs=(('camera', DepthCameraConfig),),
     subscribes=(
         Topic(CMD_TOPIC, 'ackermann_msgs/AckermannDriveStamped', 'drive commands (stale after ~cmd_timeout)'),
         Topic('~teleport', 'geometry_msgs/Pose2D', 'move the car to this pose (map frame), at rest'),
@@ -96,10 +97,22 @@ INTERFACE = NodeInterface(
         Topic('ground_truth/path', 'nav_msgs/Path', 'latched: the true path, ~path_publish_rate Hz'),
         Topic('~footprint', 'geometry_msgs/PolygonStamped', 'latched: the collision box in base_link'),
         Topic('~collisions', 'std_msgs/UInt32', 'latched: running count of collisions'),
+        Topic('camera/depth/image_raw', 'sensor_msgs/Image', 'depth (32FC1 [m], NaN: nothing in range), frame '
+              'camera_optical, ~camera/rate Hz', when='~publish_camera'),
+        Topic('camera/color/image_raw', 'sensor_msgs/Image', 'colour (rgb8), registered to the depth',
+              when='~publish_camera'),
+        Topic('camera/color/camera_info', 'sensor_msgs/CameraInfo', 'the pinhole intrinsics', when='~publish_camera'),
+        Topic('camera/depth/camera_info', 'sensor_msgs/CameraInfo', 'the same intrinsics', when='~publish_camera'),
+        Topic('ground_truth/camera/labels', 'sensor_msgs/Image', 'mono8 per pixel: 0 none, 1 floor, 2 wall '
+              '(evaluation only)', when='~publish_camera'),
     ),
     services=(Topic('~reset', 'std_srvs/Empty', 'back to the start pose at rest'),),
     tf_broadcasts=(Transform('base_link', 'laser', 'the lidar mount (~laser_x, ~laser_y, ~laser_z)', static=True),
-                   Transform('odom', 'base_link', 'ideal odometry (odom frame == map frame)', when='~publish_odom_tf')),
+                   Transform('odom', 'base_link', 'ideal odometry (odom frame == map frame)', when='~publish_odom_tf'),
+                   Transform('base_link', 'camera_link', 'the depth camera mount (~camera/camera_x, _y, _z, '
+                             '_pitch)', static=True, when='~publish_camera'),
+                   Transform('camera_link', 'camera_optical', 'the optical frame (z forward, x right, y down)',
+                             static=True, when='~publish_camera')),
 )
 
 
@@ -371,7 +384,7 @@ class SimulatorNode:
 
 def main():
     rospy.init_node('simulator')
-    config = load_config_or_exit(SimulatorConfig)
+    config = load_config_or_exit(SimulatorConfig, known=INTERFACE.extra_parameter_names())
     if not config.map_file:
         rospy.logfatal('simulator: parameter ~map_file (map_server YAML) is required')
         raise SystemExit(2)

@@ -61,12 +61,12 @@ class DepthCameraConfig:
     0.12 m above the floor, pitched down 15 deg; its depth noise as a structured-light sensor's.
     """
 
-    width: int = 320                     # [px]
-    height: int = 240                    # [px]
+    width: int = 320                     # [px] image width
+    height: int = 240                    # [px] image height
     horizontal_fov: float = 1.5184       # [rad] (87 deg; square pixels, principal point at the centre)
     rate: float = 15.0                   # [Hz] frames
     camera_x: float = 0.365              # [m] camera_link in base_link
-    camera_y: float = 0.0                # [m]
+    camera_y: float = 0.0                # [m] camera_link's lateral offset in base_link
     camera_z: float = 0.12               # [m] above the floor
     camera_pitch: float = 0.2618         # [rad] down (15 deg)
     min_depth: float = 0.1               # [m] along the optical axis; nearer reads NaN
