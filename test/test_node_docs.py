@@ -45,11 +45,9 @@ def test_docs_nodes_are_what_the_generator_writes():
             assert f.read() == text, f'docs/nodes/{name} is stale: run tools/render_node_docs'
 
 
-@pytest.mark.parametrize('executable', sorted(NODES))
+@pytest.mark.parametrize('executable', sorted(e for e in NODES if _module(e).INTERFACE.config is not None))
 def test_every_config_field_has_a_meaning(executable):
     interface = _module(executable).INTERFACE
-    if interface.config is None:
-        pytest.skip(f'{executable} has no config')
     for config in [interface.config] + [cls for _, cls in interface.sub_configs]:
         docs = field_docs(config)
         assert [d.name for d in docs] == [f.name for f in dataclasses.fields(config)]
@@ -169,20 +167,23 @@ def _launch_files():
     return sorted(os.path.join(d, f) for d in folders for f in os.listdir(d) if f.endswith(('.launch', '.test')))
 
 
-@pytest.mark.parametrize('path', _launch_files(), ids=os.path.basename)
-def test_launch_files_set_only_parameters_the_nodes_know(path):
-    roslaunch_config = pytest.importorskip('roslaunch.config')
+def _project4_nodes(path):
+    """[(node, its private parameter names)] of the project4 nodes a launch or .test file starts."""
     import rosgraph.names
+    import roslaunch.config
     import roslaunch.xmlloader
-    config = roslaunch_config.ROSLaunchConfig()
+    config = roslaunch.config.ROSLaunchConfig()
     roslaunch.xmlloader.XmlLoader().load(path, config, verbose=False)
-    checked = 0
+    out = []
     for node in config.nodes:
-        if node.package != 'project4' or node.type not in NODES:
-            continue
-        full = rosgraph.names.ns_join(node.namespace, node.name)
-        names = {key[len(full) + 1:].split('/')[0] for key in config.params if key.startswith(full + '/')}
+        if node.package == 'project4' and node.type in NODES:
+            full = rosgraph.names.ns_join(node.namespace, node.name)
+            out.append((node, {key[len(full) + 1:].split('/')[0] for key in config.params
+                               if key.startswith(full + '/')}))
+    return out
+
+
+@pytest.mark.parametrize('path', [p for p in _launch_files() if _project4_nodes(p)], ids=os.path.basename)
+def test_launch_files_set_only_parameters_the_nodes_know(path):
+    for node, names in _project4_nodes(path):
         assert not unknown_parameter_warnings(node.name, names, _module(node.type).INTERFACE.parameter_names())
-        checked += 1
-    if not checked:
-        pytest.skip('no project4 node with parameters in this file')

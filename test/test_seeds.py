@@ -1,4 +1,5 @@
-"""Every random seed a test gives comes through project4.testing (P4_TEST_SEED_SHIFT shifts it)."""
+"""Every random seed a test gives comes through project4.testing (P4_TEST_SEED_SHIFT shifts it), and real data
+beside the repository is found through test/data_paths.py."""
 import glob
 import os
 import re
@@ -43,3 +44,14 @@ def test_the_shift_moves_every_seed(monkeypatch):
     monkeypatch.setenv(SEED_SHIFT_ENV, 'two')
     with pytest.raises(ValueError, match=SEED_SHIFT_ENV):
         shifted_seed(1)
+
+
+@pytest.mark.parametrize('path', _python_tests(), ids=lambda p: os.path.relpath(p, TEST_DIR))
+def test_optional_data_is_found_through_data_paths(path):
+    """Real data beside the repository is named in test/data_paths.py only, so that every test that needs it
+    skips with the reason the closing line counts."""
+    if os.path.basename(path) == 'data_paths.py':
+        return
+    with open(path) as f:
+        bad = [f'{k}: {line.strip()}' for k, line in enumerate(f, 1) if re.search(r"""['"]shared['"]""", line)]
+    assert not bad, f'{path}: use data_paths (SHARED_DATA, LOGS, RGBD, needs, require): {bad}'

@@ -4,7 +4,6 @@ The five slambook2_ch5 frames' floor planes, moved into the world with the given
 in normal and 5 cm in offset where the floor was seen; the ground covers most of a hand-marked patch of
 visible floor in each frame (the TUM frame's too) and little of a patch of furniture or wall.
 """
-import os
 
 import numpy as np
 import pytest
@@ -12,8 +11,7 @@ import pytest
 from project4.datasets.rgbd import load_slambook_frames, load_tum_frame
 from project4.evaluation import real_frames as rf
 from project4.testing import seeded_rng
-
-DATA = os.path.join(os.path.dirname(os.path.realpath(__file__)), '..', '..', '..', 'shared', 'data', 'rgbd')
+from data_paths import RGBD as DATA, require
 
 # (rows, cols) of 640x480 image patches: carpet (or office floor) in view, and something that is not floor
 FLOOR_PATCH = {'slambook2_ch5/1': ((350, 450), (60, 180)), 'slambook2_ch5/2': ((380, 460), (330, 450)),
@@ -29,8 +27,7 @@ OTHER_PATCH = {'slambook2_ch5/1': ((250, 330), (380, 560)),      # the table top
 
 @pytest.fixture(scope='module')
 def detections():
-    if not os.path.isdir(DATA):
-        pytest.skip(f'real RGB-D frames not available ({os.path.normpath(DATA)} absent)')
+    require(DATA)
     frames = load_slambook_frames(DATA) + [load_tum_frame(DATA)]
     rng = seeded_rng(31)
     config = rf.real_frame_config()
