@@ -145,3 +145,36 @@ def load_carmen(path, max_scans=None, laser_offset=0.0, no_return=None, max_time
     log = LaserLog(times, odom, ranges, angle_min, angle_inc, SICK_RANGE_MIN, SICK_RANGE_MAX,
                    np.array([laser_offset, 0.0, 0.0]), str(path))
     return CarmenLog(log, reference, int(np.count_nonzero(back > 0)))
+
+
+def match_scans(ranges, raw_ranges, tolerance=1e-3, window=400, back=50):
+    """Index (K,) into raw_ranges (R, N) of the scan equal to each of ranges (K, N) (every reading within
+    tolerance [m]; inf / NaN readings compare equal to each other), for a log whose scans are a subset of
+    another's (a corrected log's scans among the raw log's), taken in nearly the same order.
+
+    Each scan is searched from `back` scans before the previous match onwards, in a window that grows by
+    4x until found; of several equal scans the one nearest the previous match is taken. Raises DatasetError
+    when a scan is in no raw scan, or the beam counts differ.
+    """
+    a = np.asarray(ranges, dtype=float)
+    b = np.asarray(raw_ranges, dtype=float)
+    if a.ndim != 2 or b.ndim != 2 or a.shape[1] != b.shape[1]:
+        raise DatasetError(f'cannot match scans of shape {a.shape} to raw scans of shape {b.shape}')
+    a = np.where(np.isfinite(a), a, -1.0)
+    b = np.where(np.isfinite(b), b, -1.0)
+    out = np.empty(a.shape[0], dtype=np.int64)
+    j = 0
+    for k in range(a.shape[0]):   # one search per scan, each vectorized over a window of raw scans
+        w, behind = window, back
+        while True:
+            lo = max(j - behind, 0)
+            hit = lo + np.flatnonzero(np.all(np.abs(b[lo:j + w] - a[k]) <= tolerance, axis=1))
+            if hit.size:
+                out[k] = hit[np.argmin(np.abs(hit - j))]
+                j = int(out[k]) + 1
+                break
+            if lo == 0 and j + w >= b.shape[0]:
+                raise DatasetError(f'scan {k} equals no raw scan (within {tolerance} m)')
+            w *= 4
+            behind = max(behind, w)
+    return out
