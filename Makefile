@@ -82,13 +82,15 @@ e2e: setup
 bench: setup
 	@$(RUN) python benchmarks/run_all.py
 
-# Long multi-seed evaluations with the real nodes (about an hour on 2 cores); JSON reports in out/eval/.
+# Long multi-seed evaluations with the real nodes (about an hour on 2 cores) and the SLAM benchmark on the five
+# Freiburg logs (tools/slam_benchmark all: hours with the default SlamConfig); JSON reports in out/eval/.
 EVAL_DIR ?= $(ROOT)/out/eval
 eval: setup
 	@mkdir -p $(EVAL_DIR)
 	@$(RUN) tools/eval_amcl_recovery --seeds 10 --json $(EVAL_DIR)/amcl_recovery.json; \
 	  r1=$$?; $(RUN) tools/eval_laps --json $(EVAL_DIR)/laps.json; r2=$$?; \
-	  echo "eval: reports in $(EVAL_DIR)"; [ $$r1 -eq 0 ] && [ $$r2 -eq 0 ]
+	  $(RUN) tools/slam_benchmark all --json $(EVAL_DIR)/slam_benchmark.json; r3=$$?; \
+	  echo "eval: reports in $(EVAL_DIR)"; [ $$r1 -eq 0 ] && [ $$r2 -eq 0 ] && [ $$r3 -eq 0 ]
 
 evaluate: setup
 	@$(RUN) python tools/evaluate --map "$(MAP)" --laps "$(LAPS)" --report "$(REPORT)" \

@@ -5,10 +5,11 @@ import os
 import numpy as np
 import pytest
 
-from project4.datasets.carmen import beam_angles, load_carmen, no_return_value
+from project4.datasets.carmen import beam_angles, load_carmen, match_scans, no_return_value
 from project4.datasets.errors import DatasetError
 from project4.geometry import relative
 from data_paths import SHARED_DATA, missing_reason
+from project4.testing import seeded_rng
 
 DATA = os.path.join(SHARED_DATA, 'logs', 'carmen',
                     'intel-corrected.log.gz')
@@ -96,3 +97,12 @@ def test_no_return_readings_are_invalid_not_walls(tmp_path):
     assert no_return_value([[30.0, 30.0, 1.0]]) == 30.0 and no_return_value([[30.0, 29.0]]) == np.inf
     forced = load_carmen(tmp_path / 'plain.log', no_return=1.5).log
     np.testing.assert_array_equal(forced.ranges, [[np.inf, np.inf, 1.0]])
+
+
+def test_match_scans_finds_a_subset_in_nearly_the_same_order():
+    raw = seeded_rng(6).uniform(0.5, 20.0, (300, 30))
+    raw[:, 3] = np.inf
+    pick = np.array([2, 40, 39, 120, 121, 299])             # 40 before 39: stamps that went back
+    np.testing.assert_array_equal(match_scans(raw[pick] + 1e-5, raw), pick)
+    with pytest.raises(DatasetError, match='scan 1 equals no raw scan'):
+        match_scans(np.vstack([raw[2], raw[3] + 0.01]), raw)
