@@ -112,12 +112,17 @@ def test_load_relations_reads_the_benchmark_format(tmp_path):
 @needs(os.path.join(BENCH, 'intel.orig.bag'), os.path.join(BENCH, 'intel.relations'),
        os.path.join(LOGS, 'carmen', 'intel-corrected.log.gz'))
 def test_corrected_intel_log_scores_like_gmapping_on_the_official_relations():
-    from project4.datasets.rosbag2_scans import read_rosbag2_laser_log
-    raw = read_rosbag2_laser_log(os.path.join(BENCH, 'intel.orig.bag'))
+    from project4.datasets.rosbag2_scans import read_odometry, read_rosbag2_laser_log
+    bag = os.path.join(BENCH, 'intel.orig.bag')
+    raw = read_rosbag2_laser_log(bag)
+    odom = read_odometry(bag)
     corrected = load_carmen(os.path.join(LOGS, 'carmen', 'intel-corrected.log.gz'), no_return=np.inf)
     stamps = raw.times[match_scans(corrected.log.ranges, raw.ranges)]
-    err = relation_error(load_relations(os.path.join(BENCH, 'intel.relations')), stamps, corrected.reference,
-                         raw.times, raw.odom_poses)
+    relations = load_relations(os.path.join(BENCH, 'intel.relations'))
+    err = relation_error(relations, stamps, corrected.reference, *odom)
     assert err.relations == 2984 and err.dropped == 0
-    assert err.trans_mean == pytest.approx(0.067, abs=0.003)     # issue 20's figure; GMapping's published 0.070
+    assert err.trans_mean == pytest.approx(0.069, abs=0.001)     # GMapping's published figure: 0.070
     assert 1.5 < err.rot_mean < 3.5
+    # with the /odom message nearest in time instead of the odometry interpolated: issue 20's 0.067
+    nearest = relation_error(relations, stamps, corrected.reference, *odom, odometry='nearest')
+    assert nearest.trans_mean == pytest.approx(0.067, abs=0.001)

@@ -134,3 +134,25 @@ def read_rosbag2_laser_log(bag_path, scan_topic=DEFAULT_SCAN_TOPIC, odom_topic=D
     return LaserLog(scan_times[inside], interpolate_poses(odom_times, odom_poses, scan_times[inside]),
                     ranges[inside], angle_min, angle_increment, range_min, range_max, laser_pose,
                     name=bag_path.name)
+
+
+def read_odometry(bag_path, odom_topic=DEFAULT_ODOM_TOPIC):
+    """A bag's odometry messages (ROS 1 or 2): (times (M,) [s] in time order, poses (M, 3) [m, m, rad])."""
+    from rosbags.highlevel import AnyReader
+
+    bag_path = Path(os.fspath(bag_path))
+    if not bag_path.exists():
+        raise LogFormatError(f'{bag_path}: bag not found')
+    times, poses = [], []
+    with AnyReader([bag_path], default_typestore=_typestore()) as reader:
+        wanted = [c for c in reader.connections if c.topic == odom_topic]
+        if not wanted:
+            raise LogFormatError(f'{bag_path}: topic {odom_topic} not in the bag')
+        for conn, _, raw in reader.messages(connections=wanted):
+            msg = reader.deserialize(raw, conn.msgtype)
+            p = msg.pose.pose
+            times.append(_stamp(msg.header))
+            poses.append((p.position.x, p.position.y, _quaternion_yaw(p.orientation)))
+    times, poses = np.asarray(times, dtype=float), np.asarray(poses, dtype=float).reshape(-1, 3)
+    order = np.argsort(times, kind='stable')
+    return times[order], poses[order]
