@@ -94,7 +94,7 @@ def replay_log(log, occupancy_map, config=None, rng=None, initial='global', lase
             spread = cloud_position_std(filt.particles, filt.weights)
         estimates[s] = compose(map_to_odom, odom)
         cloud[s] = spread
-        c_std[s] = cluster_position_std(filt.estimate.cov)
+        c_std[s] = cluster_position_std(filt.estimate.cluster_cov)
         c_weight[s] = filt.estimate.weight
         counts[s] = filt.n_particles
         updated[s] = result.updated

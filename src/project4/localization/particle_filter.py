@@ -177,12 +177,13 @@ class Estimate(NamedTuple):
     pose (3,) (x [m], y [m], yaw [rad]) in the map frame; cov (3, 3) (x, y, yaw): the weighted set's without the
     random poses just injected, so it spans every hypothesis the filter holds (an ambiguous filter never
     reports a confident pose); weight: the cluster's share of the total weight; n_clusters: how many clusters
-    the particles form.
+    the particles form; cluster_cov (3, 3): the estimate's cluster's own covariance.
     """
     pose: np.ndarray
     cov: np.ndarray
     weight: float
     n_clusters: int
+    cluster_cov: np.ndarray = None
 
 
 class UpdateResult(NamedTuple):
@@ -633,7 +634,7 @@ class AmclFilter:
             if near:
                 best = cl[min(near, key=lambda k: np.hypot(cl[k].mean[0] - q[0], cl[k].mean[1] - q[1]))]
         self._clusters = cl
-        return Estimate(best.mean, self._hypotheses_cov(), best.weight, len(cl))
+        return Estimate(best.mean, self._hypotheses_cov(), best.weight, len(cl), best.cov)
 
     def _hypotheses_cov(self):
         """(3, 3) covariance of the weighted set without the poses the last resampling drew at random: one
