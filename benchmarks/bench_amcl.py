@@ -7,7 +7,9 @@ the cluster estimate. KLD-sampling is pinned (min_particles = max_particles = N)
 particle count of every update. A second table times the laser model alone (particles x beams gather).
 The particles sit in a cloud of 0.3 m / 0.1 rad around a pose in the corridor; scans are simulated.
 
-Usage: tools/in_workspace python benchmarks/bench_amcl.py [--quick]
+Prints the tables and writes benchmarks/results/bench_amcl.json (project4.evaluation.results).
+
+Usage: tools/in_workspace python benchmarks/bench_amcl.py [--quick] [--result PATH]
 """
 import argparse
 import os
@@ -19,6 +21,7 @@ import numpy as np
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(ROOT, 'src'))
 
+from project4.evaluation.results import command_line, metric, write_result  # noqa: E402
 from project4.localization import AmclConfig, AmclFilter  # noqa: E402
 from project4.localization.beams import select_beams  # noqa: E402
 from project4.localization.raycast import GridRayCaster  # noqa: E402
@@ -46,7 +49,8 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     ap.add_argument('--quick', action='store_true', help='shorter timing (CI smoke run)')
     ap.add_argument('--map', default=os.path.join(ROOT, 'maps', 'mymap.yaml'))
-    args = ap.parse_args(argv)
+    ap.add_argument('--result', default=None, help='result JSON (default benchmarks/results/bench_amcl.json)')
+    args, _ = ap.parse_known_args(argv)
     min_time = 0.1 if args.quick else 0.5
     occ = load_map(args.map)
     caster = GridRayCaster(occ)
@@ -88,6 +92,14 @@ def main(argv=None):
     print(f'\ntarget: >= 100 updates/s at 2000 x 60: {full[2000, 60]:.0f} updates/s '
           f'({1000 / full[2000, 60]:.2f} ms); ROS amcl reference ~1.7 ms at ~500 x 60: ours '
           f'{1000 / full[500, 60]:.2f} ms')
+    c = 'AMCL'
+    rows = [metric(c, 'full filter update, 2000 particles x 60 beams (CPU time, one thread)', full[2000, 60],
+                   'updates/s', target='>= 100'),
+            metric(c, 'full filter update, 500 particles x 60 beams', 1000 / full[500, 60], 'ms',
+                   anchor=('ROS amcl (C++), ~500 x 60, recorded course lap', 1.7)),
+            metric(c, 'full filter update, 20000 particles x 60 beams', 1000 / full[20000, 60], 'ms'),
+            metric(c, 'likelihood_field model alone, 2000 particles x 60 beams', 1000 / model_only[2000, 60], 'ms')]
+    print('result', write_result('bench_amcl', rows, command_line(), args.result))
     return 0
 
 

@@ -3,19 +3,19 @@
 
 Renders frames at poses along the course centre line with noise and dropouts (project4.sim.depth_camera;
 target >= 100 frames/s at 320x240 on one core) and lays their floor pixels into a GroundMap
-(project4.mapping.ground_map). Figures are CPU time (time.process_time). Prints them and writes a JSON
-result to --out (default out/bench_depth_camera.json).
-Usage: bench_depth_camera.py [--frames 300] [--width 320 --height 240] [--out PATH]
+(project4.mapping.ground_map). Figures are CPU time (time.process_time). Prints them and writes the result
+benchmarks/results/bench_depth_camera.json (project4.evaluation.results).
+Usage: bench_depth_camera.py [--frames 300] [--width 320 --height 240] [--result PATH]
 """
 import argparse
 import dataclasses
-import json
 import os
 import sys
 import time
 
 import numpy as np
 
+from project4.evaluation.results import command_line, metric, write_result
 from project4.mapping.ground_map import GroundMap
 from project4.mapping.simulated_lap import true_lap_poses
 from project4.maps import load_map
@@ -32,7 +32,7 @@ def main(argv=None):
     p.add_argument('--frames', type=int, default=300)
     p.add_argument('--width', type=int, default=320)
     p.add_argument('--height', type=int, default=240)
-    p.add_argument('--out', default=os.path.join(ROOT, 'out', 'bench_depth_camera.json'))
+    p.add_argument('--result', default=None, help='result JSON (default benchmarks/results/bench_depth_camera.json)')
     args, _ = p.parse_known_args(argv)  # run_all.py passes its own arguments to every bench
     grid = load_map(os.path.join(ROOT, 'maps', 'mymap.yaml'))
     texture = load_floor_texture(os.path.join(ROOT, 'maps', 'floor_texture.yaml'))
@@ -55,20 +55,18 @@ def main(argv=None):
         t[:2, 3] = (x, y)
         ground.add_frame(f.labels == LABEL_FLOOR, f.rgb, f.depth, camera.camera, t @ to_base)
     lay_s = (time.process_time() - c0) / len(frames)
-    result = {'frames': len(poses), 'width': args.width, 'height': args.height,
-              'render_ms': 1e3 * render_s, 'render_fps': 1.0 / render_s, 'target_fps': TARGET_FPS,
-              'camera_cpu_share_at_rate': render_s * config.rate, 'rate_hz': config.rate,
-              'ground_map_ms': 1e3 * lay_s, 'ground_map_fps': 1.0 / lay_s,
-              'measured': time.strftime('%Y-%m-%d'), 'load_1min': os.getloadavg()[0]}
-    os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
-    with open(args.out, 'w', encoding='utf-8') as fh:
-        json.dump(result, fh, indent=2)
-    print(f'depth camera {args.width}x{args.height}: {result["render_ms"]:.2f} ms/frame CPU = '
-          f'{result["render_fps"]:.0f} frames/s (target >= {TARGET_FPS:g}); at {config.rate:g} Hz '
-          f'{100 * result["camera_cpu_share_at_rate"]:.1f} % of a core')
-    print(f'ground map: {result["ground_map_ms"]:.2f} ms/frame CPU = {result["ground_map_fps"]:.0f} frames/s; '
-          f'load {result["load_1min"]:.2f}; result {os.path.normpath(args.out)}')
-    return 0 if result['render_fps'] >= TARGET_FPS else 1
+    size = f'{args.width}x{args.height}'
+    c = 'Depth camera and ground map'
+    rows = [metric(c, f'depth camera rendering at {size}, noise and dropouts on (CPU time, one core)', 1.0 / render_s,
+                   'frames/s', target=f'>= {TARGET_FPS:g}'),
+            metric(c, f'depth camera share of a core at {config.rate:g} Hz', 100 * render_s * config.rate, '%'),
+            metric(c, f'ground map: laying one {size} frame\'s floor pixels', 1.0 / lay_s, 'frames/s')]
+    path = write_result('bench_depth_camera', rows, command_line(), args.result)
+    print(f'depth camera {size}: {1e3 * render_s:.2f} ms/frame CPU = {1.0 / render_s:.0f} frames/s (target >= '
+          f'{TARGET_FPS:g}); at {config.rate:g} Hz {100 * render_s * config.rate:.1f} % of a core')
+    print(f'ground map: {1e3 * lay_s:.2f} ms/frame CPU = {1.0 / lay_s:.0f} frames/s; load '
+          f'{os.getloadavg()[0]:.2f}; result {os.path.normpath(path)}')
+    return 0 if 1.0 / render_s >= TARGET_FPS else 1
 
 
 if __name__ == '__main__':

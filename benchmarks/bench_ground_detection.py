@@ -6,11 +6,10 @@ Frames: the simulator's depth camera (project4.sim.depth_camera defaults: 320x24
 time of GroundDetector.detect per frame (normals, the floor fit, the per-pixel tests), pinned to one core
 with BLAS and OpenCV threads 1, best of --repeats passes; plus the obstacle scan (DepthToScan). Target
 >= 60 frames/s. Accuracy as tools/eval_ground_detection (precision >= 0.99, recall >= 0.98, height within
-0.01 m, pitch within 0.5 deg). Writes out/bench_ground_detection.json.
-Usage: bench_ground_detection.py [--laps 1] [--seed 1] [--repeats 3]
+0.01 m, pitch within 0.5 deg). Writes benchmarks/results/bench_ground_detection.json.
+Usage: bench_ground_detection.py [--laps 1] [--seed 1] [--repeats 3] [--result PATH]
 """
 import argparse
-import json
 import os
 import sys
 import time
@@ -21,7 +20,9 @@ os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
 import cv2  # noqa: E402
 import numpy as np  # noqa: E402
 
-from project4.evaluation.ground_detection_eval import render_course_frames, score_frames, summarize  # noqa: E402
+from project4.evaluation.ground_detection_eval import (accuracy_metrics, render_course_frames, score_frames,  # noqa: E402
+                                                      summarize)
+from project4.evaluation.results import command_line, metric, write_result  # noqa: E402
 from project4.perception.config import GroundDetectionConfig  # noqa: E402
 from project4.perception.depth_to_scan import DepthToScan  # noqa: E402
 from project4.perception.ground_detection import GroundDetector, mount_prior  # noqa: E402
@@ -56,6 +57,7 @@ def main(argv=None):
     p.add_argument('--laps', type=float, default=1.0)
     p.add_argument('--seed', type=int, default=1)
     p.add_argument('--repeats', type=int, default=3)
+    p.add_argument('--result', default=None, help='result JSON (default benchmarks/results/bench_ground_detection.json)')
     args, _ = p.parse_known_args(argv)
     try:
         os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})
@@ -75,14 +77,13 @@ def main(argv=None):
           f'{acc["worst_frame_recall"]:.4f}), height error max {1e3 * acc["max_height_error_m"]:.2f} mm '
           f'(target <= 10), pitch error max {acc["max_pitch_error_deg"]:.3f} deg (target <= 0.5), '
           f'fitted in {100 * acc["fitted_share"]:.1f} % of frames')
-    result = dict(acc, detect_frames_per_s_cpu=1.0 / detect, with_scan_frames_per_s_cpu=1.0 / total,
-                  seed=args.seed, laps=args.laps, date=time.strftime('%Y-%m-%d'))
-    out = os.path.join(ROOT, 'out', 'bench_ground_detection.json')
-    os.makedirs(os.path.dirname(out), exist_ok=True)
-    with open(out + '.tmp', 'w') as f:
-        json.dump(result, f, indent=1)
-    os.replace(out + '.tmp', out)
-    print(f'written {out}')
+    c = 'Ground detection'
+    size = f'{camera_config.width}x{camera_config.height}'
+    rows = [metric(c, f'detection at {size} on one core (CPU time per frame)', 1.0 / detect, 'frames/s',
+                   target='>= 60'),
+            metric(c, f'detection and the obstacle scan at {size}', 1.0 / total, 'frames/s')]
+    rows += accuracy_metrics(acc)
+    print('result', write_result('bench_ground_detection', rows, command_line(), args.result))
     return 0
 
 

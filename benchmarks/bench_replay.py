@@ -5,6 +5,7 @@ Wean Hall robotdata1-4 (global localization, 20000 particles at the start) and t
 (tracking from the first odometry pose). Prints per run: convergence time [s of log] and distance [m of
 odometry], share of beams within 0.2 m of a wall, filter updates/s, wall time vs log time.
 
+Writes benchmarks/results/bench_replay.json (project4.evaluation.results) unless the data is absent.
 Usage: tools/in_workspace python benchmarks/bench_replay.py [--quick]   (--quick: robotdata1 + TurtleBot4)
 """
 import argparse
@@ -19,17 +20,20 @@ sys.path.insert(0, os.path.join(ROOT, 'src'))
 from project4.datasets.cmu_wean import read_wean_log, read_wean_map  # noqa: E402
 from project4.datasets.rosbag2_scans import read_rosbag2_laser_log  # noqa: E402
 from project4.evaluation.replay import (TURTLEBOT4_INITIAL_STD, TURTLEBOT4_PARAMS, WEAN_PARAMS,  # noqa: E402
-                                        make_config, replay_log, summarize)
+                                        make_config, replay_log, replay_metrics, summarize)
+from project4.evaluation.results import command_line, write_result  # noqa: E402
 from project4.maps import distance_to_obstacles, load_map  # noqa: E402
 
 DATA = os.path.normpath(os.path.join(ROOT, '..', 'shared', 'data', 'logs'))
 
 
-def main():
+def main(argv=None):
     parser = argparse.ArgumentParser()
     parser.add_argument('--quick', action='store_true')
     parser.add_argument('--seed', type=int, default=0)
-    args = parser.parse_args()
+    parser.add_argument('--result', default=None, help='result JSON (default benchmarks/results/bench_replay.json)')
+    args, _ = parser.parse_known_args(argv)
+    rows = []
     if not os.path.isdir(DATA):
         print(f'no data at {DATA}; skipped')
         return 0
@@ -44,6 +48,7 @@ def main():
         print(f'{"wean robotdata%d global" % n:28s} {s["convergence_time_s"]:7.1f} {s["convergence_distance_m"]:7.1f} '
               f'{s["near_wall_share"]:6.3f} {s["updates_per_s"]:6.1f} {s["wall_time_s"]:7.1f} {s["log_time_s"]:6.1f} '
               f'{s["realtime_factor"]:5.1f}', flush=True)
+        rows += replay_metrics(s, f'CMU Wean robotdata{n}, global start, seed {args.seed}')
     bag = os.path.join(DATA, 'turtlebot4_mac', 'macfirst_floor_take_2')
     log = read_rosbag2_laser_log(bag)
     occ = load_map(os.path.join(DATA, 'turtlebot4_mac', 'mac_1st_floor_final.yaml'))
@@ -52,6 +57,8 @@ def main():
     s = summarize(r, log, occ, distance_to_obstacles(occ), global_start=False)
     print(f'{"turtlebot4 tracking":28s} {"-":>7s} {"-":>7s} {s["near_wall_share"]:6.3f} {s["updates_per_s"]:6.1f} '
           f'{s["wall_time_s"]:7.1f} {s["log_time_s"]:6.1f} {s["realtime_factor"]:5.1f}')
+    rows += replay_metrics(s, f'TurtleBot4 bag, tracking from a rough start, seed {args.seed}')
+    print('result', write_result('bench_replay', rows, command_line(), args.result))
     return 0
 
 

@@ -9,7 +9,8 @@ per connection) and the simulator node on the course track, once per variant:
   default: clock_rate 100, synchronous publishing (the defaults)
 and prints the simulated time per wall second over `--seconds` of wall time after a warm-up. No consumer does
 any work here, so the figure is the node's own ceiling; tools/evaluate reports what the whole stack keeps.
-Usage: bench_sim_node.py [--subscribers 5] [--seconds 10] [--map maps/mymap.yaml]
+Writes benchmarks/results/bench_sim_node.json (project4.evaluation.results).
+Usage: bench_sim_node.py [--subscribers 5] [--seconds 10] [--map maps/mymap.yaml] [--result PATH]
 """
 import argparse
 import os
@@ -19,6 +20,7 @@ import sys
 import tempfile
 import time
 
+from project4.evaluation.results import command_line, metric, write_result
 from project4.ros.free_port import free_port
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -93,7 +95,9 @@ def main(argv=None):
     p.add_argument('--map', default=os.path.join(ROOT, 'maps', 'mymap.yaml'))
     p.add_argument('--subscribers', type=int, default=5)
     p.add_argument('--seconds', type=float, default=10.0)
-    args = p.parse_args(argv)
+    p.add_argument('--result', default=None, help='result JSON (default benchmarks/results/bench_sim_node.json)')
+    args, _ = p.parse_known_args(argv)
+    rows = []
     load = os.getloadavg()[0]
     print(f'simulator node at real_time_factor 0, {args.subscribers} subscriber processes, load average '
           f'{load:.2f} before:')
@@ -103,7 +107,13 @@ def main(argv=None):
                               str(args.subscribers), '--seconds', str(args.seconds)],
                              capture_output=True, text=True)
         print(f'  {name:8s} {out.stdout.strip() or out.stderr.strip().splitlines()[-1:]}', flush=True)
-    return 0
+        words = out.stdout.split()
+        value = float(words[0]) if out.returncode == 0 and words else None
+        what = ', '.join(f'{k} {v}' for k, v in params.items()) or 'the defaults (clock_rate 100, synchronous)'
+        rows.append(metric('Simulator', f'simulator node at real_time_factor 0, {args.subscribers} subscribers, '
+                           f'{what}', value, 'sim s / wall s'))
+    print('result', write_result('bench_sim_node', rows, command_line(), args.result))
+    return 0 if all(r['value'] is not None for r in rows) else 1
 
 
 def variant(argv):

@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """Simulator core speed (no ROS): one scripted lap of the course track with every sensor on.
 
-Prints simulated seconds per wall second (target >= 20) and the time per 1081-beam scan.
-Usage: bench_simulator.py [--map maps/mymap.yaml] [--speed 2.0] [--physics-rate 200] [--repeat 3]
+Prints simulated seconds per wall second (target >= 20) and the time per 1081-beam scan, and writes
+benchmarks/results/bench_simulator.json (project4.evaluation.results).
+Usage: bench_simulator.py [--map maps/mymap.yaml] [--speed 2.0] [--physics-rate 200] [--repeat 3] [--result PATH]
 """
 import argparse
 import math
@@ -11,6 +12,7 @@ import time
 
 import numpy as np
 
+from project4.evaluation.results import command_line, metric, write_result
 from project4.maps import load_map
 from project4.sim.config import SimulatorConfig
 from project4.sim.lidar import scan_angles
@@ -92,7 +94,7 @@ def run_lap(occupancy_map, config, speed, control_rate):
                 step=(wall - scan_time[0]) / sim.step_count)
 
 
-def main():
+def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     default_map = os.path.join(ROOT, 'maps', 'mymap.yaml')
     if not os.path.exists(default_map):
@@ -102,7 +104,8 @@ def main():
     parser.add_argument('--physics-rate', type=float, default=200.0, help='[Hz]')
     parser.add_argument('--control-rate', type=float, default=20.0, help='[Hz] scripted driver')
     parser.add_argument('--repeat', type=int, default=3, help='laps; the fastest is reported (shared machine)')
-    args = parser.parse_args()
+    parser.add_argument('--result', default=None, help='result JSON (default benchmarks/results/bench_simulator.json)')
+    args, _ = parser.parse_known_args(argv)
 
     occupancy_map = load_map(args.map)
     config = SimulatorConfig(physics_rate=args.physics_rate)
@@ -122,6 +125,14 @@ def main():
     print(f'per scan (ray cast + noise, inside the run): {best["scan"] * 1e3:.3f} ms; ray cast alone: '
           f'{min(r["cast"] for r in runs) * 1e3:.3f} ms')
     print(f'per physics step (all but the scans): {best["step"] * 1e6:.1f} us')
+    c = 'Simulator'
+    what = f'{config.num_beams}-beam lidar at {config.scan_rate:g} Hz, physics {args.physics_rate:g} Hz, all sensors'
+    rows = [metric(c, f'simulated s per wall s, course lap, {what} (fastest of {len(runs)})', sim.time / best['wall'],
+                   'x real time', target='>= 20'),
+            metric(c, 'simulated s per CPU s, same lap', sim.time / best['cpu'], 'x real time'),
+            metric(c, f'one {config.num_beams}-beam scan with noise (inside the run)', 1e3 * best['scan'], 'ms'),
+            metric(c, 'one physics step (all but the scans)', 1e6 * best['step'], 'us')]
+    print('result', write_result('bench_simulator', rows, command_line(), args.result))
 
 
 if __name__ == '__main__':

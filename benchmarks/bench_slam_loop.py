@@ -4,13 +4,15 @@
 A trajectory of K nodes around a 50 m square (0.5 m steps, odometry drifting 0.02 deg per step) with an exact loop
 edge every lap from the last node of each lap to the first: prints, per K, the CPU time of one
 optimization (10 Levenberg-Marquardt iterations at most) and the position error before / after.
-Run: tools/in_workspace python benchmarks/bench_slam_loop.py [--nodes 1000 5000]
+Writes benchmarks/results/bench_slam_loop.json (project4.evaluation.results).
+Run: tools/in_workspace python benchmarks/bench_slam_loop.py [--nodes 1000 5000] [--result PATH]
 """
 import argparse
 import time
 
 import numpy as np
 
+from project4.evaluation.results import command_line, metric, write_result
 from project4.geometry import compose, relative
 from project4.mapping.pose_graph import PoseGraph
 
@@ -24,11 +26,13 @@ def square_laps(k, side=50.0, step=0.5):
     return np.array(poses), 4 * per_side
 
 
-def main():
+def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument('--nodes', type=int, nargs='+', default=[1000, 5000])
     p.add_argument('--huber', type=float, default=float('inf'), help='Huber threshold on loop edges [sigmas]')
-    args = p.parse_args()
+    p.add_argument('--result', default=None, help='result JSON (default benchmarks/results/bench_slam_loop.json)')
+    args, _ = p.parse_known_args(argv)
+    rows = []
     rng = np.random.default_rng(1)
     for k in args.nodes:
         truth, lap = square_laps(k)
@@ -52,6 +56,10 @@ def main():
         after = np.hypot(*(g.poses[:, :2] - truth[:, :2]).T).max()
         print(f'{k} nodes, {g.edge_count} edges ({len(g.loop_edges())} loops): optimize {1000 * cpu:.0f} ms CPU, '
               f'{result.iterations} iterations; max position error {before:.2f} m -> {after:.2f} m')
+        rows += [metric('SLAM', f'pose graph of {k} nodes (square laps): one optimization', 1000 * cpu, 'ms'),
+                 metric('SLAM', f'pose graph of {k} nodes: max position error after it', after, 'm',
+                        note=f'{before:.2f} m before')]
+    print('result', write_result('bench_slam_loop', rows, command_line(), args.result))
 
 
 if __name__ == '__main__':

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Run every benchmarks/bench_*.py in turn (`make bench`); each prints its own figures."""
+"""Run every benchmarks/bench_*.py in turn (`make bench`); each prints its figures and writes benchmarks/results/."""
 import pathlib
 import subprocess
 import sys

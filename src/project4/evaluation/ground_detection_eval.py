@@ -79,3 +79,17 @@ def summarize(scores):
         'cpu_ms_mean': 1e3 * float(cpu.mean()), 'cpu_ms_p95': 1e3 * float(np.percentile(cpu, 95)),
         'frames_per_s_cpu': 1.0 / float(cpu.mean()),
     }
+
+
+def accuracy_metrics(summary, component='Ground detection'):
+    """Result rows (project4.evaluation.results) of a `summarize` dict, with issue #21's targets."""
+    from project4.evaluation.results import metric
+    return [metric(component, 'ground pixel precision against the labels', summary['precision'], '',
+                   target='>= 0.99', note=f'worst frame {summary["worst_frame_precision"]:.4f}'),
+            metric(component, 'ground pixel recall against the labels', summary['recall'], '', target='>= 0.98',
+                   note=f'worst frame {summary["worst_frame_recall"]:.4f}'),
+            metric(component, 'implied camera height, max error against the mount',
+                   1e3 * summary['max_height_error_m'], 'mm', target='<= 10'),
+            metric(component, 'implied camera pitch, max error against the mount', summary['max_pitch_error_deg'],
+                   'deg', target='<= 0.5'),
+            metric(component, 'frames with a fitted floor plane', 100 * summary['fitted_share'], '%')]

@@ -149,3 +149,24 @@ def summarize(result, log, occupancy_map, distance=None, global_start=True, tole
         out.update({'near_wall_share': float('nan'), 'near_wall_beams': 0})
     out['near_wall_tolerance_m'] = tolerance
     return out
+
+
+def replay_metrics(summary, label, component='AMCL on real logs'):
+    """Result rows (project4.evaluation.results) of a `summarize` dict; `label` names the run in each row.
+
+    No targets: issue #19 asks only that every CMU Wean log converges (a null convergence time = never)."""
+    from project4.evaluation.results import metric
+
+    def finite(key):
+        v = summary.get(key)
+        return float(v) if v is not None and np.isfinite(v) else None
+    rows = []
+    if 'convergence_time_s' in summary:
+        rows.append(metric(component, f'{label}: converged after (log time)', finite('convergence_time_s'), 's',
+                           note=f'{summary["convergence_distance_m"]:.1f} m of odometry'
+                           if finite('convergence_distance_m') is not None else 'never converged'))
+    rows += [metric(component, f'{label}: beams within 0.2 m of a wall' +
+                    (' after convergence' if 'convergence_time_s' in summary else ''), finite('near_wall_share'), ''),
+             metric(component, f'{label}: filter updates per wall second', finite('updates_per_s'), 'updates/s',
+                    note=f'log {summary["log_time_s"]:.0f} s in {summary["wall_time_s"]:.1f} s wall')]
+    return rows

@@ -190,3 +190,21 @@ def relative_pose_error(reference, estimate, segment=10.0):
     err = relative(d_ref, d_est)
     length = s[j] - s[i]
     return 100.0 * np.hypot(err[:, 0], err[:, 1]) / length, np.degrees(np.abs(err[:, 2])) * segment / length
+
+
+def lap_metrics(mode, r, inputs, scan_only, component='Scan matcher'):
+    """Result rows (project4.evaluation.results) of a LapResult with issue #3's targets.
+
+    mode: the mode's name; inputs: what the lap was (speed, noise, ...), both put in the rows' names. The scan-only
+    maximum error carries ROS laser_scan_matcher's figure on a recorded course lap as its anchor."""
+    from project4.evaluation.results import metric
+    rows = [metric(component, f'{mode}, {inputs}: translation drift', r.drift_percent, '% of distance',
+                   target='<= 1'),
+            metric(component, f'{mode}, {inputs}: heading drift', r.heading_drift_deg_per_10m, 'deg / 10 m',
+                   target='<= 1')]
+    if scan_only:
+        rows.append(metric(component, f'{mode}, {inputs}: max position error', r.max_error, 'm', target='<= 1',
+                           anchor=('ROS laser_scan_matcher (CSM 0.4.0), recorded lap at 2 m/s', 22)))
+    else:
+        rows.append(metric(component, f'{mode}, {inputs}: max position error', r.max_error, 'm'))
+    return rows
