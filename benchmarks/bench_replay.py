@@ -50,6 +50,10 @@ def main(argv=None):
               f'{s["realtime_factor"]:5.1f}', flush=True)
         rows += replay_metrics(s, f'CMU Wean robotdata{n}, global start, seed {args.seed}')
     bag = os.path.join(DATA, 'turtlebot4_mac', 'macfirst_floor_take_2')
+    if not os.path.isdir(bag):
+        print(f'no TurtleBot4 bag at {bag}; skipped')
+        print('result', write_result('bench_replay', rows, command_line(), args.result))
+        return 0
     log = read_rosbag2_laser_log(bag)
     occ = load_map(os.path.join(DATA, 'turtlebot4_mac', 'mac_1st_floor_final.yaml'))
     initial = (log.odom_poses[0], np.diag(np.square(TURTLEBOT4_INITIAL_STD)))
