@@ -86,15 +86,18 @@ rostest: setup
 e2e: setup
 	@$(RUN) tools/run_rostests test/rostest/slam_to_lap.test
 
+# make bench: every benchmarks/bench_*.py (each writes benchmarks/results/<name>.json), then docs/BENCHMARKS.md.
 bench: setup
-	@$(RUN) python benchmarks/run_all.py
+	@$(RUN) python benchmarks/run_all.py; r=$$?; $(RUN) python tools/render_benchmarks; exit $$r
 
-# Long multi-seed evaluations with the real nodes (about an hour on 2 cores); JSON reports in out/eval/.
+# Long multi-seed evaluations with the real nodes (about an hour on 2 cores): per-run JSON reports in out/eval/,
+# the results in benchmarks/results/, then docs/BENCHMARKS.md.
 EVAL_DIR ?= $(ROOT)/out/eval
 eval: setup
 	@mkdir -p $(EVAL_DIR)
-	@$(RUN) tools/eval_amcl_recovery --seeds 10 --json $(EVAL_DIR)/amcl_recovery.json; \
-	  r1=$$?; $(RUN) tools/eval_laps --json $(EVAL_DIR)/laps.json; r2=$$?; \
+	@$(RUN) tools/eval_amcl_recovery --seeds 10 --json $(EVAL_DIR)/amcl_recovery.json --result; \
+	  r1=$$?; $(RUN) tools/eval_laps --json $(EVAL_DIR)/laps.json --result; r2=$$?; \
+	  $(RUN) python tools/render_benchmarks; \
 	  echo "eval: reports in $(EVAL_DIR)"; [ $$r1 -eq 0 ] && [ $$r2 -eq 0 ]
 
 evaluate: setup

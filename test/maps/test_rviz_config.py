@@ -54,7 +54,7 @@ def test_config_displays_and_frame():
 
 
 def _stop(proc):
-    """Stop a process started in its own session, with everything it started."""
+    """Stop a process started in its own process group, with everything it started."""
     if proc is None or proc.poll() is not None:
         return
     try:

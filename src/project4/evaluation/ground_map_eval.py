@@ -5,7 +5,7 @@ simulator's depth camera (project4.sim.depth_camera) renders a frame at its rate
 frame's ground pixels (the simulator's floor labels, or the ground detector's mask) are laid into a
 GroundMap at the pose the localization would give: the true one, or the true one perturbed by a smooth
 random error standing for AMCL (`amcl_pose_errors`: per-axis AR(1) processes whose stationary std give
-AMCL's measured position and yaw RMSE in the full stack, docs/BENCHMARKS.md). Then:
+AMCL's position and yaw RMSE in the full stack, AMCL_POSITION_RMSE and AMCL_YAW_RMSE). Then:
 
 - coverage: the share of floor (free) cells within `coverage_radius` of the driven line that are seen;
 - colour error: the mean absolute difference per channel (of 255) between the ground map and the floor
@@ -26,8 +26,7 @@ from project4.maps.floor_texture import LANE_COLOUR, TILE_COLOURS, lane_mask
 from project4.sim.depth_camera import LABEL_FLOOR, DepthCamera, DepthCameraConfig
 from project4.sim.lidar import RayCaster
 
-# AMCL in the full stack (make evaluate, seeds 1-3, session 13): position RMSE up to 0.023 m, yaw RMSE
-# up to 0.34 deg (docs/BENCHMARKS.md).
+# AMCL's error in the full stack (make evaluate; its targets: 0.03 m, 1 deg), as its worst runs give it
 AMCL_POSITION_RMSE = 0.023  # [m] 2-D
 AMCL_YAW_RMSE = math.radians(0.34)  # [rad]
 AMCL_CORRELATION_TIME = 1.0  # [s] of the error processes (AMCL's estimate wanders slowly)

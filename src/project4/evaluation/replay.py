@@ -25,8 +25,7 @@ from project4.maps import distance_to_obstacles
 COMMON_PARAMS = dict(odom_model_type='diff-corrected', odom_alpha1=0.05, odom_alpha2=0.05, odom_alpha3=0.05,
                      odom_alpha4=0.05, laser_max_beams=60, update_min_d=0.1, update_min_a=0.2,
                      resample_interval=1)
-# Wean Hall: 20000 particles over ~480 m^2 of free space. On robotdata1's first 80 s, seeds 0-5 all
-# converge (in 12-20 s) and agree on the final pose to 0.02 m. Odometry noise 0.1.
+# Wean Hall: 20000 particles over ~480 m^2 of free space; odometry noise 0.1.
 WEAN_PARAMS = dict(COMMON_PARAMS, max_particles=20000, min_particles=500, laser_max_range=20.0,
                    odom_alpha1=0.1, odom_alpha2=0.1, odom_alpha3=0.1, odom_alpha4=0.1)
 TURTLEBOT4_PARAMS = dict(COMMON_PARAMS, max_particles=2000, min_particles=500)
@@ -154,7 +153,7 @@ def summarize(result, log, occupancy_map, distance=None, global_start=True, tole
 def replay_metrics(summary, label, component='AMCL on real logs'):
     """Result rows (project4.evaluation.results) of a `summarize` dict; `label` names the run in each row.
 
-    No targets: issue #19 asks only that every CMU Wean log converges (a null convergence time = never)."""
+    A global start must converge before the log ends (issue #19: every CMU Wean log converges); null = never."""
     from project4.evaluation.results import metric
 
     def finite(key):
@@ -163,7 +162,7 @@ def replay_metrics(summary, label, component='AMCL on real logs'):
     rows = []
     if 'convergence_time_s' in summary:
         rows.append(metric(component, f'{label}: converged after (log time)', finite('convergence_time_s'), 's',
-                           note=f'{summary["convergence_distance_m"]:.1f} m of odometry'
+                           target=f'<= {summary["log_time_s"]:.0f}', note=f'{summary["convergence_distance_m"]:.1f} m of odometry'
                            if finite('convergence_distance_m') is not None else 'never converged'))
     rows += [metric(component, f'{label}: beams within 0.2 m of a wall' +
                     (' after convergence' if 'convergence_time_s' in summary else ''), finite('near_wall_share'), ''),

@@ -81,9 +81,8 @@ class AmclConfig:
     recovery_likelihood_power: float = 0.0  # while lost after an injection of probability at least
     #                                     recovery_power_fraction (a strong loss): the tempered power's base
     #                                     instead of global_likelihood_power (0: the same)
-    recovery_power_fraction: float = 0.2  # ... (no false loss of a tracking filter reached it: 0.100-0.147
-    #                                     in real-node traces; about half the kidnaps did; below
-    #                                     global_lost_fraction it acts as global_lost_fraction)
+    recovery_power_fraction: float = 0.2  # ... from this injection probability on (above a tracking filter's
+    #                                     false losses; below global_lost_fraction it acts as that)
     lost_injection_floor: float = 0.0   # while lost (after an injection or global_localization) each
     #                                     resampled particle is a random pose with at least this probability
     #                                     (0: amcl's max(0, 1 - w_fast / w_slow) only)
@@ -100,11 +99,7 @@ class AmclConfig:
     global_exit_std_a: float = 0.3      # [rad] ... whose yaw std is at most this, after a resampling that
     #                                     injected less than global_lost_fraction
     global_lost_fraction: float = 0.1   # an injection with probability max(0, 1 - w_fast / w_slow) at least
-    #                                     this makes the filter lost (smaller: the trickle of w_fast's noise).
-    #                                     Real nodes, course track, alpha 0.001 / 0.1: tracking reached 0.097
-    #                                     at most (99th percentile 0.064), kidnaps 0.10-0.42; at 0.05 the
-    #                                     tracking filter was falsely lost in 17-41 % of its updates
-    #                                     (docs/BENCHMARKS.md, session 6)
+    #                                     this makes the filter lost (smaller: the trickle of w_fast's noise)
     recovery_candidates: int = 10000    # sensor resetting: free-space poses scored per injection (0: uniform)
     laser_field_subdivide: int = 4      # likelihood field on cells 1/4 of the map's (likelihood_field.py)
     standstill_roughening_xy: float = 0.005  # [m] std of the x, y jitter after a resampling the odometry moved

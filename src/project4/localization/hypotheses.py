@@ -140,7 +140,7 @@ class HypothesisTracker:
         """Remember the hypotheses of prev (moved (K, 3): their poses moved by the odometry) that no cluster
         matched. A remembered one is assumed to keep pace with the best: its score keeps its gap to the new
         best's score before this update (+ shift), but is never above the best (0): unobserved, a lead is not
-        kept (kept, remembered leads revived stale places: docs/BENCHMARKS.md, AMCL, session 9). The
+        kept (a kept lead would revive a stale place). The
         MAX_REMEMBERED with the largest |score| are kept (one at 0 tells little: a new cluster starts level
         with the best anyway)."""
         gone = [Hypothesis(q, min(h.score + shift, 0.0), 0.0, -1) for k, (h, q) in enumerate(zip(prev, moved))

@@ -1,5 +1,12 @@
 """The AMCL filter core: adaptive (KLD-sampling) Monte Carlo localization with recovery, as ROS amcl.
 
+Method: Monte Carlo localization (Thrun, Burgard and Fox, "Probabilistic Robotics", 2005, ch. 8: MCL, Table
+8.2; augmented MCL with w_slow / w_fast, Table 8.3), the particle count by KLD-sampling (Fox 2003, "Adapting
+the sample size in particle filters through KLD-sampling"), low-variance resampling (Prob. Rob. Table 4.4),
+random poses injected by sensor resetting (Lenser and Veloso 2000), resampled poses roughened (Gordon, Salmond
+and Smith 1993) and, while lost, a tempered likelihood as in annealed particle filtering (Deutscher, Blake and
+Reid 2000).
+
 Usable offline with plain numpy inputs (no ROS). The models come in through a small interface and are
 chosen from dicts keyed by the parameter value:
 - motion model (`ODOM_MODELS[odom_model_type]`, motion_models.py):
@@ -31,104 +38,47 @@ One update (amcl's laserReceived): motion model from the previous update's odom 
 model weights; w_slow / w_fast; every resample_interval updates, KLD resampling with random free-space
 poses injected with probability max(0, 1 - w_fast / w_slow); cluster statistics for the estimate.
 
-Deviations from amcl, all deliberate: the half-cell map offset is not reproduced; weights accumulate
-between resamplings (amcl's motion model resets them to 1/N); w_avg is not divided by the particle count
-and leaves out the particles the last resampling drew at random (recovery.py), nor are the averages
-restarted after an injection, but they are restarted when the filter becomes converged (amcl seeds
-them once, with the likelihood of the initial cloud, so w_slow stays far below the tracking likelihood
-for minutes at alpha_slow 0.001); an update with no
-usable beam moves the particles but does not weight or resample them (amcl would weight every
-particle by 1, which drives w_fast down and injects random poses);
-KLD with one occupied bin keeps min_particles (amcl: max_particles); the resampled set is the random
-poses injected plus one systematic (low-variance) draw, of the size KLD-sampling gives (amcl draws
-multinomially, one sample at a time, until the count exceeds the KLD bound of the bins filled so far; a
-random subset of that kind let this filter's 500-particle cloud drift on amcl's near-uniform weights);
-with `free_space_only` (default)
-a particle whose position is not in a free map cell gets likelihood 0: without it a particle inside a
-solid block (the course's central island is drawn filled) sees "walls everywhere", scores like the
-true pose, and global localization or a kidnapped filter settles there; and the likelihood field
-counts only the surface of obstacles (likelihood_field.py, `surface_only`). Both likelihood-field models
-take `bilinear=True` for interpolation between cell centres (pass the model as `laser_model=`).
+Deviations from amcl, each with its reason:
+- map cells are centred at origin + (i + 0.5) * resolution: amcl's half-cell offset is not reproduced;
+- weights accumulate between resamplings (amcl's motion model resets them to 1/N), so no scan's evidence is lost;
+- w_avg is the weighted mean of the per-beam geometric-mean likelihood exp(mean_k log pz_k), without the
+  poses the last resampling injected (recovery.py): amcl's total 1 + sum pz^3 is dominated by its constant
+  and hardly drops on a kidnap;
+- the recovery averages restart when the filter becomes converged: amcl seeds them once, with the initial
+  cloud's likelihood, which keeps w_slow far below the tracking likelihood for minutes at alpha_slow 0.001;
+- an update with no usable beam moves the particles but neither weights nor resamples them: amcl's weight 1
+  per particle drives w_fast down and injects random poses;
+- KLD-sampling with one occupied bin keeps min_particles (amcl: max_particles);
+- the resampled set is the injected poses plus one systematic draw of the size KLD-sampling gives: amcl's
+  multinomial draws vary more, and on near-uniform weights that random walk moves a small cloud;
+- `free_space_only` (default): a particle outside free cells has likelihood 0, since one inside a solid
+  block sees walls everywhere and scores like the true pose; the likelihood field counts only obstacle
+  surfaces (likelihood_field.py, `surface_only`); `bilinear=True` interpolates between cell centres.
 
-Global localization and recovery (ours, issue #3; parameters global_* and recovery_candidates in
-config.py). The course's map is a long rectangle that is nearly symmetric under a 180 deg turn, and
-amcl's 1 + sum pz^3 weighting with 2000 particles collapsed onto the wrong mode or 0.5 m off along
-the straights (2 of 10 global runs, 0 of 5 kidnaps):
-- global_localization spreads global_particles (50000) poses; the first update weighs them all.
-- The filter is *lost* from global_localization, or from a resampling that injected random poses with
-  probability max(0, 1 - w_fast / w_slow) >= global_lost_fraction (a smaller injection is the trickle of
-  w_fast's noise: poses are injected as amcl does, the filter keeps tracking), until a resampling that
-  injected less leaves one compact hypothesis: one cluster (the random poses it just injected aside)
-  with position std <= global_exit_std_xy and yaw std <= global_exit_std_a. Compact, because 20000 or
-  50000 uniform poses over the course's free space touch in every histogram bin and form one cluster.
-  amcl's `converged` (pf_update_converged: every particle within 0.5 m of the mean, x and y only,
-  evaluated after each resampling) does not end it: two mirror-image modes 180 deg apart crossing each
-  other in a corridor pass that test. While lost: weights are the tempered product
-  of the beams, (prod_k pz_k)^power, which keeps rival modes alive until the drive separates them (the
-  untempered product commits within a few scans, amcl's weighting never). The power anneals with the
-  odometry travel d since the filter got lost: global_likelihood_power * (1 + d / global_anneal_distance)
-  (config/localization.yaml: 0.5 m, so 0.02 at the start, 0.22 after 5 m), up to 1. With a constant
-  0.02 a broad wrong mode (a corridor stretch where every along-track position fits) outweighed the
-  narrow true one, whose particles fit better at its peak but worse on average, for 6-8 m (2 of 10
-  starts spread over the course's lap; tools/eval_localization --scenario global --spread-starts); the
-  growing power lets the accumulating
-  evidence win. global_tempering_step > 0: the power is per that much travel, an update covering more
-  (scans a busy node skipped) is weighted up in proportion, so the evidence per metre does not depend on
-  how many scans the node keeps up with;
-  resampling keeps max(global_lost_particles, max_particles) particles after global_localization,
-  max(recovery_lost_particles, max_particles) after an injection (default 5000 both; the course's
-  config 20000: with 5000 the true pose often had no particle within 0.5 m / 0.2 rad after the first
-  resampling of the 50000 uniform poses, ~1 per KLD bin over the course's 115 m^2), KLD-sampling is off
-  (on a cloud of a few compact modes it dropped to min_particles and starved the true one); and the
-  resampled poses are roughened (Gordon et al. 1993) by N(0, global_roughening_xy / _a), because the
-  course's odometry noise (alpha 0.01) cannot move duplicates onto the true pose. With global_hill_climb a
-  roughened pose is kept only where it fits the scan no worse than before (else the resampled one): the
-  particles of every mode gather at its peak, so a mode's mass reflects its peak likelihood rather than
-  its breadth (the narrow true mode's particles fit 4-5 log units below its peak on average, a broad wrong
-  mode's 3, which outweighed the true mode's better peak). The anneal, the tempering step and the hill
-  climb are off by default (0, 0, False) and on in config/localization.yaml, the course's set-up.
-- Hypothesis scores (global_hypothesis_margin > 0; config/localization.yaml: 20; hypotheses.py): a
-  mode's tempered mass follows its particles' *average* fit, which the roughening spreads below its peak by
-  an amount that has nothing to do with the evidence; at (3.5, 9.0) heading south the left corridor
-  heading north gained mass from 35 to 72 % in 1.5 m while the true mode's best particle fitted every scan
-  better (untempered log-likelihood ratio 48 at 5 m). So while lost each compact cluster is scored by the
-  sum of its best particle's fit over the updates (per global_tempering_step of travel); clusters more than
-  the margin below the best are dropped (their weights set to 0 before resampling) and the estimate is the
-  best one's cluster (within HYPOTHESIS_TIE nats: the heavier; keeping the one chosen before instead
-  did worse offline at the in-corridor mirror start, 3 of 10 against 7 of 10). The tempered weights still keep rivals
-  alive until the scores part them. Only after global_localization: after a kidnap's injection (sensor
-  resetting, 5000 particles) it made the real-node recovery slower (back after 6.5-6.7 s in 3 of 10).
-- Recovery signal: w_avg is the weighted mean of exp(mean_k log pz_k), the per-beam geometric-mean
-  likelihood, not amcl's total p (1 + sum pz^3 is dominated by the constant and hardly drops when the
-  car is kidnapped); injection probability max(0, 1 - w_fast / w_slow) as Prob. Rob. Table 8.3.
-- Kidnap power (recovery_likelihood_power > 0; config/localization.yaml: 0.1): from the first injection of
-  a lost episode with probability >= recovery_power_fraction on, the tempered power's base is
-  recovery_likelihood_power instead of global_likelihood_power (times the same anneal factor; the
-  sensor-resetting candidates of later injections are scored with it too). Kidnapped into the right
-  corridor heading south, the first scans tell the place from the track's 180 deg mirror, but at 0.02 that
-  evidence counted for little and the two modes shared the weight for 6-7 m. The gate, because a tracking
-  filter is falsely lost now and then (injection probability 0.100-0.147): ungated, those episodes too
-  weighed at 0.1 and the estimate left the true pose again.
-- Injection floor while lost (lost_injection_floor > 0; config/localization.yaml: 0.02): in a lost
-  episode, after an injection or global_localization, each resampled particle is a sensor-reset pose
-  with probability at least this (amcl's max(0, 1 - w_fast / w_slow) alone stops as soon as the old cloud
-  fits again). Kidnapped 5 m along a corridor, the scans fit every along-track place until the corridor's
-  end comes into range; by then the 40 resamplings a second had let the poses injected at the kidnap die
-  out, and the filter settled on a rival. After global_localization the true place's particles died out
-  the same way at (3.5, 3.3) heading south, 19 nats ahead of the best rival by its scores. The floor alone
-  does not make the filter lost, and its poses are not an injection that holds the episode open at that
-  resampling; their survivors can form small clusters that keep it lost longer. A cluster the floor forms
-  where the hypothesis scores had dropped a rival inherits that rival's score (hypotheses.py): without
-  that memory it started level with the best at every resampling and the scores no longer decided.
-- Standing still (ours): with update_min_d < 0 (the course's: an update on every scan) a standing car
-  resamples 40 times a second with no motion noise, so the cloud collapses by chance onto a few
-  duplicates (sample impoverishment, Prob. Rob. 4.3.4) 5-10 cm off within seconds, and stays there
-  until the car drives. When the odometry moved less than standstill_roughening_xy and _a since the
-  previous update, the resampled poses are roughened by N(0, standstill_roughening_xy / _a): the
-  repeated weigh-resample-jitter steps then walk the cloud to the likelihood's peak instead.
-- Injected poses: sensor resetting (Lenser & Veloso 2000): recovery_candidates uniform free-space
-  poses are scored against the current scan and the injected ones drawn in proportion to their lost-
-  regime weight (recovery_candidates 0: amcl's uniform poses).
+Global localization and recovery (ours; every parameter in config.py). The filter is *lost* from
+global_localization, or from a resampling that injected with probability >= global_lost_fraction, until a
+resampling that injected less leaves one compact cluster (position std <= global_exit_std_xy, yaw std <=
+global_exit_std_a); amcl's x-y-only `converged` would pass two mirror-image modes crossing in a corridor.
+While lost:
+- weights are the tempered product (prod_k pz_k)^power, which keeps rival modes alive until the drive
+  separates them; the power global_likelihood_power * (1 + d / global_anneal_distance) grows with the travel
+  d since the loss, up to 1, and holds per global_tempering_step of travel, so the evidence per metre does
+  not depend on how many scans a busy node keeps;
+- resampling keeps global_lost_particles / recovery_lost_particles (at least max_particles) with KLD off, and
+  roughens the poses by N(0, global_roughening_xy / _a); with global_hill_climb a roughened pose is kept only
+  where it fits the scan no worse, so a mode's mass follows its peak likelihood rather than its breadth;
+- hypothesis scores (global_hypothesis_margin, hypotheses.py): each compact cluster is scored by the summed
+  fit of its best particle; clusters more than the margin below the best are dropped and the estimate is
+  the best one's cluster (only after global_localization);
+- the kidnap power: from an injection of probability >= recovery_power_fraction on, the tempered power's base
+  is recovery_likelihood_power, so the first scans after a kidnap count;
+- the injection floor: each resampled particle is a sensor-reset pose with probability at least
+  lost_injection_floor, since amcl's injection stops as soon as the old cloud fits again; a cluster the
+  floor forms where the scores dropped a rival inherits that rival's score.
+Standing still (update_min_d < 0 resamples a parked car on every scan with no motion noise), the resampled
+poses are roughened by N(0, standstill_roughening_xy / _a) against sample impoverishment (Prob. Rob.
+4.3.4). Injected poses are drawn from recovery_candidates free-space poses in proportion to their lost-regime
+weight against the current scan (0: amcl's uniform poses).
 """
 from typing import NamedTuple, Optional
 
@@ -437,9 +387,8 @@ class AmclFilter:
         if c.global_tempering_step > 0.0:
             # the power is per global_tempering_step of travel: an update that covers more ground (scans
             # skipped by a busy node, a slow scan rate) carries proportionally more evidence
-            # (after global_localization at most MAX_TEMPERING_FACTOR steps: the real node's first update
-            # weighs 50000 poses, its next one covered 0.8 m, and 16 steps' power on one scan committed early;
-            # after a kidnap's injection uncapped: capped, the real node's recovery took > 5 s in 2 of 10)
+            # (after global_localization at most MAX_TEMPERING_FACTOR steps: the slow first update over 50000
+            # poses leaves a long step, whose full power on one scan would commit early; uncapped after a kidnap)
             factor = max(1.0, self._step / self.config.global_tempering_step)
             power = power * (min(MAX_TEMPERING_FACTOR, factor) if self._global_lost else factor)
         power = min(1.0, power)
@@ -535,9 +484,8 @@ class AmclFilter:
         self._injected = None if rand is None else rand[:keep]
         if keep < m:
             # KLD-sampling sized the set from the bins of the m draws; the random poses among the first `keep`
-            # stay, and one systematic draw fills the other places. (The first `keep` of m permuted draws vary
-            # nearly as much as multinomial resampling: on amcl's near-uniform weights that random walk carried
-            # the course's 500-particle cloud 5-8 cm along a corridor; docs/BENCHMARKS.md, AMCL, session 11)
+            # stay, and one systematic draw fills the other places (the first `keep` of m permuted draws would
+            # vary as much as multinomial resampling, a random walk of the cloud on near-uniform weights)
             inj = np.zeros(keep, dtype=bool) if self._injected is None else self._injected
             idx = systematic_resample(self.weights, keep - int(np.count_nonzero(inj)), self.rng)
             fresh = np.empty((keep, 3))

@@ -5,7 +5,7 @@ matching `scripts/<name>` entry calls.
 
 Importing it makes numpy's BLAS single-threaded in this process (unless the caller's environment says
 otherwise): the nodes share 2 cores, and an idle OpenBLAS worker thread spins between the small matrix
-products of every scan (measured: the scan matcher node used 105 % CPU, 80 % of it that spinning thread).
+products of every scan (in the scan matcher node it took most of the node's CPU).
 This has to run before numpy is first imported, and rospy and the message packages import it (genpy), which
 is why it lives here and not in the nodes: scripts/ import project4.ros.<name>_node first. The variables stay
 in this process's environment, so processes it starts (roslaunch in the tools) inherit them.

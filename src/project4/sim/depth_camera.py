@@ -57,7 +57,7 @@ class DepthCameraConfig:
 
     Defaults: the racecar's front RGB-D camera (the RealSense D435i of the MIT RACECAR: 87 deg horizontal
     field of view; 58 deg, a Kinect v1's, sees too little of a corridor's inside after each turn for the
-    ground map's coverage, docs/BENCHMARKS.md) at 320x240, 0.1 m ahead of the lidar (laser_x 0.265),
+    ground map's coverage target) at 320x240, 0.1 m ahead of the lidar (laser_x 0.265),
     0.12 m above the floor, pitched down 15 deg; its depth noise as a structured-light sensor's.
     """
 
