@@ -28,28 +28,32 @@ particles, lost / global-lost flags, injection probability, travel while lost [m
 import os
 import threading
 import time
+import warnings
 
 import numpy as np
 import rospy
 import tf2_ros
-from geometry_msgs.msg import PoseArray, PoseWithCovarianceStamped
+from geometry_msgs.msg import PoseWithCovarianceStamped
 from nav_msgs.msg import OccupancyGrid
 from nav_msgs.srv import GetMap, SetMap, SetMapResponse
-from sensor_msgs.msg import LaserScan
 from std_srvs.srv import Empty, EmptyResponse
+from tf2_msgs.msg import TFMessage
 
 from project4.geometry import compose, relative
 from project4.localization import AmclConfig, AmclFilter, scan_problem
 from project4.ros.conversions import (array_to_pose, array_to_transform, covariance_3x3_to_6x6,
                                       covariance_6x6_to_3x3, msg_to_occupancy_map, pose_to_array, upright)
+from project4.ros.fast_messages import NumpyLaserScan, ParticleCloud
 from project4.ros.params import load_config_or_exit
-from project4.ros.tf_lookup import lookup_mount, lookup_pose
+from project4.ros.tf_lookup import TfListener, lookup_mount, lookup_pose
 
 WARN_PERIOD = 5.0       # [s] between repeats of one warning
 TF_TIMEOUT = 0.3        # [s] (ROS time) wait for the odom tf at a scan's stamp: the scan matcher's tf for
 #                         a scan comes after its match, 0.1 s and more behind on a loaded machine (amcl's
 #                         tf MessageFilter waits too); waiting less dropped ~5 % of the scans
 BACKWARDS_SLACK = 0.5   # [s] a scan this much older than the previous one means time went backwards
+SCAN_CHECK_PERIOD = 15.0  # [s] of ROS time without a scan before the warning (as ROS amcl)
+HOUSEKEEPING_WAKE = 1.0   # [s wall] between the housekeeping thread's checks
 TRACE_FIELDS = ('wall', 'stamp', 'ros_now', 'update_ms', 'particles', 'lost', 'global_lost', 'random_fraction',
                 'lost_travel', 'resampled', 'x', 'y', 'a', 'cluster_weight', 'clusters')
 
@@ -79,10 +83,15 @@ class AmclNode:
                 rospy.logwarn(f'amcl: cannot write P4_AMCL_TRACE {trace!r}: {e}')
                 self.trace = None
         self.tf_buffer = tf2_ros.Buffer(cache_time=rospy.Duration(30.0))
-        self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
-        self.tf_broadcaster = tf2_ros.TransformBroadcaster()
-        self.pose_pub = rospy.Publisher('amcl_pose', PoseWithCovarianceStamped, queue_size=2, latch=True)
-        self.cloud_pub = rospy.Publisher('particlecloud', PoseArray, queue_size=2, latch=True)
+        self.tf_listener = TfListener(self.tf_buffer)
+        # synchronous publishing (queue_size None): publish() writes to each subscriber's socket itself, where
+        # a queued publisher hands the bytes to a writer thread per connection (a thread wake-up per message
+        # and subscriber); a subscriber that stops reading would then delay the scans, not lose poses
+        with warnings.catch_warnings():
+            warnings.simplefilter('ignore')
+            self.pose_pub = rospy.Publisher('amcl_pose', PoseWithCovarianceStamped, queue_size=None, latch=True)
+            self.cloud_pub = rospy.Publisher('particlecloud', ParticleCloud, queue_size=None, latch=True)
+            self.tf_pub = rospy.Publisher('/tf', TFMessage, queue_size=None)   # tf2_ros.TransformBroadcaster's
         rospy.Service('global_localization', Empty, self.on_global_localization)
         rospy.Service('request_nomotion_update', Empty, self.on_nomotion_update)
         rospy.Service('set_map', SetMap, self.on_set_map)
@@ -92,10 +101,17 @@ class AmclNode:
             rospy.loginfo('amcl: subscribed to the map topic')
         else:
             self.request_map()
-        rospy.Subscriber('scan', LaserScan, self.on_scan, queue_size=1, buff_size=2 ** 22)
-        if config.save_pose_rate > 0:
-            rospy.Timer(rospy.Duration(1.0 / config.save_pose_rate), self.save_pose)
-        rospy.Timer(rospy.Duration(15.0), self.check_scans)
+        # ranges as a float32 array (np.frombuffer), not a tuple of Python floats
+        # a few scans of queue (ROS amcl's filter holds 100) so that a busy moment delays scans instead of
+        # dropping them; buff_size holds far more than that (1081 beams: 4.4 kB)
+        rospy.Subscriber('scan', NumpyLaserScan, self.on_scan, queue_size=5, buff_size=2 ** 22)
+        # saving the pose to the parameter server (ROS amcl does it from its laser callback, every
+        # 1 / save_pose_rate s of ROS time) and the no-scan check run on a thread of their own that waits in
+        # wall time: a rospy.Timer's thread wakes with every /clock message under simulated time
+        self.last_save_time = None
+        self.last_scan_check = None
+        self.save_requested = threading.Event()
+        threading.Thread(target=self.housekeeping, name='amcl_housekeeping', daemon=True).start()
 
     # -- map --------------------------------------------------------------------------------------
     def request_map(self):
@@ -227,15 +243,8 @@ class AmclNode:
         ok = pose is not None and self.handle_map(req.map, *pose)
         return SetMapResponse(success=bool(ok))
 
-    def lookup(self, target, source, stamp, timeout):
-        """(3,) pose of `source` in `target` at stamp, or None (with a throttled warning)."""
-        pose, error = lookup_pose(self.tf_buffer, target, source, stamp, timeout)
-        if pose is None:
-            rospy.logwarn_throttle(WARN_PERIOD, f'amcl: no tf {target} -> {source}: {error}')
-        return pose
-
     def on_scan(self, msg):
-        self.last_scan_wall = rospy.get_time()
+        self.last_scan_wall = rospy.get_time()   # ROS time of the latest scan's arrival
         with self.lock:
             if self.filter is None:
                 rospy.logwarn_throttle(WARN_PERIOD, 'amcl: no map yet; ignoring scans')
@@ -273,8 +282,9 @@ class AmclNode:
                 rospy.loginfo(f'amcl: laser {frame!r} is mounted upside down: its beams are taken in reverse')
             mount = self.laser_mounts[frame] = (pose, flipped)
         laser, flipped = mount
-        odom = self.lookup(c.odom_frame_id, c.base_frame_id, stamp, TF_TIMEOUT)
+        odom, error = self.tf_listener.wait_pose(c.odom_frame_id, c.base_frame_id, stamp, TF_TIMEOUT)
         if odom is None:
+            rospy.logwarn_throttle(WARN_PERIOD, f'amcl: no tf {c.odom_frame_id} -> {c.base_frame_id}: {error}')
             return
         # Only a scan that tf can place in time moves the clock on: a single scan stamped in the future
         # (no tf for it) must not make the next good scans look like time going backwards, whose reset
@@ -301,10 +311,14 @@ class AmclNode:
             self.latest_map_to_odom = self.filter.map_to_odom(odom)
         if c.tf_broadcast and self.latest_map_to_odom is not None:
             tf_stamp = stamp + rospy.Duration(c.transform_tolerance)
-            self.tf_broadcaster.sendTransform(array_to_transform(self.latest_map_to_odom, c.global_frame_id,
-                                                                 c.odom_frame_id, tf_stamp))
+            self.tf_pub.publish(TFMessage([array_to_transform(self.latest_map_to_odom, c.global_frame_id,
+                                                              c.odom_frame_id, tf_stamp)]))
         if self.trace is not None and result.updated:   # after publishing: diagnostics never delay the pose
             self.write_trace(t, update_ms, result)
+        if c.save_pose_rate > 0 and self.latest_map_to_odom is not None and (
+                self.last_save_time is None or t - self.last_save_time >= 1.0 / c.save_pose_rate):
+            self.last_save_time = t
+            self.save_requested.set()
 
     # -- output -------------------------------------------------------------------------------------
     def write_trace(self, stamp, update_ms, result):
@@ -335,13 +349,25 @@ class AmclNode:
         if self.cloud_pub.get_num_connections() == 0 and self.last_cloud_time is not None:
             return
         self.last_cloud_time = now
-        msg = PoseArray()
-        msg.header.stamp = stamp
-        msg.header.frame_id = self.config.global_frame_id
-        msg.poses = [array_to_pose(p) for p in self.filter.particles]
-        self.cloud_pub.publish(msg)
+        self.cloud_pub.publish(ParticleCloud(self.filter.particles, self.config.global_frame_id, stamp))
 
-    def save_pose(self, _event):
+    def housekeeping(self):
+        """Save the pose when the scan callback asks for it; warn when no scan came for SCAN_CHECK_PERIOD."""
+        while not rospy.is_shutdown():
+            if self.save_requested.wait(HOUSEKEEPING_WAKE):
+                self.save_requested.clear()
+                try:
+                    self.save_pose()
+                except (rospy.ROSException, OSError) as e:   # the master gone (shutting down)
+                    rospy.logwarn_throttle(WARN_PERIOD, f'amcl: cannot save the pose: {e}')
+            now = rospy.get_time()
+            if self.last_scan_check is None or now < self.last_scan_check:
+                self.last_scan_check = now
+            elif now - self.last_scan_check >= SCAN_CHECK_PERIOD:
+                self.last_scan_check = now
+                self.check_scans()
+
+    def save_pose(self):
         with self.lock:
             if self.filter is None or self.latest_map_to_odom is None:
                 return
@@ -351,8 +377,8 @@ class AmclNode:
                         ('initial_cov_yy', est.cov[1, 1]), ('initial_cov_aa', est.cov[2, 2])):
             rospy.set_param('~' + name, float(v))
 
-    def check_scans(self, _event):
-        if self.last_scan_wall is None or rospy.get_time() - self.last_scan_wall > 15.0:
+    def check_scans(self):
+        if self.last_scan_wall is None or rospy.get_time() - self.last_scan_wall > SCAN_CHECK_PERIOD:
             rospy.logwarn(f'amcl: no laser scan received for 15 s; check that data is published on '
                           f'{rospy.resolve_name("scan")}')
 

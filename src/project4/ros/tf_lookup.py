@@ -1,8 +1,16 @@
-"""tf lookups for the nodes: a planar pose (and a sensor mount's orientation), or None with the reason."""
+"""tf lookups for the nodes: a planar pose (and a sensor mount's orientation), or None with the reason; and a
+tf listener whose waits wake on arriving transforms."""
+import threading
+import time
+
 import rospy
 import tf2_ros
+from tf2_msgs.msg import TFMessage
 
 from project4.ros.conversions import is_upside_down, transform_to_array
+
+WAIT_SLICE = 0.05     # [s wall] longest wait between checks of the ROS-time deadline
+WALL_GRACE = 5.0      # [s wall] past the timeout: the most a wait lasts when ROS time stands still
 
 
 def _lookup(buffer, target, source, stamp, timeout):
@@ -24,3 +32,49 @@ def lookup_mount(buffer, target, source, timeout):
     reason). upside_down: the sensor's z axis points down (conversions.is_upside_down)."""
     t, error = _lookup(buffer, target, source, rospy.Time(0), timeout)
     return (None, None, error) if t is None else (transform_to_array(t), is_upside_down(t), None)
+
+
+class TfListener:
+    """tf2_ros.TransformListener's work (/tf and /tf_static into `buffer`, the buffer cleared when ROS time
+    jumps back), and `wait_pose`, a lookup that waits for its transform on a condition notified by every
+    arriving /tf message, where tf2_ros.Buffer.lookup_transform polls with rospy.sleep (a wake-up per /clock
+    message under simulated time)."""
+
+    def __init__(self, buffer):
+        self.buffer = buffer
+        self.changed = threading.Condition()
+        self.last_update = rospy.Time.now()
+        self.reset_lock = threading.Lock()
+        self.subs = [rospy.Subscriber('/tf', TFMessage, self._on_tf, callback_args=False),
+                     rospy.Subscriber('/tf_static', TFMessage, self._on_tf, callback_args=True)]
+
+    def _on_tf(self, msg, static):
+        with self.reset_lock:      # as tf2_ros.TransformListener.check_for_reset
+            now = rospy.Time.now()
+            if now < self.last_update:
+                rospy.logwarn(f'Detected jump back in time of {(self.last_update - now).to_sec():f}s. '
+                              'Clearing TF buffer.')
+                self.buffer.clear()
+            self.last_update = now
+        who = msg._connection_header.get('callerid', 'default_authority')
+        store = self.buffer.set_transform_static if static else self.buffer.set_transform
+        for t in msg.transforms:
+            store(t, who)
+        with self.changed:
+            self.changed.notify_all()
+
+    def wait_pose(self, target, source, stamp, timeout):
+        """lookup_pose, waiting up to `timeout` [s of ROS time] for the transform to arrive."""
+        start = rospy.get_time()
+        wall_end = time.monotonic() + timeout + WALL_GRACE
+        with self.changed:
+            while True:
+                try:
+                    return transform_to_array(self.buffer.lookup_transform_core(target, source, stamp)), None
+                except tf2_ros.TransformException as e:
+                    error = str(e)
+                now = rospy.get_time()
+                left = start + timeout - now
+                if left <= 0 or now < start or time.monotonic() > wall_end or rospy.is_shutdown():
+                    return None, error
+                self.changed.wait(min(left, WAIT_SLICE))

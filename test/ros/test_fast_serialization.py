@@ -1,0 +1,88 @@
+"""The array fast paths of project4.ros.fast_messages give exactly what rospy / genpy give for the same message."""
+import io
+
+import numpy as np
+import pytest
+import rospy
+from geometry_msgs.msg import PoseArray
+from rospy.msg import serialize_message
+from sensor_msgs.msg import LaserScan
+
+from project4.ros.conversions import array_to_pose
+from project4.ros.fast_messages import NumpyLaserScan, ParticleCloud, poses_wire_bytes
+from project4.testing import seeded_rng
+
+
+def _wire(msg, seq=17):
+    """The bytes rospy writes on a connection for msg (length prefix, header seq filled in)."""
+    b = io.BytesIO()
+    serialize_message(b, seq, msg)
+    return b.getvalue()
+
+
+def _particles(n, seed):
+    rng = seeded_rng(seed)
+    p = np.column_stack([rng.uniform(-20, 20, n), rng.uniform(-20, 20, n), rng.uniform(-np.pi, np.pi, n)])
+    if n >= 4:
+        p[:4, 2] = [np.pi, -np.pi, 0.0, -0.0]        # quaternion signs at the wrap
+    return p
+
+
+@pytest.mark.parametrize('n', [0, 1, 7, 500, 2000])
+def test_particle_cloud_bytes_equal_rospys_pose_array(n):
+    particles = _particles(n, 1 + n)
+    stamp = rospy.Time(1234, 567890123)
+    slow = PoseArray()
+    slow.header.frame_id, slow.header.stamp = 'map', stamp
+    slow.poses = [array_to_pose(p) for p in particles]
+    fast = ParticleCloud(particles, 'map', stamp)
+    assert _wire(fast) == _wire(slow)
+    # and it reads back as the same PoseArray
+    back = PoseArray()
+    back.deserialize(_wire(fast)[4:])
+    assert back.header.seq == 17 and back.header.stamp == stamp and len(back.poses) == n
+    assert [(q.position.x, q.orientation.z, q.orientation.w) for q in back.poses] == \
+        [(q.position.x, q.orientation.z, q.orientation.w) for q in slow.poses]
+
+
+def test_particle_cloud_copies_its_particles_and_takes_a_unicode_frame():
+    particles = _particles(5, 2)
+    fast = ParticleCloud(particles, 'kart\u00e9', rospy.Time(3, 4))
+    particles[:] = 0.0
+    slow = PoseArray()
+    slow.header.frame_id, slow.header.stamp = 'kart\u00e9', rospy.Time(3, 4)
+    slow.poses = [array_to_pose(p) for p in _particles(5, 2)]
+    assert _wire(fast, 0) == _wire(slow, 0)
+    assert len(poses_wire_bytes(np.zeros((3, 3)))) == 3 * 7 * 8
+
+
+def _scan(ranges, intensities=()):
+    msg = LaserScan()
+    msg.header.stamp, msg.header.frame_id = rospy.Time(12, 345), 'laser'
+    msg.angle_min, msg.angle_max, msg.angle_increment = -2.356194, 2.356194, 4.712389 / 1080
+    msg.time_increment, msg.scan_time, msg.range_min, msg.range_max = 0.0, 0.025, 0.02, 30.0
+    msg.ranges, msg.intensities = list(ranges), list(intensities)
+    return msg
+
+
+@pytest.mark.parametrize('n', [0, 1, 1081, 4000])
+def test_numpy_laser_scan_reads_the_same_arrays_as_genpy(n):
+    rng = seeded_rng(100 + n)
+    ranges = rng.uniform(0.0, 30.0, n).astype(np.float32)
+    if n >= 4:
+        ranges[[0, 1, 2, 3]] = [np.nan, np.inf, -np.inf, 0.0]
+    intensities = rng.uniform(0.0, 1e4, n if n % 2 else 0).astype(np.float32)
+    data = _wire(_scan(ranges.tolist(), intensities.tolist()))[4:]
+    slow, fast = LaserScan(), NumpyLaserScan()
+    slow.deserialize(data)
+    fast.deserialize(data)
+    assert isinstance(fast.ranges, np.ndarray) and fast.ranges.dtype == np.float32
+    np.testing.assert_array_equal(fast.ranges.astype(np.float64), np.asarray(slow.ranges, dtype=np.float64))
+    np.testing.assert_array_equal(fast.intensities, np.asarray(slow.intensities, dtype=np.float32))
+    for field in ('angle_min', 'angle_max', 'angle_increment', 'time_increment', 'scan_time', 'range_min',
+                  'range_max'):
+        assert getattr(fast, field) == getattr(slow, field)
+    assert (fast.header.stamp, fast.header.frame_id) == (slow.header.stamp, slow.header.frame_id)
+    if n >= 4:
+        assert np.isnan(fast.ranges[0]) and fast.ranges[1] == np.inf and fast.ranges[2] == -np.inf
+    assert NumpyLaserScan._md5sum == LaserScan._md5sum and NumpyLaserScan._type == LaserScan._type
