@@ -1,4 +1,6 @@
 """Planar rigid-body geometry (SE(2)) on poses (x [m], y [m], theta [rad]), vectorized over leading axes."""
+import math
+
 import numpy as np
 
 
@@ -17,6 +19,11 @@ def compose(a, b):
     """a (+) b: pose b, given in the frame of pose a, expressed in a's parent frame. Shapes (..., 3)."""
     a = np.asarray(a, dtype=float)
     b = np.asarray(b, dtype=float)
+    if a.shape == (3,) and b.shape == (3,):      # one pose: the same formulas on Python floats (faster)
+        ax, ay, at = a.tolist()
+        bx, by, bt = b.tolist()
+        c, s = math.cos(at), math.sin(at)
+        return np.array([ax + c * bx - s * by, ay + s * bx + c * by, (at + bt + math.pi) % (2.0 * math.pi) - math.pi])
     c, s = np.cos(a[..., 2]), np.sin(a[..., 2])
     return np.stack([a[..., 0] + c * b[..., 0] - s * b[..., 1],
                      a[..., 1] + s * b[..., 0] + c * b[..., 1],
@@ -26,6 +33,10 @@ def compose(a, b):
 def inverse(a):
     """(-)a: the parent frame's pose seen from pose a. Shape (..., 3)."""
     a = np.asarray(a, dtype=float)
+    if a.shape == (3,):
+        ax, ay, at = a.tolist()
+        c, s = math.cos(at), math.sin(at)
+        return np.array([-c * ax - s * ay, s * ax - c * ay, (-at + math.pi) % (2.0 * math.pi) - math.pi])
     c, s = np.cos(a[..., 2]), np.sin(a[..., 2])
     return np.stack([-c * a[..., 0] - s * a[..., 1],
                      s * a[..., 0] - c * a[..., 1],

@@ -14,6 +14,7 @@ beam spacing would be mostly noise).
 from typing import NamedTuple, Optional
 
 import numpy as np
+from numpy.lib.stride_tricks import sliding_window_view
 from scipy.spatial import cKDTree
 
 
@@ -42,6 +43,22 @@ def scan_points(scan):
     return np.column_stack([r * np.cos(a), r * np.sin(a)]), idx
 
 
+class LazyTree:
+    """A k-d tree (scipy cKDTree) over points (M, 2), built at its first query: the projection search
+    rarely needs it."""
+    __slots__ = ('points', '_tree')
+
+    def __init__(self, points):
+        self.points = points
+        self._tree = None
+
+    def query(self, *args, **kwargs):
+        """cKDTree.query."""
+        if self._tree is None:
+            self._tree = cKDTree(self.points)
+        return self._tree.query(*args, **kwargs)
+
+
 FAR = 1e9  # [m] coordinate of the padding "points" of the beam-indexed table (never within reach)
 
 
@@ -49,10 +66,11 @@ class Reference(NamedTuple):
     """A keyframe prepared for matching.
 
     points (M, 2) [m] on their fitted lines, normals (M, 2) unit, weights (M,) in [0, 1] (line quality),
-    tree: a k-d tree over the points (None when M = 0).
+    tree: a k-d tree over the points (a LazyTree, built at its first query; None when M = 0).
     For the projection search (scans with evenly spaced beams): by_beam (2, B + 2 * pad) x, y of the point of
     each beam (FAR where the beam has none), beam_to_point (B + 2 * pad,) its row in `points` (-1: none),
-    angle0 [rad] the angle of table row `pad`, increment [rad] (None: not evenly spaced), pad rows.
+    angle0 [rad] the angle of table row `pad`, increment [rad] (None: not evenly spaced), pad rows;
+    windows (2, B, 2 * pad + 1): a sliding-window view of by_beam, row b = columns b .. b + 2 pad.
     """
     points: np.ndarray
     normals: np.ndarray
@@ -63,12 +81,14 @@ class Reference(NamedTuple):
     angle0: float = 0.0
     increment: Optional[float] = None
     pad: int = 0
+    windows: Optional[np.ndarray] = None
 
 
 def _window_stats(prefix, lo, hi):
-    """Count, mean (K, 2) and covariance terms of points lo..hi-1 (hi exclusive) from prefix sums."""
+    """Count, mean x, mean y and covariance terms xx, xy, yy of the points lo..hi-1 (hi exclusive; index
+    arrays of any one shape) from prefix sums (5, M + 1) of x, y, xx, xy, yy."""
     cnt = (hi - lo).astype(float)
-    sx, sy, sxx, sxy, syy = (prefix[k][hi] - prefix[k][lo] for k in range(5))
+    sx, sy, sxx, sxy, syy = (prefix[k][hi] - prefix[k][lo] for k in range(5))   # (row-wise: the fast gather)
     inv = 1.0 / np.maximum(cnt, 1.0)
     mx, my = sx * inv, sy * inv
     cxx = np.maximum(sxx * inv - mx * mx, 0.0)
@@ -95,7 +115,9 @@ def fit_lines(points, increment, fit_length=0.4, max_gap=0.25, sigma=0.01, min_p
     if m == 0:
         return points.copy(), np.zeros((0, 2)), np.zeros(0)
     x, y = points[:, 0], points[:, 1]
-    prefix = [np.concatenate([[0.0], np.cumsum(v)]) for v in (x, y, x * x, x * y, y * y)]
+    # prefix sums (5, M + 1) of x, y, xx, xy, yy: any window's moments in O(1)
+    prefix = np.zeros((5, m + 1))
+    np.cumsum(np.stack([x, y, x * x, x * y, y * y]), axis=1, out=prefix[:, 1:])
     gap = np.hypot(np.diff(x), np.diff(y)) > max_gap
     seg = np.concatenate([[0], np.cumsum(gap)])
     seg_start = np.flatnonzero(np.concatenate([[True], gap]))
@@ -103,34 +125,34 @@ def fit_lines(points, increment, fit_length=0.4, max_gap=0.25, sigma=0.01, min_p
     lo_bound, hi_bound = seg_start[seg], seg_end[seg]           # this point's segment [lo, hi)
     idx = np.arange(m)
     spacing = np.maximum(np.hypot(x, y) * abs(increment), 1e-4)  # [m] between beams at this range
-    best_cnt = np.zeros(m)
-    best_score = np.full(m, np.inf)
-    best = None
-    clean_limit = 2.0 * sigma ** 2
-    for length in (fit_length, 0.5 * fit_length, 0.25 * fit_length):
-        n = np.maximum(np.ceil(length / spacing).astype(np.intp), 2)
-        half = n // 2
-        for lo, hi in ((idx - half, idx + half + 1), (idx - n, idx + 1), (idx, idx + n + 1)):
-            lo = np.maximum(lo, lo_bound)
-            hi = np.minimum(hi, hi_bound)
-            cnt, mx, my, cxx, cxy, cyy = _window_stats(prefix, lo, hi)
-            half_sum = 0.5 * (cxx + cyy)
-            lam_small = np.maximum(half_sum - np.sqrt((0.5 * (cxx - cyy)) ** 2 + cxy ** 2), 0.0)
-            # the point itself must lie on the line (else the window is mostly another surface)
-            ta = 0.5 * np.arctan2(2.0 * cxy, cxx - cyy)
-            own = np.abs(-(x - mx) * np.sin(ta) + (y - my) * np.cos(ta))
-            enough = cnt >= min_points
-            clean = enough & (lam_small <= clean_limit) & (own <= 3.0 * sigma)
-            # clean windows rank by count (more points, better normal); others by spread, after all clean
-            score = np.where(clean, -cnt, np.where(enough, lam_small, np.inf))
-            take = score < best_score
-            if best is None:
-                best = [mx.copy(), my.copy(), cxx.copy(), cxy.copy(), cyy.copy(), lam_small.copy()]
-            for arr, new in zip(best, (mx, my, cxx, cxy, cyy, lam_small)):
-                arr[take] = new[take]
-            best_score = np.where(take, score, best_score)
-            best_cnt = np.where(take, cnt, best_cnt)
-    mx, my, cxx, cxy, cyy, lam_small = best
+    # the nine windows (rows, in order of preference on ties): lengths fit_length, /2, /4, each centred,
+    # ending at the point, starting at it
+    n = np.maximum(np.ceil(np.array([[fit_length], [0.5 * fit_length], [0.25 * fit_length]]) / spacing)
+                   .astype(np.intp), 2)                         # (3, M) beams per length
+    half = n // 2
+    lo = np.stack([idx - half, idx - n, np.broadcast_to(idx, n.shape)], axis=1).reshape(9, m)
+    hi = np.stack([idx + half + 1, np.broadcast_to(idx + 1, n.shape), idx + n + 1], axis=1).reshape(9, m)
+    lo = np.maximum(lo, lo_bound)
+    hi = np.minimum(hi, hi_bound)
+    cnt, mx, my, cxx, cxy, cyy = _window_stats(prefix, lo, hi)
+    dxy = 0.5 * (cxx - cyy)
+    root = np.sqrt(dxy * dxy + cxy * cxy)
+    lam_small = np.maximum(0.5 * (cxx + cyy) - root, 0.0)
+    # the point itself must lie on the line (else the window is mostly another surface): its distance from
+    # the principal axis at angle ta = atan2(2 cxy, cxx - cyy) / 2, cos and sin of ta by the half-angle formulas
+    with np.errstate(invalid='ignore', divide='ignore'):
+        cos2 = np.where(root > 0.0, dxy / root, 1.0)
+    cos_t = np.sqrt(np.maximum(0.5 * (1.0 + cos2), 0.0))
+    sin_t = np.copysign(np.sqrt(np.maximum(0.5 * (1.0 - cos2), 0.0)), cxy)
+    own = np.abs((y - my) * cos_t - (x - mx) * sin_t)
+    enough = cnt >= min_points
+    clean = enough & (lam_small <= 2.0 * sigma ** 2) & (own <= 3.0 * sigma)
+    # clean windows rank by count (more points, better normal); others by spread, after all clean
+    score = np.where(clean, -cnt, np.where(enough, lam_small, np.inf))
+    pick = np.argmin(score, axis=0)                             # the first of equal scores, as in order
+    cols = (pick, idx)
+    best_score = score[cols]
+    mx, my, cxx, cxy, cyy, lam_small = mx[cols], my[cols], cxx[cols], cxy[cols], cyy[cols], lam_small[cols]
     tangent_angle = 0.5 * np.arctan2(2.0 * cxy, cxx - cyy)
     normals = np.column_stack([-np.sin(tangent_angle), np.cos(tangent_angle)])
     excess = np.maximum(lam_small - sigma ** 2, 0.0)
@@ -152,7 +174,7 @@ def build_reference(points, beams, angles, fit_length=0.4, max_gap=0.25, sigma=0
     projected, normals, weights = fit_lines(points, increment, fit_length, max_gap, sigma)
     keep = weights > 0.05
     projected, normals, weights = projected[keep], normals[keep], weights[keep]
-    tree = cKDTree(projected) if len(projected) else None
+    tree = LazyTree(projected) if len(projected) else None
     if len(angles) < 2 or window < 1:
         return Reference(projected, normals, weights, tree)
     steps = np.diff(angles)
@@ -169,7 +191,8 @@ def build_reference(points, beams, angles, fit_length=0.4, max_gap=0.25, sigma=0
         # a full circle: the search window wraps across the seam
         table[:, :pad], table[:, n + pad:] = table[:, n:n + pad], table[:, pad:2 * pad]
         row[:pad], row[n + pad:] = row[n:n + pad], row[pad:2 * pad]
-    return Reference(projected, normals, weights, tree, table, row, float(angles[0]), inc, pad)
+    windows = sliding_window_view(table, 2 * pad + 1, axis=1)
+    return Reference(projected, normals, weights, tree, table, row, float(angles[0]), inc, pad, windows)
 
 
 def find_correspondences(reference, points, max_dist, projection=True):
@@ -193,14 +216,22 @@ def find_correspondences(reference, points, max_dist, projection=True):
         along = np.where(along >= cut, along - 2.0 * np.pi, along)
         centre = np.rint(along / abs(inc)).astype(np.intp) + pad
         np.clip(centre, pad, reference.by_beam.shape[1] - pad - 1, out=centre)
-        cols = centre[:, None] + np.arange(-pad, pad + 1)[None, :]       # (N, 2 pad + 1)
-        dx = reference.by_beam[0][cols] - points[:, 0:1]
-        dy = reference.by_beam[1][cols] - points[:, 1:2]
-        d2 = dx * dx + dy * dy
+        # each point's window of table columns centre - pad .. centre + pad, gathered as rows of a sliding
+        # window view (a row copy per point, cheaper than an element-wise gather); squared distances in place
+        windows = reference.windows
+        if windows is None:
+            windows = sliding_window_view(reference.by_beam, 2 * pad + 1, axis=1)
+        start = centre - pad
+        d2 = windows[0][start]                                           # (N, 2 pad + 1)
+        d2 -= points[:, 0:1]
+        d2 *= d2
+        dy = windows[1][start]
+        dy -= points[:, 1:2]
+        dy *= dy
+        d2 += dy
         best = np.argmin(d2, axis=1)
-        rows = np.arange(len(points))
-        found = np.flatnonzero(d2[rows, best] <= max_dist * max_dist)
-        return found, reference.beam_to_point[cols[found, best[found]]]
+        found = np.flatnonzero(d2[np.arange(len(points)), best] <= max_dist * max_dist)
+        return found, reference.beam_to_point[start[found] + best[found]]
     dist, j = reference.tree.query(points, k=1, distance_upper_bound=max_dist, workers=1)
     found = np.flatnonzero(np.isfinite(dist))
     return found, j[found]

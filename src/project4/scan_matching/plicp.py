@@ -23,6 +23,7 @@ Singh, ICRA 2016). The step is the Gauss-Newton step of J^T W J restricted to th
 Covariance: s_r^2 (J^T W J)^-1 on the constrained directions, s_r^2 the weighted residual variance; the
 degenerate directions get the guess's variance (scaled units): the match says nothing there.
 """
+import math
 from typing import NamedTuple
 
 import numpy as np
@@ -90,57 +91,67 @@ def match(reference, points, guess, config, guess_std=None):
     converged = False
     stats = None
     it = 0
+    if point_to_line:   # one gather per iteration: (point x, y, normal x, y, line quality) of the reference
+        packed = np.column_stack([reference.points, reference.normals, reference.weights])
+    min_eig = max(config.degeneracy_min_eigenvalue, 1e-9)
     for it in range(1, config.max_iterations + 1):
-        c, s = np.cos(x[2]), np.sin(x[2])
+        c, s = math.cos(x[2]), math.sin(x[2])
         rotated = points @ np.array([[c, s], [-s, c]])      # R(theta) p
         moved = rotated + x[:2]
         qi, rj = find_correspondences(reference, moved, config.max_correspondence_dist, bool(config.use_corr_tricks))
         if len(qi) < config.min_correspondences:
             return _failed(x, f'too few correspondences ({len(qi)})', it, len(qi))
-        p = moved[qi]
         rp = rotated[qi]
-        q = reference.points[rj]
-        quality = reference.weights[rj]
         if point_to_line:
-            n = reference.normals[rj]
+            ref = packed[rj]
+            nx, ny, quality = ref[:, 2], ref[:, 3], ref[:, 4]
+            # n . (p - q) with p = R p_i + t
+            r = nx * (rp[:, 0] + (x[0] - ref[:, 0])) + ny * (rp[:, 1] + (x[1] - ref[:, 1]))
         else:  # point-to-point: the two axis residuals of each pair
+            p, q = moved[qi], reference.points[rj]
             k = len(qi)
             n = np.tile(np.eye(2), (k, 1))
             p, rp, q = np.repeat(p, 2, axis=0), np.repeat(rp, 2, axis=0), np.repeat(q, 2, axis=0)
-            quality = np.repeat(quality, 2)
-        r = np.einsum('ij,ij->i', n, p - q)
+            quality = np.repeat(reference.weights[rj], 2)
+            nx, ny = n[:, 0], n[:, 1]
+            r = np.einsum('ij,ij->i', n, p - q)
         a = np.abs(r)
         kth = min(int(config.outliers_adaptive_order * len(a)), len(a) - 1)
         scale = max(np.partition(a, kth)[kth] / z_order, 0.5 * config.sigma)
         w = quality / (1.0 + (r / (config.outliers_adaptive_mult * scale)) ** 2)
         # d r / d (tx, ty, theta): (nx, ny, n . perp(R p)), perp(v) = (-vy, vx)
-        jac = np.column_stack([n[:, 0], n[:, 1], n[:, 1] * rp[:, 0] - n[:, 0] * rp[:, 1]]) * d
-        jw = jac * w[:, None]
-        hess = jac.T @ jw
-        grad = jw.T @ r
+        jac = np.column_stack([nx, ny, (ny * rp[:, 0] - nx * rp[:, 1]) * d[2]])
+        hess = (jac.T * w) @ jac
+        grad = (jac.T * w) @ r
         # degeneracy from the geometry alone (line quality, not residual weights: a wrong guess must not
         # hide the few correspondences that can correct it)
-        eigval, eigvec = np.linalg.eigh(jac.T @ (jac * quality[:, None]))
-        good = eigval >= max(config.degeneracy_min_eigenvalue, 1e-9)
+        eigval, eigvec = np.linalg.eigh((jac.T * quality) @ jac)
+        good = eigval >= min_eig
         basis = eigvec[:, good]                              # the step lives in the constrained subspace
-        reduced = basis.T @ hess @ basis
-        if basis.shape[1] == 0 or np.linalg.cond(reduced) > 1e12:
+        if basis.shape[1] == 0:
             return _failed(guess, 'no constrained direction', it, len(qi))
-        step = -(basis @ np.linalg.solve(reduced, basis.T @ grad)) * d
-        stats = (w, r, eigval, eigvec, good, basis, reduced)
+        reduced = basis.T @ hess @ basis
+        # reduced is symmetric positive semi-definite: its 2-norm condition number is the eigenvalue ratio
+        red_val, red_vec = np.linalg.eigh(reduced)
+        if not red_val[0] > red_val[-1] * 1e-12:
+            return _failed(guess, 'no constrained direction', it, len(qi))
+        step = -(basis @ (red_vec @ ((red_vec.T @ (basis.T @ grad)) / red_val))) * d
+        stats = (w, r, eigval, eigvec, good, basis, red_val, red_vec)
         if not np.all(np.isfinite(step)):
             return _failed(guess, 'diverged', it, len(qi))
         x = x + step
         x[2] = wrap_angle(x[2])
-        if np.hypot(step[0], step[1]) < config.epsilon_xy and abs(step[2]) < config.epsilon_theta:
+        if math.hypot(step[0], step[1]) < config.epsilon_xy and abs(step[2]) < config.epsilon_theta:
             converged = True
             break
-    w, r, eigval, eigvec, good, basis, reduced = stats
+    w, r, eigval, eigvec, good, basis, red_val, red_vec = stats
     wsum = w.sum()
-    res_var = float(np.sum(w * r * r) / max(wsum - 3.0, 1.0))
-    residual = float(np.sqrt(np.sum(w * r * r) / max(wsum, 1e-12)))
+    wrr = float(w @ (r * r))
+    res_var = wrr / max(wsum - 3.0, 1.0)
+    residual = math.sqrt(wrr / max(wsum, 1e-12))
     ncorr = int(np.count_nonzero(w > 0.5))
-    cov = res_var * (basis @ np.linalg.inv(reduced) @ basis.T)
+    inv_reduced = (red_vec / red_val) @ red_vec.T
+    cov = res_var * (basis @ inv_reduced @ basis.T)
     loose = eigvec[:, ~good]
     loose_std = config.max_linear_correction if guess_std is None else float(guess_std)
     cov = cov + loose_std ** 2 * (loose @ loose.T)
