@@ -415,13 +415,20 @@ def play_into(name, bag, meta, profile_dir=None):
         result['dropped'] = n_in - n     # a scan without an update counts as dropped
         result.update(pose_errors(outputs['/amcl_pose'], truth))
         result['missed_stamps'] = missed(bag, spec['input'], [s for s, _ in outputs['/amcl_pose']])
+    elif name == 'slam':
+        paths = outputs['/slam/trajectory']
+        result['updates'] = len(paths[-1][1].poses) if paths else 0     # the trajectory has a pose per update
+        result['cpu_ms_per_update'] = round(1e3 * cpu / max(result['updates'], 1), 3)
     elif name in ('laser_scan_matcher', 'odometry'):
         n = len(outputs['/odom'])
         result['updates'] = n
         if name == 'laser_scan_matcher':
             result["dropped"] = n_in - n
         result.update(drift(outputs['/odom'], truth))
-    shutil.rmtree(logs, ignore_errors=True)
+    if os.environ.get('P4_BENCH_KEEP_LOGS'):
+        result['logs'] = logs
+    else:
+        shutil.rmtree(logs, ignore_errors=True)
     return result
 
 

@@ -11,24 +11,28 @@ Publishes
   odom (nav_msgs/Odometry: frame ~fixed_frame, child ~base_frame, body twist, covariances; ~publish_odom);
   ~diagnostics (std_msgs/String, 1 Hz: the counters of scans, matches, fallbacks, degenerate matches,
   keyframes, resets, scans predicted with the IMU / wheel odometry; a fallback is also logged, throttled).
-Needs tf ~base_frame -> the scan's frame (static; looked up once, scans wait for it with a throttled warning).
+Needs tf ~base_frame -> the scan's frame (static; looked up once, scans wait for it with a throttled warning;
+the node listens to tf only until it has the mount of every scan frame seen).
 Parameters: project4.scan_matching.config.LaserScanMatcherConfig (laser_scan_matcher's names).
 """
 import threading
 import time
+import warnings
 
 import numpy as np
 import rospy
 import tf2_ros
 from geometry_msgs.msg import Pose2D, PoseStamped, PoseWithCovariance, PoseWithCovarianceStamped
 from nav_msgs.msg import Odometry
-from sensor_msgs.msg import Imu, LaserScan
+from sensor_msgs.msg import Imu
 from std_msgs.msg import String
+from tf2_msgs.msg import TFMessage
 
 from project4.ros.conversions import array_to_pose, array_to_transform, covariance_3x3_to_6x6, pose_to_array, \
     scan_to_data, upright_scan
+from project4.ros.fast_messages import NumpyLaserScan
 from project4.ros.params import load_config_or_exit
-from project4.ros.tf_lookup import lookup_mount
+from project4.ros.tf_lookup import TfListener, lookup_mount
 from project4.scan_matching.config import ACCEPTED_WITHOUT_EFFECT, LaserScanMatcherConfig
 from project4.scan_matching.keyframe_odometry import FALLBACK, REINITIALISED, RESET, SKIPPED, KeyframeOdometry
 from project4.scan_matching.prediction_inputs import PoseBuffer, YawRateBuffer
@@ -57,22 +61,26 @@ class ScanMatcherNode:
         self.wheel = PoseBuffer()
         self.lock = threading.Lock()             # the buffers are filled and read from different callbacks
         self.tf_buffer = tf2_ros.Buffer()
-        self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
-        self.tf_broadcaster = tf2_ros.TransformBroadcaster() if config.publish_tf else None
-        self.pose_pub = rospy.Publisher('pose2D', Pose2D, queue_size=5) if config.publish_pose else None
-        self.pose_stamped_pub = (rospy.Publisher('pose_stamped', PoseStamped, queue_size=5)
-                                 if config.publish_pose_stamped else None)
-        self.pose_cov_pub = (rospy.Publisher('pose_with_covariance', PoseWithCovariance, queue_size=5)
-                             if config.publish_pose_with_covariance else None)
-        self.pose_cov_stamped_pub = (rospy.Publisher('pose_with_covariance_stamped', PoseWithCovarianceStamped,
-                                                     queue_size=5)
-                                     if config.publish_pose_with_covariance_stamped else None)
-        self.odom_pub = rospy.Publisher('odom', Odometry, queue_size=5) if config.publish_odom else None
+        self.tf_listener = TfListener(self.tf_buffer)   # until the laser mounts are known (laser_offset)
+        # synchronous publishing (queue_size None): publish() writes to each subscriber's socket itself instead
+        # of waking a writer thread per message and subscriber
+        with warnings.catch_warnings():
+            warnings.simplefilter('ignore')
+            pub = lambda name, kind: rospy.Publisher(name, kind, queue_size=None)   # noqa: E731
+            self.tf_pub = pub('/tf', TFMessage) if config.publish_tf else None   # tf2_ros.TransformBroadcaster's
+            self.pose_pub = pub('pose2D', Pose2D) if config.publish_pose else None
+            self.pose_stamped_pub = pub('pose_stamped', PoseStamped) if config.publish_pose_stamped else None
+            self.pose_cov_pub = (pub('pose_with_covariance', PoseWithCovariance)
+                                 if config.publish_pose_with_covariance else None)
+            self.pose_cov_stamped_pub = (pub('pose_with_covariance_stamped', PoseWithCovarianceStamped)
+                                         if config.publish_pose_with_covariance_stamped else None)
+            self.odom_pub = pub('odom', Odometry) if config.publish_odom else None
         self.diag_pub = rospy.Publisher('~diagnostics', String, queue_size=1, latch=True)
         self.imu_sub = rospy.Subscriber('imu/data', Imu, self.on_imu, queue_size=200) if config.use_imu else None
         self.odom_sub = (rospy.Subscriber(config.odom_topic, Odometry, self.on_wheel_odom, queue_size=100)
                          if config.use_odom else None)
-        self.scan_sub = rospy.Subscriber('scan', LaserScan, self.on_scan, queue_size=5, buff_size=2 ** 22)
+        # ranges as a float32 array (np.frombuffer), not a tuple of Python floats
+        self.scan_sub = rospy.Subscriber('scan', NumpyLaserScan, self.on_scan, queue_size=5, buff_size=2 ** 22)
         self.diag_timer = rospy.Timer(rospy.Duration(1.0), self.publish_diagnostics)
 
     def warn(self, text, key=None):
@@ -101,11 +109,17 @@ class ScanMatcherNode:
         unavailable."""
         if frame_id in self.laser_offsets:
             return self.laser_offsets[frame_id]
+        if self.tf_listener is None:    # a new scan frame: listen again
+            self.tf_listener = TfListener(self.tf_buffer)
         offset, flipped, error = lookup_mount(self.tf_buffer, self.config.base_frame, frame_id, 0.05)
         if offset is None:
             self.warn(f'no tf {self.config.base_frame} -> {frame_id!r} yet ({error}): scan skipped', 'tf')
             return None
         self.laser_offsets[frame_id] = (offset, flipped)
+        # the mount is static: every /tf message from now on (this node's own odom tf among them) would be
+        # received and decoded for nothing
+        self.tf_listener.unregister()
+        self.tf_listener = None
         rospy.loginfo('laser_scan_matcher: laser %r at (%.3f, %.3f, %.3f) in %s%s', frame_id, *offset,
                       self.config.base_frame, ', upside down: beams taken in reverse' if flipped else '')
         return offset, flipped
@@ -158,8 +172,8 @@ class ScanMatcherNode:
     def publish(self, stamp, update):
         cfg = self.config
         pose = update.pose
-        if self.tf_broadcaster is not None:
-            self.tf_broadcaster.sendTransform(array_to_transform(pose, cfg.fixed_frame, cfg.base_frame, stamp))
+        if self.tf_pub is not None:
+            self.tf_pub.publish(TFMessage([array_to_transform(pose, cfg.fixed_frame, cfg.base_frame, stamp)]))
         if self.pose_pub is not None:
             self.pose_pub.publish(Pose2D(float(pose[0]), float(pose[1]), float(pose[2])))
         if self.pose_stamped_pub is not None:

@@ -26,7 +26,6 @@ import tf2_ros
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import MapMetaData, OccupancyGrid, Path
 from nav_msgs.srv import GetMap, GetMapResponse
-from sensor_msgs.msg import LaserScan
 
 from project4.geometry import compose
 from project4.maps import save_map
@@ -34,8 +33,9 @@ from project4.mapping.slam import ParticleSlam, SlamInputError, SlamOdomJump, Sl
 from project4.mapping.slam_config import SLAM_PARAM_ALIASES, SlamConfig
 from project4.ros.conversions import array_to_pose, array_to_transform, map_metadata, occupancy_map_to_msg, \
     scan_to_data, upright_scan
+from project4.ros.fast_messages import NumpyLaserScan
 from project4.ros.params import load_config_or_exit
-from project4.ros.tf_lookup import lookup_mount, lookup_pose
+from project4.ros.tf_lookup import TfListener, lookup_mount
 
 WARN_PERIOD = 5.0   # [s] between repeats of one warning
 TF_TIMEOUT = 1.0    # [s] to wait for odom -> base at a scan's time (the odometry may lag under load)
@@ -59,18 +59,20 @@ class SlamNode:
         self.map_to_odom = np.zeros(3)
         self.last_tf_stamp = None
         self.tf_buffer = tf2_ros.Buffer(cache_time=rospy.Duration(30.0))
-        self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
+        self.tf_listener = TfListener(self.tf_buffer)
         self.tf_broadcaster = tf2_ros.TransformBroadcaster()
         self.map_pub = rospy.Publisher('map', OccupancyGrid, queue_size=1, latch=True)
         self.meta_pub = rospy.Publisher('map_metadata', MapMetaData, queue_size=1, latch=True)
         self.path_pub = rospy.Publisher('~trajectory', Path, queue_size=1, latch=True)
         self.service = rospy.Service('dynamic_map', GetMap, self.on_get_map)
-        self.scan_sub = rospy.Subscriber('scan', LaserScan, self.on_scan, queue_size=1, buff_size=2 ** 22)
+        # ranges as a float32 array (np.frombuffer), not a tuple of Python floats; a few scans of queue (as
+        # slam_gmapping's tf message filter, 5) so that a slow update delays the next scans instead of dropping them
+        self.scan_sub = rospy.Subscriber('scan', NumpyLaserScan, self.on_scan, queue_size=5, buff_size=2 ** 22)
         self.tf_timer = (rospy.Timer(rospy.Duration(config.transform_publish_period), self.publish_tf)
                          if config.transform_publish_period > 0 else None)
 
     def lookup(self, target, source, stamp):
-        pose, error = lookup_pose(self.tf_buffer, target, source, stamp, TF_TIMEOUT)
+        pose, error = self.tf_listener.wait_pose(target, source, stamp, TF_TIMEOUT)
         if pose is None:
             rospy.logwarn_throttle(WARN_PERIOD, f'slam: no tf {target} -> {source}: {error}')
         return pose

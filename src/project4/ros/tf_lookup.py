@@ -48,6 +48,12 @@ class TfListener:
         self.subs = [rospy.Subscriber('/tf', TFMessage, self._on_tf, callback_args=False),
                      rospy.Subscriber('/tf_static', TFMessage, self._on_tf, callback_args=True)]
 
+    def unregister(self):
+        """Stop listening (the buffer keeps what it has)."""
+        for sub in self.subs:
+            sub.unregister()
+        self.subs = []
+
     def _on_tf(self, msg, static):
         with self.reset_lock:      # as tf2_ros.TransformListener.check_for_reset
             now = rospy.Time.now()
