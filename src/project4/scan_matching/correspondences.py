@@ -208,14 +208,21 @@ def find_correspondences(reference, points, max_dist, projection=True):
     if projection and reference.increment is not None:
         pad, inc = reference.pad, reference.increment
         n = reference.by_beam.shape[1] - 2 * pad
-        bearing = np.arctan2(points[:, 1], points[:, 0])
         # angle from the first beam along the scan's direction, in [0, 2 pi), then cut at the middle of the
         # unscanned sector so that a bearing there goes to the nearer end (any angle_min, either direction)
-        along = np.mod((bearing - reference.angle0) * np.sign(inc), 2.0 * np.pi)
+        along = np.arctan2(points[:, 1], points[:, 0])
+        along -= reference.angle0
+        if inc < 0:
+            np.negative(along, out=along)
+        np.mod(along, 2.0 * np.pi, out=along)
         cut = 0.5 * ((n - 1) * abs(inc) + 2.0 * np.pi)
-        along = np.where(along >= cut, along - 2.0 * np.pi, along)
-        centre = np.rint(along / abs(inc)).astype(np.intp) + pad
-        np.clip(centre, pad, reference.by_beam.shape[1] - pad - 1, out=centre)
+        along[along >= cut] -= 2.0 * np.pi
+        np.divide(along, abs(inc), out=along)
+        np.rint(along, out=along)
+        centre = along.astype(np.intp)
+        centre += pad
+        np.maximum(centre, pad, out=centre)
+        np.minimum(centre, reference.by_beam.shape[1] - pad - 1, out=centre)
         # each point's window of table columns centre - pad .. centre + pad, gathered as rows of a sliding
         # window view (a row copy per point, cheaper than an element-wise gather); squared distances in place
         windows = reference.windows
