@@ -19,6 +19,10 @@
 Writes out/bench/bench_nodes.json and prints a table. Usage:
   tools/in_workspace python benchmarks/bench_nodes.py [--nodes amcl,laser_scan_matcher,slam,odometry]
                                                       [--speed 2.0] [--record] [--out out/bench/bench_nodes.json]
+                                                      [--profile DIR]
+Diagnostics: --profile DIR samples each node with py-spy (when on PATH); environment P4_BENCH_THREADS=FILE
+prints the node's CPU per thread, P4_BENCH_CPROFILE=FILE writes a cProfile of every thread of the node (wall
+times, so only call counts and single-threaded parts mean much), P4_BENCH_KEEP_LOGS=1 keeps the runs' logs.
 """
 import argparse
 import datetime
@@ -365,7 +369,8 @@ def play_into(name, bag, meta, profile_dir=None):
         time.sleep(1.0)
         load = os.getloadavg()
         cpu0, wall0 = cpu_seconds(node.pid), time.time()
-        play = m.start('play', ['rosbag', 'play', '--clock', '-q', '-d', str(PLAY_DELAY), bag, '--topics'] + spec['play'])
+        play = m.start('play', ['rosbag', 'play', '--clock', '-q', '-d', str(PLAY_DELAY), bag, '--topics']
+                       + spec['play'])
         spy = None
         if profile_dir:
             os.makedirs(profile_dir, exist_ok=True)
@@ -494,7 +499,8 @@ def drift(odoms, truth):
     aligned = np.array([compose(offset, p) for p in est])
     e = np.hypot(*(aligned[:, :2] - ref[:, :2]).T)
     dist = float(np.sum(np.hypot(*np.diff(ref[:, :2], axis=0).T)))
-    return {'distance_m': round(dist, 2), 'end_error_m': round(float(e[-1]), 4), 'max_error_m': round(float(e.max()), 4),
+    return {'distance_m': round(dist, 2), 'end_error_m': round(float(e[-1]), 4),
+            'max_error_m': round(float(e.max()), 4),
             'drift_pct': round(100.0 * float(e[-1]) / max(dist, 1e-9), 3),
             'heading_drift_deg': round(float(np.degrees(abs(wrap_angle(aligned[-1, 2] - ref[-1, 2])))), 3)}
 
@@ -528,6 +534,7 @@ def figures(results, meta):
             value = results[node][key]
             met = value == target if key == 'dropped' else value <= target
             rows.append({'figure': f'{node} {key}', 'value': value, 'target': target, 'met': bool(met),
+                         'load_average': results[node]['load_average_before'][0],
                          'anchor': 'docs/BENCHMARKS.md#node-cost-issue-24'})
     rows.append({'figure': 'simulator cpu_s_per_sim_s', 'value': meta['simulator_cpu_per_sim_s'], 'target': None,
                  'met': None, 'anchor': 'docs/BENCHMARKS.md#node-cost-issue-24'})
