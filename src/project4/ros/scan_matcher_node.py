@@ -9,7 +9,7 @@ Publishes
   tf ~fixed_frame -> ~base_frame (~publish_tf); pose2D (geometry_msgs/Pose2D, ~publish_pose);
   pose_stamped, pose_with_covariance, pose_with_covariance_stamped (~publish_pose_stamped, ...);
   odom (nav_msgs/Odometry: frame ~fixed_frame, child ~base_frame, body twist, covariances; ~publish_odom);
-  ~diagnostics (std_msgs/String, 1 Hz: the counters of scans, matches, fallbacks, degenerate matches,
+  ~diagnostics (std_msgs/String, every second of wall time: the counters of scans, matches, fallbacks, degenerate matches,
   keyframes, resets, scans predicted with the IMU / wheel odometry; a fallback is also logged, throttled).
 Needs tf ~base_frame -> the scan's frame (static; looked up once, scans wait for it with a throttled warning;
 the node listens to tf only until it has the mount of every scan frame seen).
@@ -39,6 +39,7 @@ from project4.scan_matching.prediction_inputs import PoseBuffer, YawRateBuffer
 
 WARN_PERIOD = 5.0  # [s] between repeats of one warning
 NOT_ESTIMATED = 1e6  # variance published for z, roll, pitch (and the cap of the twist variances)
+DIAGNOSTICS_PERIOD = 1.0  # [s wall] between ~diagnostics messages
 
 
 def pose_covariance_36(cov3, cfg):
@@ -81,7 +82,9 @@ class ScanMatcherNode:
                          if config.use_odom else None)
         # ranges as a float32 array (np.frombuffer), not a tuple of Python floats
         self.scan_sub = rospy.Subscriber('scan', NumpyLaserScan, self.on_scan, queue_size=5, buff_size=2 ** 22)
-        self.diag_timer = rospy.Timer(rospy.Duration(1.0), self.publish_diagnostics)
+        # on a wall-clock thread: a rospy.Timer's thread wakes with every /clock message under simulated time
+        self.diag_thread = threading.Thread(target=self.diagnostics_loop, name='lsm_diagnostics', daemon=True)
+        self.diag_thread.start()
 
     def warn(self, text, key=None):
         """Log a warning at most once per WARN_PERIOD [s] (wall clock) per key (default: the text)."""
@@ -201,6 +204,15 @@ class ScanMatcherNode:
             odom.twist.covariance = covariance_3x3_to_6x6(np.minimum(update.twist_covariance, NOT_ESTIMATED),
                                                           unobserved=NOT_ESTIMATED)
             self.odom_pub.publish(odom)
+
+    def diagnostics_loop(self):
+        """publish_diagnostics every DIAGNOSTICS_PERIOD [s] of wall time until shutdown."""
+        while not rospy.is_shutdown():
+            try:
+                self.publish_diagnostics()
+            except rospy.ROSException:      # shutting down mid-publish
+                pass
+            time.sleep(DIAGNOSTICS_PERIOD)
 
     def publish_diagnostics(self, _event=None):
         s = self.odometry.stats if self.odometry is not None else None
