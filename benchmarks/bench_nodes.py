@@ -139,6 +139,7 @@ import rospy
 from ackermann_msgs.msg import AckermannDriveStamped
 from nav_msgs.msg import Odometry
 from project4.control.pure_pursuit import PurePursuit, PurePursuitConfig
+from project4.evaluation.results import command_line, metric, write_result
 from project4.maps.course_track import centerline
 from project4.ros.conversions import pose_to_array
 speed, lap = float(sys.argv[1]), float(sys.argv[2])
@@ -569,6 +570,7 @@ def main(argv=None):
     p.add_argument('--profile', default=None, metavar='DIR',
                    help='sample each node with py-spy (must be on PATH) into DIR/<node>.txt')
     p.add_argument('--out', default=os.path.join(ROOT, 'out', 'bench', 'bench_nodes.json'))
+    p.add_argument('--result', default=None, help='result JSON (default benchmarks/results/bench_nodes.json)')
     args = p.parse_args(argv)
     names = [n for n in args.nodes.split(',') if n]
     unknown = set(names) - set(NODES)
@@ -592,7 +594,30 @@ def main(argv=None):
         json.dump(report, f, indent=1)
     os.replace(tmp, args.out)
     print(f'wrote {args.out}')
+    print('result', write_result('bench_nodes', result_rows(results, meta), command_line(), args.result))
     return 0
+
+
+UNITS = {'cpu_ms_per_update': 'ms', 'cpu_ms_per_input': 'ms', 'dropped': 'scans', 'rmse_m': 'm'}
+ANCHORS = {('amcl', 'cpu_ms_per_update'): ('ROS amcl', 3.7), ('amcl', 'rmse_m'): ('ROS amcl', 0.055),
+           ('laser_scan_matcher', 'cpu_ms_per_input'): ('CSM laser_scan_matcher', 4.0)}
+
+
+def result_rows(results, meta):
+    """Metric rows (project4.evaluation.results): each node's targets, and the simulator's CPU."""
+    rows = []
+    for (node, key), target in TARGETS.items():
+        if node in results and key in results[node]:
+            rows.append(metric('Nodes', f'{node}: {key}', results[node][key], UNITS[key],
+                               target=('== ' if key == 'dropped' else '<= ') + f'{target:g}',
+                               anchor=ANCHORS.get((node, key)),
+                               note=f"load {results[node]['load_average_before'][0]:.1f}, rate 1"))
+    for node in ('slam', 'odometry'):
+        if node in results:
+            rows.append(metric('Nodes', f'{node}: cpu_ms_per_input', results[node]['cpu_ms_per_input'], 'ms',
+                               note=f"load {results[node]['load_average_before'][0]:.1f}, rate 1"))
+    rows.append(metric('Nodes', 'simulator: CPU per simulated second', 1e3 * meta['simulator_cpu_per_sim_s'], 'ms'))
+    return rows
 
 
 if __name__ == '__main__':

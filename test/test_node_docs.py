@@ -83,6 +83,8 @@ def _source_calls(module, config):
     found = {kind: set() for kind in ROSPY_KINDS.values()}
     constructed = set()
     for node in ast.walk(tree):
+        if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.func.id == 'TfListener':
+            constructed.add('TransformListener')          # project4.ros.tf_lookup's listener
         if not isinstance(node, ast.Call) or not isinstance(node.func, ast.Attribute):
             continue
         owner, attr = ast.unparse(node.func.value), node.func.attr
@@ -90,6 +92,11 @@ def _source_calls(module, config):
             name, param = _resolve(module, config, node.args[0])
             msg_type = node.args[1]
             short = msg_type.attr if isinstance(msg_type, ast.Attribute) else msg_type.id
+            # a wire-compatible class (project4.ros.fast_messages) counts as the type it serializes
+            short = getattr(getattr(module, short, None), '_type', short).split('/')[-1]
+            if attr == 'Publisher' and name == '/tf':
+                constructed.add('TransformBroadcaster')   # tf2_ros.TransformBroadcaster's topic, written directly
+                continue
             found[ROSPY_KINDS[attr]].add((name, param, short))
         if owner == 'tf2_ros':
             constructed.add(attr)

@@ -97,15 +97,17 @@ class ScanMatcherNode:
         # of waking a writer thread per message and subscriber
         with warnings.catch_warnings():
             warnings.simplefilter('ignore')
-            pub = lambda name, kind: rospy.Publisher(name, kind, queue_size=None)   # noqa: E731
-            self.tf_pub = pub('/tf', TFMessage) if config.publish_tf else None   # tf2_ros.TransformBroadcaster's
-            self.pose_pub = pub('pose2D', Pose2D) if config.publish_pose else None
-            self.pose_stamped_pub = pub('pose_stamped', PoseStamped) if config.publish_pose_stamped else None
-            self.pose_cov_pub = (pub('pose_with_covariance', PoseWithCovariance)
+            self.tf_pub = (rospy.Publisher('/tf', TFMessage, queue_size=None)   # tf2_ros.TransformBroadcaster's
+                           if config.publish_tf else None)
+            self.pose_pub = rospy.Publisher('pose2D', Pose2D, queue_size=None) if config.publish_pose else None
+            self.pose_stamped_pub = (rospy.Publisher('pose_stamped', PoseStamped, queue_size=None)
+                                     if config.publish_pose_stamped else None)
+            self.pose_cov_pub = (rospy.Publisher('pose_with_covariance', PoseWithCovariance, queue_size=None)
                                  if config.publish_pose_with_covariance else None)
-            self.pose_cov_stamped_pub = (pub('pose_with_covariance_stamped', PoseWithCovarianceStamped)
+            self.pose_cov_stamped_pub = (rospy.Publisher('pose_with_covariance_stamped', PoseWithCovarianceStamped,
+                                                         queue_size=None)
                                          if config.publish_pose_with_covariance_stamped else None)
-            self.odom_pub = pub('odom', Odometry) if config.publish_odom else None
+            self.odom_pub = rospy.Publisher('odom', Odometry, queue_size=None) if config.publish_odom else None
         self.diag_pub = rospy.Publisher('~diagnostics', String, queue_size=1, latch=True)
         self.imu_sub = rospy.Subscriber('imu/data', Imu, self.on_imu, queue_size=200) if config.use_imu else None
         self.odom_sub = (rospy.Subscriber(config.odom_topic, Odometry, self.on_wheel_odom, queue_size=100)
