@@ -72,9 +72,9 @@ demo: setup
 TEST_LOGS := $(ROOT)/out/test
 test: setup
 	@mkdir -p $(TEST_LOGS)
-	@set -o pipefail; $(RUN) python -m pytest -q test 2>&1 | tee $(TEST_LOGS)/unit.log
-	@set -o pipefail; $(RUN) bash tools/run_rostests 2>&1 | tee $(TEST_LOGS)/rostest.log
-	@$(RUN) python tools/test_summary $(TEST_LOGS)/unit.log $(TEST_LOGS)/rostest.log
+	@$(RUN) python -m pytest -q test 2>&1 | tee $(TEST_LOGS)/unit.log; \
+	  $(RUN) bash tools/run_rostests 2>&1 | tee $(TEST_LOGS)/rostest.log; \
+	  $(RUN) python tools/test_summary $(TEST_LOGS)/unit.log $(TEST_LOGS)/rostest.log
 
 unit-test: setup
 	@$(RUN) python -m pytest -q test

@@ -40,6 +40,8 @@ import time
 import numpy as np
 import yaml
 
+from project4.evaluation.results import command_line, metric, write_result
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 MAP = os.path.join(ROOT, 'maps', 'mymap.yaml')
 START = (-3.5, 12.0, 0.0)
@@ -139,7 +141,6 @@ import rospy
 from ackermann_msgs.msg import AckermannDriveStamped
 from nav_msgs.msg import Odometry
 from project4.control.pure_pursuit import PurePursuit, PurePursuitConfig
-from project4.evaluation.results import command_line, metric, write_result
 from project4.maps.course_track import centerline
 from project4.ros.conversions import pose_to_array
 speed, lap = float(sys.argv[1]), float(sys.argv[2])
@@ -535,10 +536,9 @@ def figures(results, meta):
             value = results[node][key]
             met = value == target if key == 'dropped' else value <= target
             rows.append({'figure': f'{node} {key}', 'value': value, 'target': target, 'met': bool(met),
-                         'load_average': results[node]['load_average_before'][0],
-                         'anchor': 'docs/BENCHMARKS.md#node-cost-issue-24'})
+                         'load_average': results[node]['load_average_before'][0]})
     rows.append({'figure': 'simulator cpu_s_per_sim_s', 'value': meta['simulator_cpu_per_sim_s'], 'target': None,
-                 'met': None, 'anchor': 'docs/BENCHMARKS.md#node-cost-issue-24'})
+                 'met': None})
     return rows
 
 

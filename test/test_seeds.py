@@ -4,6 +4,7 @@ import glob
 import os
 import re
 
+import numpy as np
 import pytest
 
 from data_paths import REPO
@@ -38,9 +39,11 @@ def test_rostest_seeds_take_the_shift(path):
 def test_the_shift_moves_every_seed(monkeypatch):
     monkeypatch.setenv(SEED_SHIFT_ENV, '3')
     assert seed_shift() == 3 and shifted_seed(4) == 7
-    assert seeded_rng(4).random() == seeded_rng(4).random()
+    shifted = seeded_rng(4).random(5)
     monkeypatch.delenv(SEED_SHIFT_ENV)
     assert shifted_seed(4) == 4
+    assert not np.array_equal(seeded_rng(4).random(5), shifted)      # the shift changes the draws ...
+    np.testing.assert_array_equal(seeded_rng(7).random(5), shifted)  # ... to those of the shifted seed
     monkeypatch.setenv(SEED_SHIFT_ENV, 'two')
     with pytest.raises(ValueError, match=SEED_SHIFT_ENV):
         shifted_seed(1)

@@ -133,7 +133,7 @@ class Estimate(NamedTuple):
     cov: np.ndarray
     weight: float
     n_clusters: int
-    cluster_cov: np.ndarray = None
+    cluster_cov: np.ndarray
 
 
 class UpdateResult(NamedTuple):
@@ -585,10 +585,11 @@ class AmclFilter:
         return Estimate(best.mean, self._hypotheses_cov(), best.weight, len(cl), best.cov)
 
     def _hypotheses_cov(self):
-        """(3, 3) covariance of the weighted set without the poses the last resampling drew at random: one
-        hypothesis gives its own spread, several give a spread that spans them all (as ROS amcl reports the
-        set's covariance), so an ambiguous filter never reports a confident pose."""
-        keep = np.ones(self.n_particles, dtype=bool) if self._injected is None else ~self._injected
+        """(3, 3) covariance of the weighted set (while tracking without the poses the last resampling drew at
+        random; while lost with them): one hypothesis gives its own spread, several give a spread that spans them
+        all (as ROS amcl reports the set's covariance), so an ambiguous or lost filter never reports a confident
+        pose."""
+        keep = np.ones(self.n_particles, dtype=bool) if self._injected is None or self.lost else ~self._injected
         if not keep.any() or not self.weights[keep].sum() > 0.0:
             keep = np.ones(self.n_particles, dtype=bool)
         return cluster_stats(self.particles[keep], self.weights[keep], np.zeros(int(keep.sum()), dtype=np.int64),

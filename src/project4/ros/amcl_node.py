@@ -250,6 +250,7 @@ class AmclNode:
         with self.lock:
             if self.filter is None:
                 self.pending_initial_pose = (mean, cov)
+                self.pending_global = False           # the later request wins
                 return
             try:
                 self.filter.initialize(mean, cov)
@@ -278,15 +279,17 @@ class AmclNode:
             if self.filter is None:
                 rospy.loginfo('amcl: global_localization before the map: done once the map arrives')
                 self.pending_global = True
+                self.pending_initial_pose = None      # the later request wins
             else:
                 rospy.loginfo('amcl: initializing with uniform distribution over free space')
                 self.filter.global_localization()
         return EmptyResponse()
 
     def on_nomotion_update(self, _req):
-        with self.lock:
-            if self.filter is not None:
-                self.filter.request_nomotion_update()
+        # a flag the next update reads: no need to wait for the scan being processed (the lock)
+        f = self.filter
+        if f is not None:
+            f.request_nomotion_update()
         return EmptyResponse()
 
     def on_set_map(self, req):

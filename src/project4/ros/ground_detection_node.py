@@ -16,6 +16,8 @@ Publishes, stamped and framed as the depth image:
 Parameters: project4.perception.config.GroundDetectionConfig. Bad input (no CameraInfo yet, a size that
 differs from it, an unknown encoding, no valid depth) is skipped with a throttled warning.
 """
+import threading
+
 import numpy as np
 import rospy
 import tf2_ros
@@ -103,6 +105,7 @@ def overlay(rgb, mask):
 class GroundDetectionNode:
     def __init__(self, config: GroundDetectionConfig):
         self.config = config
+        self.lock = threading.Lock()   # the camera model and the scan builder, shared by the callbacks
         seed = None if config.random_seed < 0 else config.random_seed
         self.rng = np.random.default_rng(seed)
         self.warn = ThrottledLog('ground_detection', config.warn_period)
@@ -124,6 +127,10 @@ class GroundDetectionNode:
         rospy.Subscriber('camera/depth/image_raw', Image, self.on_depth, queue_size=2, buff_size=2 ** 22)
 
     def on_info(self, msg):
+        with self.lock:     # CameraInfo and depth arrive on threads of their own
+            self._on_info(msg)
+
+    def _on_info(self, msg):
         if self.info is not None and (msg.width, msg.height, tuple(msg.K)) == self.info:
             return
         try:
@@ -159,6 +166,10 @@ class GroundDetectionNode:
         return None
 
     def on_depth(self, msg):
+        with self.lock:
+            self._on_depth(msg)
+
+    def _on_depth(self, msg):
         cfg = self.config
         if self.detector is None:
             self.warn('no CameraInfo yet: depth image skipped', 'no_info')

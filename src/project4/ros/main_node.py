@@ -15,6 +15,7 @@ Publishes: /vesc/high_level/ackermann_cmd_mux/input/nav_0 (ackermann_msgs/Ackerm
 summary, latched, on FINISH). Parameters: project4.control.mission.MainConfig.
 """
 import json
+import threading
 
 import numpy as np
 import rospy
@@ -120,10 +121,12 @@ class MainNode:
         seed = None if config.random_seed < 0 else config.random_seed
         self.mission = LapMission(config, np.random.default_rng(seed))
         self.extrapolator = PoseExtrapolator()
+        self.lock = threading.Lock()  # the pose state below: written by the /amcl_pose callback, read by spin
         self.last_amcl = None
         self.amcl_trusted = False     # the last /amcl_pose's covariance is within max_pose_std_xy / _yaw
         self.amcl_std = (np.inf, np.inf)
         self._last_nomotion = -np.inf
+        self._nomotion_busy = threading.Event()   # a request is on its way (made off the control loop)
         self.nomotion = rospy.ServiceProxy('request_nomotion_update', Empty)
         self.tf_buffer = tf2_ros.Buffer(cache_time=rospy.Duration(10.0))
         self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
@@ -160,40 +163,50 @@ class MainNode:
             odom = self.odom_pose(rospy.Time(0))
             if odom is not None:
                 self.warn('no odom -> base_link at the AMCL stamp: using the latest', 'odom_latest')
-        self.extrapolator.on_amcl(pose, odom)
-        self.amcl_std = pose_std(msg.pose.covariance)
-        self.amcl_trusted = pose_trusted(msg.pose.covariance, self.config.max_pose_std_xy,
-                                         self.config.max_pose_std_yaw)
-        self.last_amcl = rospy.get_time()
+        std = pose_std(msg.pose.covariance)
+        trusted = pose_trusted(msg.pose.covariance, self.config.max_pose_std_xy, self.config.max_pose_std_yaw)
+        with self.lock:
+            self.extrapolator.on_amcl(pose, odom)
+            self.amcl_std, self.amcl_trusted, self.last_amcl = std, trusted, rospy.get_time()
 
     def trusted_pose(self, t):
         """The pose now, or None (with a throttled warning while running) when /amcl_pose is stale or its
         covariance is past max_pose_std_xy / max_pose_std_yaw."""
         running = self.mission.state == State.RUNNING
-        if self.last_amcl is None:
+        odom_now = self.odom_pose(rospy.Time(0))
+        with self.lock:
+            last, trusted, std = self.last_amcl, self.amcl_trusted, self.amcl_std
+            pose = self.extrapolator.current(odom_now)
+        if last is None:
             return None
-        if t - self.last_amcl > self.config.pose_timeout:
+        if t - last > self.config.pose_timeout:
             if running:
-                self.warn(f'no /amcl_pose for {t - self.last_amcl:.1f} s: stopped', 'amcl_timeout')
+                self.warn(f'no /amcl_pose for {t - last:.1f} s: stopped', 'amcl_timeout')
             return None
-        if not self.amcl_trusted:
+        if not trusted:
             if running:
-                self.warn(f'/amcl_pose not trusted (std {self.amcl_std[0]:.2f} m, {self.amcl_std[1]:.2f} rad; limits '
+                self.warn(f'/amcl_pose not trusted (std {std[0]:.2f} m, {std[1]:.2f} rad; limits '
                           f'{self.config.max_pose_std_xy} m, {self.config.max_pose_std_yaw} rad): stopped', 'untrusted')
             return None
-        return self.extrapolator.current(self.odom_pose(rospy.Time(0)))
+        return pose
 
     def request_nomotion_update(self, t):
         """While stopped on an untrusted pose: ask amcl to update on the current scan (every
         nomotion_update_period s), so a filter that can decide from where the car stands does."""
         period = self.config.nomotion_update_period
-        if period <= 0 or t - self._last_nomotion < period:
+        if period <= 0 or t - self._last_nomotion < period or self._nomotion_busy.is_set():
             return
         self._last_nomotion = t
+        self._nomotion_busy.set()
+        threading.Thread(target=self._call_nomotion, daemon=True).start()
+
+    def _call_nomotion(self):
         try:
             self.nomotion()
         except (rospy.ServiceException, rospy.ROSException) as e:
             self.warn(f'request_nomotion_update failed: {e}', 'nomotion')
+        finally:
+            self._nomotion_busy.clear()
 
     def publish_state(self):
         name = self.mission.state.name
