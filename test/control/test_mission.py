@@ -89,11 +89,15 @@ def test_the_path_follows_the_cars_own_curvature_limit():
     mission = LapMission(sharper, seeded_rng(0))
     assert mission.plan(rot), mission.error
     assert np.abs(closed_curvature(mission.circuit.path)[0]).max() <= sharper.kappa_limit
-    longer = MainConfig(wheelbase=0.4).validate()                      # kappa_limit 0.51 < kappa_max 0.55
+    # kappa_limit 0.51 < kappa_max 0.55, and a car that steers no more (max_steering - steering_margin =
+    # max_alpha: no fallback): the band's taut line bends the course's corners above 0.51 1/m, the
+    # minimum-curvature line of the corridor (max |kappa| ~0.3 1/m) does not
+    longer = MainConfig(wheelbase=0.4, max_steering=0.25).validate()
     assert longer.smoothing_config().kappa_max == longer.kappa_limit
     mission = LapMission(longer, seeded_rng(0))
-    assert not mission.plan(rot)                                       # the course's corners are too tight:
-    assert mission.state == State.FINISH and 'curvature limit 0.507' in mission.error   # an error, no crash
+    assert mission.plan(rot), mission.error
+    assert not mission.circuit.fallback
+    assert np.abs(closed_curvature(mission.circuit.path)[0]).max() <= longer.kappa_limit
 
 
 def test_replans_after_being_pushed_off_the_path():

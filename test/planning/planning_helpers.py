@@ -39,3 +39,23 @@ def winds_around(loop, point):
     turn = np.diff(np.append(ang, ang[0]))
     turn = (turn + np.pi) % (2 * np.pi) - np.pi
     return abs(turn.sum()) > np.pi
+
+
+def stadium_track(radius=1.1, width=1.2, straight=6.0, res=0.05, gap=None):
+    """A stadium circuit: two straights joined by two half circles of centre-line radius `radius` [m], the
+    corridor `width` [m] wide (a hairpin at each end when radius ~ width). gap: a bump from the outer wall of
+    the lower straight leaves this free width [m] (None: no bump). Start on the upper straight heading -x
+    (counterclockwise). Returns (RotatedMap, OccupancyMap, start (3,))."""
+    pad = radius + width / 2 + 0.5
+    w, h = int(round((straight + 2 * pad) / res)), int(round(2 * pad / res))
+    origin = (-straight / 2 - pad, -pad)
+    jj, ii = np.mgrid[0:h, 0:w]
+    x, y = origin[0] + (ii + 0.5) * res, origin[1] + (jj + 0.5) * res
+    # distance to the segment between the two half circles' centres (-straight / 2, 0) .. (straight / 2, 0)
+    d = np.hypot(x - np.clip(x, -straight / 2, straight / 2), y)
+    free = np.abs(d - radius) <= width / 2
+    if gap is not None:
+        free &= ~((np.abs(x) < 0.4) & (y < -radius + width / 2 - gap))
+    data = np.where(free, 0, 100).astype(np.int8)
+    grid = OccupancyMap(data, res, (origin[0], origin[1], 0.0))
+    return RotatedMap.from_occupancy(grid), grid, np.array([1.0, radius, np.pi])

@@ -69,13 +69,17 @@ def test_random_tracks_with_a_narrow_spot(seed, rng_seed, tmp_path):
 def test_without_the_repair_the_check_refuses_the_kinked_loop(tmp_path):
     # track 5 is the scenario (its narrow spot beside a box), so its seed stays fixed: the plain band ends
     # above the limit there, and the RRT arcs kink where the loop closes, for about half of the RRT's draws
-    # (11 of 20 seeds); over 12 draws at least one is refused (all 12 planned: p ~ 1e-4)
+    # (11 of 20 seeds); over 12 draws at least one band is refused (none: p ~ 1e-4), and then the
+    # minimum-curvature line (or nothing) is what the plan returns, within the limit
     rot, start = _track(5, tmp_path, rng=np.random.default_rng(5))   # fixed scenario
     refused = 0
     for rng_seed in range(12):
         try:
-            _plan(rot, start, rng_seed, repair_rounds=0)
+            c = _plan(rot, start, rng_seed, repair_rounds=0)
         except PlanningError as e:
             assert 'curvature limit' in str(e)
             refused += 1
+            continue
+        assert np.abs(closed_curvature(c.path)[0]).max() <= LIMIT
+        refused += c.line != 'band'
     assert refused >= 1

@@ -57,9 +57,14 @@ class MainConfig:
     lookahead_min: float = 0.6      # [m] pure pursuit
     lookahead_gain: float = 0.35    # [s] pure pursuit: look-ahead grows by speed times this
     lookahead_max: float = 2.5      # [m] pure pursuit: longest look-ahead distance
-    max_steering: float = 0.34      # [rad] steering command limit
+    max_steering: float = 0.34      # [rad] steering command limit (the car's max_steering_angle)
+    steering_margin: float = 0.05   # [rad] steering kept for tracking error when the path bends to the car's
+    #                                 own limit: a track no loop within max_alpha can drive is planned with
+    #                                 arcs up to max_steering - steering_margin (planning.circuit)
     path_clearance: float = PATH_CLEARANCE  # [m] clearance of the smoothed path (at most what the track allows)
     kappa_max: float = KAPPA_MAX    # [1/m] curvature target of the smoothed path (capped at kappa_limit)
+    racing_line: bool = False       # follow the corridor's minimum-curvature line (planning.racing_line), not
+    #                                 the elastic band's taut line (the speed profile follows its curvature)
     replan_distance: float = 0.8    # [m] farther from the path than this: plan a detour
     rejoin_distance: float = 3.0    # [m] the detour rejoins the path this far ahead (or 2x, 3x)
     finish_overshoot: float = 0.5   # [m] the car stops this far past the start after the last lap
@@ -93,6 +98,8 @@ class MainConfig:
             raise ValueError(f'finish_overshoot must be >= 0, got {self.finish_overshoot!r}')
         if not np.isfinite([self.start_x, self.start_y, self.start_yaw]).all():
             raise ValueError('start_x, start_y, start_yaw must be finite')
+        if not (np.isfinite(self.steering_margin) and 0 <= self.steering_margin < self.max_steering):
+            raise ValueError(f'steering_margin must lie in [0, max_steering), got {self.steering_margin!r}')
         if self.max_steering < self.max_alpha:
             raise ValueError(f'max_steering ({self.max_steering!r}) must be >= max_alpha ({self.max_alpha!r}): the '
                              f'path may bend as sharply as the RRT arcs')
@@ -128,6 +135,16 @@ class MainConfig:
     def kappa_limit(self):
         """[1/m] the hard curvature limit of the path: the RRT's sharpest arc, tan(max_alpha) / wheelbase."""
         return float(np.tan(self.max_alpha) / self.wheelbase)
+
+    @property
+    def car_alpha(self):
+        """[rad] the steering limit of the fallback plan: max_steering - steering_margin."""
+        return self.max_steering - self.steering_margin
+
+    @property
+    def car_kappa_limit(self):
+        """[1/m] the fallback plan's curvature limit, tan(car_alpha) / wheelbase (0.918 1/m by default)."""
+        return float(np.tan(self.car_alpha) / self.wheelbase)
 
     def speed_config(self):
         return SpeedProfileConfig(v_max=self.v_max, v_min=self.v_min, a_lat_max=self.a_lat_max,
@@ -206,7 +223,8 @@ class LapMission:
         cfg = self.config
         try:
             self.circuit = plan_circuit(rot, cfg.start, cfg.waypoint_config(), cfg.rrt_config(),
-                                        cfg.smoothing_config(), rng=self.rng)
+                                        cfg.smoothing_config(), rng=self.rng, fallback_alpha=cfg.car_alpha,
+                                        racing_line=cfg.racing_line)
         except (WaypointError, PlanningError) as e:
             self.error = str(e)
             self.state = State.FINISH
@@ -228,7 +246,7 @@ class LapMission:
         the path, any heading at the goal); None when every attempt fails."""
         cfg = self.config
         p = self.pursuit
-        rrt = replace(cfg.rrt_config(), retries=0)
+        rrt = replace(cfg.rrt_config(), retries=0, max_alpha=self.circuit.max_alpha)
         tree = RRTTree(self._collision, self.rot.res, self.rot.map_origin_x, self.rot.map_origin_y, rrt)
         if tree.blocked(np.asarray(pose)[None])[0]:
             return None

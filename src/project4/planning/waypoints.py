@@ -22,7 +22,7 @@ Method (all on the course's rotated matrix, `RotatedMap`, i along x, j along y):
    1 / spacing + |kappa| / turn_step crosses an integer: every `spacing` metres on straights, every
    `turn_step` radians of heading change in curves. Waypoint 0 and the last are the start pose.
 """
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import cv2
 import numpy as np
@@ -45,7 +45,8 @@ class WaypointConfig:
     """Parameters of set_waypoints (lengths [m] unless noted)."""
 
     waypoint_margin: int = 24          # [px] clearance the loop seeks (course name and default)
-    min_clearance: float = 0.3         # the loop keeps at least this clearance where the track allows
+    min_clearance: float = 0.3         # the loop keeps at least this clearance where the track allows: the car's
+    #                                    half width (0.15 m) and a margin of 0.15 m; a narrower gap is refused
     min_start_clearance: float = 0.12  # the start must be this far from any obstacle
     speckle_area: float = 0.0          # [m^2] obstacle components smaller than this are ignored (0: none)
     island_area: float = 1.0           # [m^2] a non-drivable component at least this large is an island
@@ -133,7 +134,8 @@ def find_loop(rot: RotatedMap, start, config=WaypointConfig(), saturation=None):
     areas = np.bincount(labels.ravel(), minlength=n + 1) * rot.res ** 2
     inner = np.array([k for k in range(1, n + 1) if k != border], dtype=int)
     if inner.size == 0:
-        raise WaypointError('no loop: the map has no obstacle inside its free space for a circuit to go around')
+        raise WaypointError('no loop: the map has no obstacle inside its free space for a circuit to go around'
+                            + _narrowest_gap(rot, start, config))
     order = inner[np.argsort(-areas[inner])]
     islands = [order[0]] + [k for k in order[1:config.max_islands] if areas[k] >= config.island_area]
 
@@ -211,7 +213,7 @@ def find_loop(rot: RotatedMap, start, config=WaypointConfig(), saturation=None):
         t_node = min(candidates, key=lambda c: d[c])
     if not np.isfinite(d[t_node]):
         raise WaypointError(f'no loop: no drivable path (clearance >= {r:.2f} m) leads from the start '
-                            f'({x0:.2f}, {y0:.2f}) around an obstacle and back')
+                            f'({x0:.2f}, {y0:.2f}) around an obstacle and back' + _narrowest_gap(rot, start, config))
     chain = [t_node]
     while chain[-1] != s_node:
         chain.append(pred[chain[-1]])
@@ -225,6 +227,22 @@ def find_loop(rot: RotatedMap, start, config=WaypointConfig(), saturation=None):
     loop = np.vstack([[x0, y0], loop[1:]])
     u, v = loop[:, 0] / rot.res + rot.map_origin_x, loop[:, 1] / rot.res + rot.map_origin_y
     return loop, bilinear(dist, u, v)
+
+
+def _narrowest_gap(rot, start, config):
+    """Why no loop keeps min_clearance: '' when there is no circuit at all, else ': the narrowest gap ... at
+    (x, y) ...' from the loop that follows the clearance ridge with any clearance (its least clearance
+    is half the narrowest gap, the place where the track is too narrow for the car)."""
+    if config.min_clearance <= rot.res:
+        return ''
+    try:
+        loop, clearance = find_loop(rot, start, replace(config, min_clearance=rot.res), saturation=np.inf)
+    except WaypointError:
+        return ''
+    k = int(np.argmin(clearance))
+    return (f': the narrowest gap of the circuit, {2 * clearance[k]:.2f} m at ({loop[k, 0]:.2f}, '
+            f'{loop[k, 1]:.2f}), is below the {2 * config.min_clearance:.2f} m the car needs (its width and a '
+            f'margin each side: 2 x min_clearance)')
 
 
 def _smooth_closed(points, window):

@@ -233,9 +233,10 @@ class MainNode:
         self.path_pub.publish(path_msg(np.vstack([c.path, c.path[:1]]), cfg.map_frame, stamp))
         if cfg.publish_tree and c.tree is not None and len(c.tree.states) > 1:
             self.tree_pub.publish(tree_markers(c.tree.edges_world(), cfg.map_frame, stamp))
+        limit = f'{c.kappa_limit:.3f}' + (" (the car's own limit: no loop within max_alpha)" if c.fallback else '')
         rospy.loginfo(f'slam_main: {len(c.waypoints.points)} waypoints, path {self.mission.pursuit.length:.1f} m '
-                      f'(smoothed: {c.smoothed}, max curvature {np.abs(c.kappa).max():.3f} 1/m of '
-                      f'{cfg.kappa_limit:.3f}, min clearance {c.clearance.min():.2f} m), planned in {c.planning_time:.2f} s (median RRT segment '
+                      f'(smoothed: {c.smoothed}, max curvature {np.abs(c.kappa).max():.3f} 1/m of {limit}, '
+                      f'min clearance {c.clearance.min():.2f} m), planned in {c.planning_time:.2f} s (median RRT segment '
                       f'{1000 * np.median(c.segment_times):.1f} ms)')
         return True
 
