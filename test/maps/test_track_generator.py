@@ -158,3 +158,25 @@ def test_make_track_tool_writes_a_map_with_a_start_pose(tmp_path):
     bad = subprocess.run([sys.executable, os.path.join(ROOT, 'tools', 'make_track'), '--seed', '3', '--out',
                           str(out), '--min-width', '0'], capture_output=True, text=True, timeout=60)
     assert bad.returncode != 0 and 'min_width' in bad.stderr and 'Traceback' not in bad.stderr
+
+
+def test_hard_tracks_have_a_hairpin_and_bumps_leaving_the_narrow_gap():
+    from project4.maps.track_generator import HARD_TRACK
+    from project4.planning.map_rotation import RotatedMap
+    from project4.planning.waypoints import WaypointConfig, find_loop
+    track = generate_track(seeded_rng(2), HARD_TRACK)
+    radius = 1.0 / np.abs(track.curvature).max()
+    assert HARD_TRACK.min_turn_radius <= radius <= HARD_TRACK.hairpin_radius[1]
+    widths = 2 * track.half_width
+    assert widths.min() >= HARD_TRACK.min_width - 1e-9 and widths.max() <= HARD_TRACK.max_width + 1e-9
+    kinds = [kind for kind, _ in track.obstacles]
+    assert kinds.count('bump') == HARD_TRACK.n_bumps
+    # the narrowest passage (twice the clearance along the clearance ridge) is the narrow bumps' gap,
+    # within a cell of the raster (cell-centre distances)
+    loop, clearance = find_loop(RotatedMap.from_occupancy(track.occupancy_map), track.start_pose,
+                                WaypointConfig(min_clearance=0.05), saturation=np.inf)
+    res = HARD_TRACK.resolution
+    if 'narrow' in kinds:
+        assert HARD_TRACK.narrow_gap - 2 * res <= 2 * clearance.min() <= HARD_TRACK.narrow_gap + res
+    else:
+        assert 2 * clearance.min() >= HARD_TRACK.min_width - 2 * res

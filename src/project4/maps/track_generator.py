@@ -12,7 +12,11 @@ Construction (all lengths in metres, in the map frame):
    h + `wall_thickness`; the region enclosed by the loop is occupied, the region outside unknown.
 4. Obstacles: `n_bumps` rectangles jutting from a wall and `n_boxes` free-standing boxes, placed only where
    the corridor is wide enough that the centre line keeps `min_width` / 2 of clearance (checked exactly
-   against every centre-line sample, so the narrowest passage along the line stays >= min_width).
+   against every centre-line sample, so the narrowest passage along the line stays >= min_width);
+   `n_narrow_bumps` bumps leave exactly `narrow_gap` beside them (short of the centre line).
+The hard cases (off by default, so that a seed gives the same track as before): `n_hairpins` control points
+become fingers ending in a half circle of radius `hairpin_radius` (the corridor there narrowed so the legs
+stay apart), `n_chicanes` become sideways steps; `width_harmonics` > 4 changes the width more often.
 5. Start pose: on the centre line where it is nearly straight, facing along the driving direction
    (clockwise or counterclockwise, drawn at random unless configured).
 Everything is drawn from one `np.random.Generator`, so a seed reproduces a track.
@@ -54,6 +58,16 @@ class TrackConfig:
     border: float = 0.5  # unknown margin around the outer wall [m]
     direction: Optional[str] = None  # 'clockwise', 'counterclockwise' or None (random)
     max_attempts: int = 200  # centre-line candidates tried before giving up
+    # the hard cases (all off by default: the same seed then gives the same track as without them)
+    n_hairpins: int = 0  # fingers of the loop ending in a half circle (a hairpin), in or out at random
+    hairpin_radius: tuple = (1.1, 1.5)  # centre-line radius of a hairpin [m] (min_turn_radius must allow it)
+    hairpin_depth: tuple = (2.5, 4.0)  # length of a hairpin's straight legs [m]
+    n_chicanes: int = 0  # S-bends: the centre line steps sideways by chicane_offset within chicane_length
+    chicane_offset: tuple = (0.8, 1.5)  # [m]
+    chicane_length: tuple = (3.0, 5.0)  # [m]
+    n_narrow_bumps: int = 0  # bumps leaving exactly narrow_gap of free width (they may pass min_width)
+    narrow_gap: float = 0.85  # [m]
+    width_harmonics: int = 4  # Fourier terms of the width profile (more: the width changes more often)
 
     def validate(self):
         positive = ('resolution', 'min_width', 'max_width', 'wall_thickness', 'mean_radius', 'min_turn_radius',
@@ -79,7 +93,19 @@ class TrackConfig:
             if not 0 < lo <= hi:
                 raise ValueError(f'parameter {name} must be a range (lo, hi) with 0 < lo <= hi, '
                                  f'got {getattr(self, name)!r}')
-        for name in ('n_bumps', 'n_boxes', 'max_attempts'):
+        for name in ('hairpin_radius', 'hairpin_depth', 'chicane_offset', 'chicane_length'):
+            lo, hi = getattr(self, name)
+            if not 0 < lo <= hi:
+                raise ValueError(f'parameter {name} must be a range (lo, hi) with 0 < lo <= hi, '
+                                 f'got {getattr(self, name)!r}')
+        if self.n_hairpins and self.hairpin_radius[0] < self.min_turn_radius:
+            raise ValueError(f'parameter min_turn_radius ({self.min_turn_radius}) must allow the hairpins\' '
+                             f'radius {self.hairpin_radius[0]}')
+        if not (np.isfinite(self.narrow_gap) and self.narrow_gap >= 4 * self.resolution):
+            raise ValueError(f'parameter narrow_gap must span at least 4 cells, got {self.narrow_gap!r}')
+        if self.width_harmonics < 1:
+            raise ValueError(f'parameter width_harmonics must be >= 1, got {self.width_harmonics!r}')
+        for name in ('n_bumps', 'n_boxes', 'max_attempts', 'n_hairpins', 'n_chicanes', 'n_narrow_bumps'):
             if getattr(self, name) < 0:
                 raise ValueError(f'parameter {name} must be >= 0, got {getattr(self, name)!r}')
         for name in ('wall_gap', 'box_gap', 'border'):
@@ -100,7 +126,7 @@ class Track:
     half_width: (N,) half of the corridor width at each centre-line point before obstacles [m].
     curvature: (N,) signed curvature of the centre line [1/m] (positive turning left).
     direction: 'clockwise' or 'counterclockwise'.
-    obstacles: the bump and box rectangles, (kind, Rect) pairs.
+    obstacles: the bump and box rectangles, (kind, Rect) pairs (kind 'bump', 'box' or 'narrow').
     """
     occupancy_map: OccupancyMap
     start_pose: np.ndarray
@@ -143,6 +169,9 @@ def _candidate_centerline(config, rng, spacing):
     c, s = np.cos(axis), np.sin(axis)
     rot = np.array([[c, -s], [s, c]])
     pts = (pts @ rot) * (1.0, squeeze) @ rot.T
+    fingers = []
+    if config.n_hairpins or config.n_chicanes:
+        pts, fingers = _insert_features(config, rng, pts)
     closed = np.vstack([pts, pts[:1]])
     t = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(closed, axis=0), axis=1))])
     spline = interpolate.CubicSpline(t, closed, bc_type='periodic')
@@ -154,13 +183,47 @@ def _candidate_centerline(config, rng, spacing):
     t_new = np.interp(s_new, s_fine, np.concatenate([fine_t, [t[-1]]]))
     d1, d2 = spline(t_new, 1), spline(t_new, 2)
     curvature = (d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]) / np.hypot(d1[:, 0], d1[:, 1]) ** 3
-    return spline(t_new), curvature
+    return spline(t_new), curvature, fingers
+
+
+def _insert_features(config, rng, pts):
+    """Replace control points by hairpin fingers and chicanes. Returns the new control points (K', 2) and the
+    fingers [(base (2,), tip centre (2,), radius)] (their corridors are narrowed so the legs stay apart)."""
+    k = len(pts)
+    kinds = ['hairpin'] * config.n_hairpins + ['chicane'] * config.n_chicanes
+    slots = rng.choice(k, size=min(len(kinds), k), replace=False)
+    extra = {}
+    fingers = []
+    for kind, i in zip(kinds, slots):
+        p = pts[i]
+        t = pts[(i + 1) % k] - pts[i - 1]
+        t /= np.linalg.norm(t)
+        n = np.array([-t[1], t[0]])
+        if kind == 'hairpin':
+            r = rng.uniform(*config.hairpin_radius)
+            depth = rng.uniform(*config.hairpin_depth)
+            u = n * rng.choice((-1.0, 1.0))  # into the loop or out of it
+            centre = p + depth * u
+            phi = np.linspace(0, np.pi, 5)[1:-1]
+            arc = centre + r * (-np.cos(phi)[:, None] * t + np.sin(phi)[:, None] * u)
+            legs_in = p - r * t + np.outer([0.0, 0.5, 1.0], depth * u)
+            legs_out = p + r * t + np.outer([1.0, 0.5, 0.0], depth * u)
+            extra[i] = np.vstack([legs_in, arc, legs_out])
+            fingers.append((p, centre, r))
+        else:
+            off = rng.uniform(*config.chicane_offset)
+            length = rng.uniform(*config.chicane_length)
+            side = rng.choice((-1.0, 1.0))
+            extra[i] = np.vstack([p - 0.5 * length * t - 0.5 * side * off * n,
+                                  p + 0.5 * length * t + 0.5 * side * off * n])
+    out = np.vstack([extra.get(i, pts[i:i + 1]) for i in range(k)])
+    return out, fingers
 
 
 def _half_width_profile(config, rng, s, length):
     """Half-width h(s) [m] at arc lengths s: a random periodic series spanning [min_width, max_width] / 2."""
     profile = np.zeros_like(s)
-    for m in (1, 2, 3, 4):
+    for m in range(1, config.width_harmonics + 1):
         profile += rng.normal(0, 1.0 / m) * np.cos(2 * np.pi * m * s / length + rng.uniform(0, 2 * np.pi))
     span = profile.max() - profile.min()
     unit = (profile - profile.min()) / span if span > 0 else np.zeros_like(s)
@@ -175,6 +238,13 @@ def _loop_stays_apart(points, half_width, config, s, length, stride):
     along = np.abs(ss[:, None] - ss[None, :])
     along = np.minimum(along, length - along)
     return not np.any((dist < need) & (along > 0.5 * np.pi * need))
+
+
+def _segment_distances(points, a, b):
+    """Distance [m] from each point (N, 2) to the segment a-b."""
+    ab = b - a
+    f = np.clip(((points - a) @ ab) / max(float(ab @ ab), 1e-12), 0.0, 1.0)
+    return np.hypot(*(points - (a + f[:, None] * ab)).T)
 
 
 def _rect_distances(points, rect):
@@ -203,18 +273,39 @@ def _place_obstacles(config, rng, points, half_width, tangent, normal):
     """Random bumps and boxes [(kind, Rect)] that leave min_width / 2 of clearance all along the centre line."""
     placed = []
     clearance = 0.5 * config.min_width
-    wanted = [('bump', config.n_bumps), ('box', config.n_boxes)]
+    wanted = [('bump', config.n_bumps), ('box', config.n_boxes), ('narrow', config.n_narrow_bumps)]
+    gap = config.narrow_gap
     for kind, count in wanted:
         tries = 0
         done = 0
-        least = config.bump_depth[0] if kind == 'bump' else config.box_size[0] + config.box_gap
-        roomy = np.flatnonzero(half_width - clearance >= least)
+        if kind == 'narrow':
+            # depth 2 h - gap from the wall, short of the centre line by 5 cm at least
+            roomy = np.flatnonzero((2 * half_width - gap >= config.bump_depth[0]) & (half_width <= gap - 0.05))
+        else:
+            least = config.bump_depth[0] if kind == 'bump' else config.box_size[0] + config.box_gap
+            roomy = np.flatnonzero(half_width - clearance >= least)
         while done < count and roomy.size and tries < 40 * max(count, 1):
             tries += 1
             k = int(rng.choice(roomy))
             h = half_width[k]
             side = rng.choice((-1.0, 1.0))
             yaw = float(np.arctan2(tangent[k, 1], tangent[k, 0]))
+            if kind == 'narrow':
+                across = 2 * h - gap + config.wall_thickness
+                offset = h + config.wall_thickness - 0.5 * across
+                length = rng.uniform(*config.bump_length)
+                rect = Rect(*(float(v) for v in points[k] + side * offset * normal[k]), float(length), float(across),
+                            yaw)
+                # free width beside the bump at each centre-line point: its half width plus its distance to
+                # the bump (the bump stays on its side of the line)
+                sd = _rect_distances(points, rect)
+                if sd.min() <= 0 or np.min(half_width + sd) < gap - 1e-6:
+                    continue
+                if any(_rect_distances(o.corners(), rect).min() < config.box_gap for _, o in placed):
+                    continue
+                placed.append((kind, rect))
+                done += 1
+                continue
             if kind == 'bump':
                 room = h - clearance
                 if room < config.bump_depth[0]:
@@ -275,7 +366,7 @@ def generate_track(rng, config=TrackConfig()):
     spacing = 0.5 * config.resolution
     stride = max(int(round(0.1 / spacing)), 1)
     for _ in range(max(config.max_attempts, 1)):
-        points, curvature = _candidate_centerline(config, rng, spacing)
+        points, curvature, fingers = _candidate_centerline(config, rng, spacing)
         radius = 1.0 / np.maximum(np.abs(curvature), 1e-9)
         if radius.min() < config.min_turn_radius or radius.min() > config.sharp_turn_radius:
             continue
@@ -285,6 +376,11 @@ def generate_track(rng, config=TrackConfig()):
         length = s[-1]
         s = s[:-1]
         half_width = _half_width_profile(config, rng, s, length)
+        for base, centre, r in fingers:
+            # the legs of a hairpin are 2 r apart: both corridors, both walls and wall_gap fit between them
+            near = _segment_distances(points, base, centre) <= r + 0.5
+            cap = max(r - config.wall_thickness - 0.5 * config.wall_gap - 0.05, 0.5 * config.min_width)
+            half_width[near] = np.minimum(half_width[near], cap)
         if not _loop_stays_apart(points, half_width, config, s, length, stride):
             continue
         break
@@ -316,3 +412,9 @@ def generate_track(rng, config=TrackConfig()):
     start = np.array([points[k0, 0], points[k0, 1], np.arctan2(tangent[k0, 1], tangent[k0, 0])])
     order = np.roll(np.arange(len(points)), -k0)
     return Track(grid, start, points[order], half_width[order], curvature[order], direction, obstacles)
+
+
+HARD_TRACK = TrackConfig(min_width=1.2, max_width=2.0, min_turn_radius=1.05, n_hairpins=1, n_chicanes=1,
+                         n_bumps=2, n_narrow_bumps=2, width_harmonics=8, max_attempts=1000)
+"""The hard cases together: 1.2-2.0 m corridors changing width often, a hairpin (centre-line radius 1.1-1.5 m),
+a chicane, two bumps leaving 0.85 m and two ordinary ones (tools/make_track --hard, benchmarks/bench_tracks)."""
