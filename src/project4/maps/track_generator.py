@@ -414,7 +414,7 @@ def generate_track(rng, config=TrackConfig()):
     return Track(grid, start, points[order], half_width[order], curvature[order], direction, obstacles)
 
 
-HARD_TRACK = TrackConfig(min_width=1.2, max_width=2.0, min_turn_radius=1.05, n_hairpins=1, n_chicanes=1,
+HARD_TRACK = TrackConfig(min_width=1.2, max_width=2.0, min_turn_radius=1.1, n_hairpins=1, n_chicanes=1,
                          n_bumps=2, n_narrow_bumps=2, width_harmonics=8, max_attempts=1000)
 """The hard cases together: 1.2-2.0 m corridors changing width often, a hairpin (centre-line radius 1.1-1.5 m),
 a chicane, two bumps leaving 0.85 m and two ordinary ones (tools/make_track --hard, benchmarks/bench_tracks)."""

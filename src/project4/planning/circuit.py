@@ -15,9 +15,10 @@ closure at the start may kink).
 The course's max_alpha is the RRT's primary arc limit. When no closed loop meets it (the RRT cannot pass a
 hairpin, or no loop stays below its curvature) and `fallback_alpha` (the car's own steering limit less a
 margin for tracking error) is larger, the RRT and the smoothing run again with that steering angle and its
-curvature limit tan(fallback_alpha) / L. Only when that fails too is the track refused, with PlanningError
-naming the place (x, y) and the measure; a gap narrower than the car needs is refused earlier by
-set_waypoints (WaypointError naming the narrowest place).
+curvature limit tan(fallback_alpha) / L; should the RRT find no way even then, the minimum-curvature line
+of the waypoint loop itself is used when it meets the margin and that limit. Only when that fails too is the
+track refused, with PlanningError naming the place (x, y) and the measure; a gap narrower than the car needs
+is refused earlier by set_waypoints (WaypointError naming the narrowest place).
 """
 import time
 from dataclasses import dataclass, field, replace
@@ -40,7 +41,9 @@ class Circuit:
     loop (else the RRT arcs); planning_time: total [s]; tree: the last RRT tree (for display);
     max_alpha: [rad] the RRT arcs' steering limit the loop was planned with; kappa_limit: [1/m] the curvature
     limit it meets (tan(max_alpha) / L); fallback: whether that is the car's limit (the course's max_alpha
-    gave no loop); line: which path was accepted ('band', 'minimum curvature' or 'rrt arcs')."""
+    gave no loop); line: which path was accepted ('band', 'minimum curvature' or 'rrt arcs' of the RRT's
+    path; 'corridor': the minimum-curvature line of the waypoint loop when the RRT found no way within the
+    car's limit, then trajectory and segment_times are empty)."""
 
     waypoints: Waypoints
     trajectory: np.ndarray
@@ -81,11 +84,13 @@ def plan_circuit(rot: RotatedMap, start, waypoint_config=WaypointConfig(), rrt_c
         try:
             found = _plan_loop(rot, wps, fieldc, rrt, smoothing, rng, smooth)
         except PlanningError as second:
-            raise PlanningError(f'within the car\'s steering limit {fallback_alpha:.3f} rad: {second} '
-                                f'(with max_alpha {rrt_config.max_alpha:.3f} rad: {first})') from None
+            found = _corridor_loop(rot, wps, fieldc, rrt, smoothing) if smooth else None
+            if found is None:
+                raise PlanningError(f'within the car\'s steering limit {fallback_alpha:.3f} rad: {second} '
+                                    f'(with max_alpha {rrt_config.max_alpha:.3f} rad: {first})') from None
         rrt_config, smoothing_config, fallback = rrt, smoothing, True
     traj, times, tree, path, line = found
-    if racing_line and smooth and line != 'minimum curvature':
+    if racing_line and smooth and line not in ('minimum curvature', 'corridor'):
         fast = min_curvature_line(path, fieldc, replace(RacingLineConfig(), clearance=smoothing_config.clearance))
         if (not tree.blocked(fast).any()
                 and np.abs(closed_curvature(fast)[0]).max() <= smoothing_config.kappa_limit):
@@ -94,6 +99,20 @@ def plan_circuit(rot: RotatedMap, start, waypoint_config=WaypointConfig(), rrt_c
     clearance, _ = fieldc(path)
     return Circuit(wps, traj, path, kappa, clearance, times, line != 'rrt arcs', time.perf_counter() - t0, tree,
                    rrt_config.max_alpha, smoothing_config.kappa_limit, fallback, line)
+
+
+def _corridor_loop(rot, wps, fieldc, rrt_config, smoothing_config):
+    """The minimum-curvature line from the waypoint loop itself (no RRT: the sampling planner can miss the one
+    way through a tight hairpin), when it meets the margin and smoothing_config.kappa_limit; else None.
+    Returns _plan_loop's tuple with no RRT rows and an empty tree."""
+    tree = RRTTree(rot.dilated(rrt_config.margin), rot.res, rot.map_origin_x, rot.map_origin_y, rrt_config)
+    for extra in (0.0, 0.05):
+        cfg = replace(RacingLineConfig(), clearance=smoothing_config.clearance + extra)
+        line = min_curvature_line(wps.loop, fieldc, cfg)
+        if (not tree.blocked(line).any()
+                and np.abs(closed_curvature(line)[0]).max() <= smoothing_config.kappa_limit):
+            return np.zeros((0, 5)), np.zeros(0), tree, line, 'corridor'
+    return None
 
 
 def _plan_loop(rot, wps, fieldc, rrt_config, smoothing_config, rng, smooth):

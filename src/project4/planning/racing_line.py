@@ -8,8 +8,8 @@ turning left) the moved line's curvature is
 
 so the sum of kappa'^2 is a linear least-squares problem in alpha, with bounds lo_i <= alpha_i <= hi_i:
 the stretch of the normal through p_i whose clearance is at least `clearance` (the corridor minus the
-margin, found by sampling the clearance field across the corridor; where the corridor is narrower than
-2 x clearance, the stretch keeps at least `min_room` less than its widest clearance). A small weight on
+margin, found by sampling the clearance field across the corridor, in the free stretch through p_i);
+where the corridor is narrower than 2 x clearance, the stretch keeps at least `min_room` less than its widest clearance). A small weight on
 alpha makes the solution unique on straights (where any linear offset is free). The problem is solved by
 a primal active-set method on the sparse normal equations (box_least_squares) and re-linearised
 `iterations` times around the new line, each step's offset limited to `step` [m] (the linearisation holds
@@ -55,18 +55,31 @@ class RacingLineConfig:
 def corridor_bounds(points, normals, field, clearance, reach, min_room, step):
     """(lo (M,), hi (M,)) [m]: the offsets along normals (M, 2) from points (M, 2) that keep `clearance` of
     the ClearanceField `field`, in the run of such offsets nearest 0 (sampled every field.res / 2 up to
-    +-reach); lowered to the widest clearance across less min_room where the corridor is narrower."""
+    +-reach, within the free stretch through the point); lowered to the widest clearance across less min_room
+    where the corridor is narrower."""
     t = np.arange(-reach, reach + 1e-9, field.res / 2)
     q = points[:, None, :] + t[None, :, None] * normals[:, None, :]
     d, _ = field(q.reshape(-1, 2))
     d = d.reshape(q.shape[:2])
-    need = np.minimum(clearance, d.max(axis=1) - min_room)[:, None]
-    ok = d >= need
     idx = np.arange(t.size)
     rows = np.arange(len(points))
+    zero = int(np.argmin(np.abs(t)))
+
+    def run_around(mask, j):
+        """Per row, the first and last index of the run of True in mask (M, T) that holds index j (M,)."""
+        left = np.maximum.accumulate(np.where(mask, -1, idx), axis=1)[rows, j] + 1
+        right = np.minimum.accumulate(np.where(mask, t.size, idx)[:, ::-1], axis=1)[:, ::-1][rows, j] - 1
+        return left, right
+
+    # only the free stretch through the point counts (a ray may cross a wall into another part of the track)
+    a, b = run_around(d > 0.5 * field.res, np.full(len(points), zero))
+    reachable = (idx[None, :] >= a[:, None]) & (idx[None, :] <= b[:, None])
+    need = np.minimum(clearance, np.where(reachable, d, 0.0).max(axis=1) - min_room)[:, None]
+    ok = (d >= need) & reachable
     j0 = np.argmin(np.where(ok, np.abs(t), np.inf), axis=1)
-    left = np.maximum.accumulate(np.where(ok, -1, idx), axis=1)[rows, j0] + 1
-    right = np.minimum.accumulate(np.where(ok, t.size, idx)[:, ::-1], axis=1)[:, ::-1][rows, j0] - 1
+    left, right = run_around(ok, j0)
+    none = ~ok.any(axis=1)
+    left[none], right[none] = zero, zero
     lo, hi = t[left], t[right]
     # the run may lie beside 0 (the point is within the clearance): the offset may go there
     lo, hi = np.minimum(lo, 0.0), np.maximum(hi, 0.0)
@@ -78,14 +91,22 @@ def box_least_squares(a, b, lo, hi, max_rounds=60):
 
     Primal active set (Nocedal and Wright, Numerical Optimization, 2nd ed., sec. 16.5): solve the normal
     equations for the free variables with the others at their bounds, fix the free ones that leave their box,
-    free the fixed ones whose gradient points into it; each round is one sparse solve. After max_rounds the
-    last iterate is clipped to the box."""
+    free the fixed ones whose gradient points into it; each round is one sparse solve. Should the active set
+    not settle within max_rounds, the best of the rounds' iterates clipped to the box (and x = 0 when
+    0 lies in the box) is returned."""
     q = (a.T @ a).tocsc()
     c = a.T @ b
     n = len(lo)
     at_lo, at_hi = np.zeros(n, bool), np.zeros(n, bool)
     tol = 1e-9
     x = np.zeros(n)
+
+    def cost(v):
+        r = a @ v - b
+        return float(r @ r)
+
+    best = np.clip(np.zeros(n), lo, hi)
+    best_cost = cost(best)
     for _ in range(max_rounds):
         fixed = at_lo | at_hi
         x = np.where(at_lo, lo, np.where(at_hi, hi, 0.0))
@@ -97,10 +118,14 @@ def box_least_squares(a, b, lo, hi, max_rounds=60):
         g = q @ x - c
         release = (at_lo & (g < -tol)) | (at_hi & (g > tol))
         if not (below.any() or above.any() or release.any()):
-            break
+            return np.clip(x, lo, hi)
+        clipped = np.clip(x, lo, hi)
+        c_clipped = cost(clipped)
+        if c_clipped < best_cost:
+            best, best_cost = clipped, c_clipped
         at_lo = (at_lo | below) & ~release
         at_hi = (at_hi | above) & ~release
-    return np.clip(x, lo, hi)
+    return best
 
 
 def min_curvature_line(path, field, config=RacingLineConfig()):

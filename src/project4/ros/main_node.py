@@ -236,8 +236,8 @@ class MainNode:
         limit = f'{c.kappa_limit:.3f}' + (" (the car's own limit: no loop within max_alpha)" if c.fallback else '')
         rospy.loginfo(f'slam_main: {len(c.waypoints.points)} waypoints, path {self.mission.pursuit.length:.1f} m '
                       f'(smoothed: {c.smoothed}, max curvature {np.abs(c.kappa).max():.3f} 1/m of {limit}, '
-                      f'min clearance {c.clearance.min():.2f} m), planned in {c.planning_time:.2f} s (median RRT segment '
-                      f'{1000 * np.median(c.segment_times):.1f} ms)')
+                      f'min clearance {c.clearance.min():.2f} m), planned in {c.planning_time:.2f} s (median RRT '
+                      f'segment {1000 * np.median(c.segment_times) if len(c.segment_times) else 0.0:.1f} ms)')
         return True
 
     def finish(self):
