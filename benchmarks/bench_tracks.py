@@ -25,6 +25,8 @@ import time
 
 import numpy as np
 
+from project4.evaluation.results import command_line, metric, write_result
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 CAR_LIMITS = dict(v_max=5.0, a_lat_max=0.9 * 9.81, a_accel=4.0, a_decel=6.0)  # tools/min_lap_time's defaults
 
@@ -140,6 +142,7 @@ def main(argv=None):
     ap.add_argument('--seed', type=int, default=0, help='seed of the RRT and the simulator')
     ap.add_argument('--racing-line', action='store_true', help='MainConfig.racing_line on')
     ap.add_argument('--json', default=os.path.join(ROOT, 'out', 'bench', 'bench_tracks.json'))
+    ap.add_argument('--result', default=None, help='result JSON (default benchmarks/results/bench_tracks.json)')
     args = ap.parse_args(argv)
     info = {'command': ' '.join([os.path.relpath(sys.argv[0], ROOT)] + sys.argv[1:]), **machine()}
     rows = []
@@ -169,7 +172,20 @@ def main(argv=None):
     os.replace(tmp, args.json)
     print(json.dumps(summary))
     print(f'wrote {args.json}')
+    print('result', write_result('bench_tracks', result_rows(summary, rows), command_line(), args.result))
     return 0
+
+
+def result_rows(summary, rows):
+    """Metric rows (project4.evaluation.results) of one benchmark run."""
+    ratios = [r['lap_over_reference'] for r in rows if r.get('lap_over_reference') is not None]
+    clear = [r['min_body_clearance_m'] for r in rows if r.get('min_body_clearance_m') is not None]
+    return [metric('Planning', 'tracks lapped clean (hard tracks, the course, the two random tracks)',
+                   summary['clean'], 'tracks', target=f"== {summary['tracks']}",
+                   note=f"{summary['car_limit_plans']} planned at the car's steering limit; offline, true pose"),
+            metric('Planning', 'lap time over the centre line\'s minimum time (worst)', max(ratios) if ratios else None,
+                   'x'),
+            metric('Planning', 'least body clearance over the tracks', min(clear) if clear else None, 'm')]
 
 
 if __name__ == '__main__':

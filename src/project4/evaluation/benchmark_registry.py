@@ -35,6 +35,7 @@ ENTRIES = (
     Entry('eval_amcl_recovery', 'AMCL', RUN + 'python tools/eval_amcl_recovery --seeds 10 --result', long=True),
     Entry('bench_replay', 'AMCL on real logs', RUN + 'python benchmarks/bench_replay.py'),
     Entry('bench_planning', 'Planning', RUN + 'python benchmarks/bench_planning.py'),
+    Entry('bench_tracks', 'Planning', RUN + 'python benchmarks/bench_tracks.py'),
     Entry('eval_laps', 'Planning', RUN + 'python tools/eval_laps --result', long=True),
     Entry('bench_slam', 'SLAM', RUN + 'python benchmarks/bench_slam.py'),
     Entry('bench_slam_loop', 'SLAM', RUN + 'python benchmarks/bench_slam_loop.py'),
