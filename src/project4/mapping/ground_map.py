@@ -1,7 +1,7 @@
 """The ground map: the floor's colour laid into the occupancy map's grid from RGB-D frames.
 
 Each frame's ground pixels (a mask from the ground detection, with the registered colour and depth images
-and the camera's intrinsics) are back-projected with the pinhole model (`PinholeCamera.backproject`),
+and the camera's intrinsics) are back-projected along the pinhole model's pixel rays (`PinholeCamera.pixel_rays`),
 taken into the map frame with the map <- camera_optical transform at the frame's stamp (from tf: so it
 works under AMCL and under SLAM), and dropped onto the floor plane: the cell under each point's (x, y). A
 cell keeps the weighted running mean of the colours that fell into it,

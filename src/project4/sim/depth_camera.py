@@ -169,7 +169,6 @@ class DepthCamera:
             floor_depth = np.where(rz < 0, -c.camera_z / rz, np.inf)
         self._top_depth = top.astype(np.float32)
         self._floor_depth = floor_depth.astype(np.float32)
-        self._floor_depth_ok = (floor_depth >= c.min_depth) & (floor_depth <= c.max_depth)
         cam_x, cam_y = t[0, 3], t[1, 3]
         fin = np.isfinite(floor_depth)
         # floor point in base_link (the horizon's rays never meet the floor: placed at the camera)
