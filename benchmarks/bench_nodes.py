@@ -29,7 +29,6 @@ import datetime
 import hashlib
 import json
 import os
-import platform
 import shutil
 import signal
 import subprocess
@@ -40,7 +39,7 @@ import time
 import numpy as np
 import yaml
 
-from project4.evaluation.results import command_line, metric, write_result
+from project4.evaluation.results import command_line, cpu_model, current_commit, metric, write_result
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 MAP = os.path.join(ROOT, 'maps', 'mymap.yaml')
@@ -508,27 +507,6 @@ def drift(odoms, truth):
 
 
 # ---- report --------------------------------------------------------------------------------------------
-def git_commit():
-    try:
-        out = subprocess.run(['git', 'rev-parse', '--short', 'HEAD'], cwd=ROOT, capture_output=True, text=True)
-        dirty = subprocess.run(['git', 'status', '--porcelain', '--untracked-files=no'], cwd=ROOT,
-                               capture_output=True, text=True).stdout.strip()
-        return out.stdout.strip() + ('+dirty' if dirty else '')
-    except OSError:
-        return 'unknown'
-
-
-def cpu_model():
-    try:
-        with open('/proc/cpuinfo') as f:
-            for line in f:
-                if line.startswith('model name'):
-                    return line.split(':', 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or 'unknown'
-
-
 def figures(results, meta):
     rows = []
     for (node, key), target in TARGETS.items():
@@ -585,7 +563,7 @@ def main(argv=None):
     print_table(results, meta)
     report = {'benchmark': 'bench_nodes', 'command': 'tools/in_workspace python benchmarks/bench_nodes.py '
               + ' '.join(argv if argv is not None else sys.argv[1:]),
-              'commit': git_commit(), 'date': datetime.datetime.now().isoformat(timespec='seconds'),
+              'commit': current_commit(), 'date': datetime.datetime.now().isoformat(timespec='seconds'),
               'cpu_model': cpu_model(), 'cpus': os.cpu_count(), 'load_average_start': load0,
               'load_average_end': os.getloadavg(), 'bag': meta, 'nodes': results, 'figures': figures(results, meta)}
     os.makedirs(os.path.dirname(args.out), exist_ok=True)
