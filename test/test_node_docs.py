@@ -2,7 +2,8 @@
 declared INTERFACE matches what its source subscribes, advertises, serves, broadcasts and loads.
 
 The source check reads the node module's syntax tree: the name and type given to every rospy (or
-message_filters) Subscriber, Publisher, Service and ServiceProxy (a name from `config.<field>` is that field's default), the tf
+message_filters) Subscriber, Publisher, Service and ServiceProxy (a name from `config.<field>` is that field's default,
+as is one of a loop over `config.<field>.split()`), the tf
 broadcasters and listeners it constructs, the config class it passes to load_config_or_exit and the
 private parameters it reads by literal name. The launch files' parameters are checked against the names
 each node knows, as the node's start-up warning does.
@@ -66,10 +67,25 @@ def test_field_docs_read_unit_meaning_continuation_and_section():
     assert docs['update_min_a'].default_source == 'math.pi / 6.0'
 
 
-def _resolve(module, config, node):
-    """(name, parameter or '') of a call's topic argument."""
+def _loop_names(tree):
+    """{loop variable: config field} of the loops `for topic in config.<field>.split()` (a list of topics)."""
+    out = {}
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.For, ast.comprehension)) and isinstance(node.target, ast.Name):
+            it = node.iter
+            if (isinstance(it, ast.Call) and isinstance(it.func, ast.Attribute) and it.func.attr == 'split'
+                    and isinstance(it.func.value, ast.Attribute)
+                    and ast.unparse(it.func.value.value) in ('config', 'self.config', 'c')):
+                out[node.target.id] = it.func.value.attr
+    return out
+
+
+def _resolve(module, config, node, loops=None):
+    """(name, parameter or '') of a call's topic argument; loops: _loop_names of the module."""
     if isinstance(node, ast.Constant) and isinstance(node.value, str):
         return node.value, ''
+    if isinstance(node, ast.Name) and node.id in (loops or {}):
+        return getattr(config(), loops[node.id]), loops[node.id]
     if isinstance(node, ast.Name):
         return getattr(module, node.id), ''
     if isinstance(node, ast.Attribute) and ast.unparse(node.value) in ('config', 'self.config', 'c'):
@@ -80,6 +96,7 @@ def _resolve(module, config, node):
 def _source_calls(module, config):
     """{kind: {(name, parameter, type)}} of the rospy calls in the module's source."""
     tree = ast.parse(inspect.getsource(module))
+    loops = _loop_names(tree)
     found = {kind: set() for kind in ROSPY_KINDS.values()}
     constructed = set()
     for node in ast.walk(tree):
@@ -89,7 +106,7 @@ def _source_calls(module, config):
             continue
         owner, attr = ast.unparse(node.func.value), node.func.attr
         if owner in ('rospy', 'message_filters') and attr in ROSPY_KINDS:
-            name, param = _resolve(module, config, node.args[0])
+            name, param = _resolve(module, config, node.args[0], loops)
             msg_type = node.args[1]
             short = msg_type.attr if isinstance(msg_type, ast.Attribute) else msg_type.id
             # a wire-compatible class (project4.ros.fast_messages) counts as the type it serializes

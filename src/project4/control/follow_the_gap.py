@@ -29,7 +29,7 @@ class FollowTheGapConfig:
     front_slow_distance: float = 1.5  # [m] slow down when the way ahead is shorter than this
     lap_min_distance: float = 20.0  # [m] of travel before a lap can count as done
     lap_radius: float = 1.5         # [m] half-width of the start line
-    drive_topic: str = '/vesc/high_level/ackermann_cmd_mux/input/nav_0'  # topic of the AckermannDriveStamped commands
+    drive_topic: str = 'vesc/high_level/ackermann_cmd_mux/input/nav_0'  # AckermannDriveStamped commands' topic
     odom_frame: str = 'odom'            # the odometry frame (lap counting)
     base_frame: str = 'base_link'       # the robot base frame
     laps: int = 1                   # stop after this many laps (0: never)

@@ -1,13 +1,13 @@
 """ground_mapper: the floor's colour laid into the map's grid from the depth camera's ground pixels.
 
 Parameters: project4.mapping.ground_map.GroundMapConfig (private namespace).
-Subscribes: /map (nav_msgs/OccupancyGrid, the grid: resolution, origin and size; a later map of another
+Subscribes: map (nav_msgs/OccupancyGrid, the grid: resolution, origin and size; a later map of another
 geometry takes the colours over where the cells line up), camera/depth/image_raw (32FC1 [m] or 16UC1 [mm]),
 camera/color/image_raw (rgb8 or bgr8, registered to the depth), camera/color/camera_info, and ~mask_topic
 (mono8, ground_detection/mask by default: ground_value = ground, same size and stamp as the depth image).
 Depth, colour and mask are matched by their exact stamp (message_filters.TimeSynchronizer); tf map_frame <-
 the images' frame is looked up at that stamp (so the map follows AMCL's or SLAM's pose).
-Publishes (latched, every ~publish_period): /ground_map (nav_msgs/OccupancyGrid, free where ground was seen,
+Publishes (latched, every ~publish_period): ground_map (nav_msgs/OccupancyGrid, free where ground was seen,
 unknown elsewhere) and ground_map/image (sensor_msgs/Image rgb8, the mean colour per cell, the map's top row
 first like the saved PNG; black where nothing was seen).
 Service ~save (std_srvs/Trigger): write ~save_on_shutdown now. On shutdown the map is written to
@@ -49,7 +49,7 @@ INTERFACE = NodeInterface(
         Topic('ground_detection/mask', 'sensor_msgs/Image', 'mono8 ground mask (255 = ground)', param='mask_topic'),
     ),
     publishes=(
-        Topic('/ground_map', 'nav_msgs/OccupancyGrid', 'latched: free where ground was seen, unknown elsewhere'),
+        Topic('ground_map', 'nav_msgs/OccupancyGrid', 'latched: free where ground was seen, unknown elsewhere'),
         Topic('ground_map/image', 'sensor_msgs/Image', 'latched: the colour grid (rgb8, row 0 at the top)'),
     ),
     services=(Topic('~save', 'std_srvs/Trigger', 'write ~save_on_shutdown now (.png + .yaml, atomic)'),),
@@ -67,7 +67,7 @@ class GroundMapperNode:
         self.laid_frames = 0
         self.tf_buffer = tf2_ros.Buffer(rospy.Duration(30.0))
         self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
-        self.grid_pub = rospy.Publisher('/ground_map', OccupancyGrid, queue_size=1, latch=True)
+        self.grid_pub = rospy.Publisher('ground_map', OccupancyGrid, queue_size=1, latch=True)
         self.image_pub = rospy.Publisher('ground_map/image', Image, queue_size=1, latch=True)
         rospy.Subscriber('map', OccupancyGrid, self.on_map, queue_size=1)
         rospy.Subscriber('camera/color/camera_info', CameraInfo, self.on_info, queue_size=1)
@@ -102,7 +102,7 @@ class GroundMapperNode:
     def on_frame(self, depth_msg, color_msg, mask_msg):
         camera, c = self.camera, self.config
         if self.ground is None or camera is None:
-            self.warn('waiting for /map and camera_info', 'waiting')
+            self.warn('waiting for map and camera_info', 'waiting')
             return
         try:
             depth = depth_image_metres(depth_msg)

@@ -3,14 +3,15 @@
 Loop at ~rate (60 Hz). INIT loads ~map_file (the YAML the map server serves) and rotates it as the course does
 (project4.planning.map_rotation); PATH_PLANNING runs set_waypoints, the RRT and the smoothing
 (project4.planning.circuit); RUNNING follows the path (project4.control.mission); FINISH sends a stop and
-stays stopped. The pose is /amcl_pose (geometry_msgs/PoseWithCovarianceStamped) extrapolated to now with the tf
+stays stopped. The pose is amcl_pose (geometry_msgs/PoseWithCovarianceStamped) extrapolated to now with the tf
 odom -> base_link (map -> odom from AMCL's pose and the odom pose at its stamp, composed with the latest
-odom pose). The car drives only on a trusted pose (control.pose_trust): a stale /amcl_pose (pose_timeout) or one
+odom pose). The car drives only on a trusted pose (control.pose_trust): a stale amcl_pose (pose_timeout) or one
 whose covariance is past max_pose_std_xy / max_pose_std_yaw stops it (before its start it waits), and meanwhile
 the node calls amcl's request_nomotion_update every nomotion_update_period s. Ground truth is never read.
 
-Publishes: /vesc/high_level/ackermann_cmd_mux/input/nav_0 (ackermann_msgs/AckermannDriveStamped), /waypoints
-(visualization_msgs/MarkerArray), /planned_path (nav_msgs/Path), /rrt_tree (MarkerArray, ~publish_tree),
+Topics are relative names (the course's /amcl_pose, /vesc/... in the root namespace). Publishes:
+vesc/high_level/ackermann_cmd_mux/input/nav_0 (ackermann_msgs/AckermannDriveStamped), waypoints
+(visualization_msgs/MarkerArray), planned_path (nav_msgs/Path), rrt_tree (MarkerArray, ~publish_tree),
 ~state (std_msgs/String: INIT, PATH_PLANNING, RUNNING, FINISH; latched) and ~result (std_msgs/String, JSON
 summary, latched, on FINISH). Parameters: project4.control.mission.MainConfig.
 """
@@ -37,7 +38,7 @@ from project4.ros.params import load_config_or_exit
 from project4.ros.tf_lookup import lookup_pose
 from project4.ros.throttle import ThrottledLog
 
-DRIVE_TOPIC = '/vesc/high_level/ackermann_cmd_mux/input/nav_0'
+DRIVE_TOPIC = 'vesc/high_level/ackermann_cmd_mux/input/nav_0'
 WARN_PERIOD = 2.0  # [s] between repeats of one kind of warning
 
 
@@ -47,15 +48,15 @@ INTERFACE = NodeInterface(
             "the laps on AMCL's pose (states INIT, PATH_PLANNING, RUNNING, FINISH).",
     usage='rosrun project4 slam_main _map_file:=maps/mymap.yaml',
     config=MainConfig,
-    subscribes=(Topic('/amcl_pose', 'geometry_msgs/PoseWithCovarianceStamped', 'the pose, extrapolated to now '
+    subscribes=(Topic('amcl_pose', 'geometry_msgs/PoseWithCovarianceStamped', 'the pose, extrapolated to now '
                       'with the odometry'),),
     publishes=(
         Topic(DRIVE_TOPIC, 'ackermann_msgs/AckermannDriveStamped', 'drive commands at ~rate Hz'),
         Topic('~state', 'std_msgs/String', 'latched: INIT, PATH_PLANNING, RUNNING or FINISH'),
         Topic('~result', 'std_msgs/String', 'latched: a JSON summary of the run, on FINISH'),
-        Topic('/waypoints', 'visualization_msgs/MarkerArray', 'latched: the waypoint loop'),
-        Topic('/planned_path', 'nav_msgs/Path', 'latched: the smoothed closed path'),
-        Topic('/rrt_tree', 'visualization_msgs/MarkerArray', 'latched: the last RRT tree', when='~publish_tree'),
+        Topic('waypoints', 'visualization_msgs/MarkerArray', 'latched: the waypoint loop'),
+        Topic('planned_path', 'nav_msgs/Path', 'latched: the smoothed closed path'),
+        Topic('rrt_tree', 'visualization_msgs/MarkerArray', 'latched: the last RRT tree', when='~publish_tree'),
     ),
     service_calls=(Topic('request_nomotion_update', 'std_srvs/Empty', "amcl's update without motion, every "
                          '~nomotion_update_period s while stopped on an untrusted pose'),),
@@ -113,7 +114,7 @@ def tree_markers(edges, frame, stamp):
 
 
 class MainNode:
-    """Wires /amcl_pose and tf into a LapMission and publishes its commands and plans."""
+    """Wires amcl_pose and tf into a LapMission and publishes its commands and plans."""
 
     def __init__(self, config: MainConfig):
         self.config = config
@@ -121,9 +122,9 @@ class MainNode:
         seed = None if config.random_seed < 0 else config.random_seed
         self.mission = LapMission(config, np.random.default_rng(seed))
         self.extrapolator = PoseExtrapolator()
-        self.lock = threading.Lock()  # the pose state below: written by the /amcl_pose callback, read by spin
+        self.lock = threading.Lock()  # the pose state below: written by the amcl_pose callback, read by spin
         self.last_amcl = None
-        self.amcl_trusted = False     # the last /amcl_pose's covariance is within max_pose_std_xy / _yaw
+        self.amcl_trusted = False     # the last amcl_pose's covariance is within max_pose_std_xy / _yaw
         self.amcl_std = (np.inf, np.inf)
         self._last_nomotion = -np.inf
         self._nomotion_busy = threading.Event()   # a request is on its way (made off the control loop)
@@ -133,10 +134,10 @@ class MainNode:
         self.drive_pub = rospy.Publisher(DRIVE_TOPIC, AckermannDriveStamped, queue_size=1)
         self.state_pub = rospy.Publisher('~state', String, queue_size=1, latch=True)
         self.result_pub = rospy.Publisher('~result', String, queue_size=1, latch=True)
-        self.waypoint_pub = rospy.Publisher('/waypoints', MarkerArray, queue_size=1, latch=True)
-        self.path_pub = rospy.Publisher('/planned_path', Path, queue_size=1, latch=True)
-        self.tree_pub = rospy.Publisher('/rrt_tree', MarkerArray, queue_size=1, latch=True)
-        self.amcl_sub = rospy.Subscriber('/amcl_pose', PoseWithCovarianceStamped, self.on_amcl, queue_size=5)
+        self.waypoint_pub = rospy.Publisher('waypoints', MarkerArray, queue_size=1, latch=True)
+        self.path_pub = rospy.Publisher('planned_path', Path, queue_size=1, latch=True)
+        self.tree_pub = rospy.Publisher('rrt_tree', MarkerArray, queue_size=1, latch=True)
+        self.amcl_sub = rospy.Subscriber('amcl_pose', PoseWithCovarianceStamped, self.on_amcl, queue_size=5)
         self._published_state = None
         self._result_sent = False
 
@@ -152,10 +153,10 @@ class MainNode:
     def on_amcl(self, msg):
         pose = pose_to_array(msg.pose.pose)
         if not np.isfinite(pose).all():
-            self.warn('non-finite /amcl_pose: message dropped', 'amcl_nan')
+            self.warn('non-finite amcl_pose: message dropped', 'amcl_nan')
             return
         if msg.header.frame_id and msg.header.frame_id.lstrip('/') != self.config.map_frame:
-            self.warn(f'/amcl_pose in frame {msg.header.frame_id!r}, expected {self.config.map_frame!r}: dropped',
+            self.warn(f'amcl_pose in frame {msg.header.frame_id!r}, expected {self.config.map_frame!r}: dropped',
                       'amcl_frame')
             return
         odom = self.odom_pose(msg.header.stamp)
@@ -170,7 +171,7 @@ class MainNode:
             self.amcl_std, self.amcl_trusted, self.last_amcl = std, trusted, rospy.get_time()
 
     def trusted_pose(self, t):
-        """The pose now, or None (with a throttled warning while running) when /amcl_pose is stale or its
+        """The pose now, or None (with a throttled warning while running) when amcl_pose is stale or its
         covariance is past max_pose_std_xy / max_pose_std_yaw."""
         running = self.mission.state == State.RUNNING
         odom_now = self.odom_pose(rospy.Time(0))
@@ -181,11 +182,11 @@ class MainNode:
             return None
         if t - last > self.config.pose_timeout:
             if running:
-                self.warn(f'no /amcl_pose for {t - last:.1f} s: stopped', 'amcl_timeout')
+                self.warn(f'no amcl_pose for {t - last:.1f} s: stopped', 'amcl_timeout')
             return None
         if not trusted:
             if running:
-                self.warn(f'/amcl_pose not trusted (std {std[0]:.2f} m, {std[1]:.2f} rad; limits '
+                self.warn(f'amcl_pose not trusted (std {std[0]:.2f} m, {std[1]:.2f} rad; limits '
                           f'{self.config.max_pose_std_xy} m, {self.config.max_pose_std_yaw} rad): stopped', 'untrusted')
             return None
         return pose

@@ -1,7 +1,7 @@
 """odometry: wheel-encoder (+ gyro) dead reckoning, an alternative odom source to the scan matcher.
 
-Subscribes /wheel_encoders (sensor_msgs/JointState: cumulative wheel angles [rad] of ~left_wheel_joint and
-~right_wheel_joint) and, with ~use_imu, /imu (sensor_msgs/Imu: angular_velocity.z [rad/s]). Publishes /odom
+Subscribes wheel_encoders (sensor_msgs/JointState: cumulative wheel angles [rad] of ~left_wheel_joint and
+~right_wheel_joint) and, with ~use_imu, imu (sensor_msgs/Imu: angular_velocity.z [rad/s]). Publishes odom
 (nav_msgs/Odometry, frame ~odom_frame, child ~base_frame, twist in base_link, covariances) and, with
 ~publish_tf, the tf odom -> base_link. Parameters: project4.mapping.dead_reckoning.OdometryConfig.
 Bad messages (NaN, a joint missing, time going backwards, an encoder jump) are dropped with a throttled

@@ -8,7 +8,7 @@ Speed: every /clock message goes to every node of the system (each a rospy conne
 read and a callback there), so /clock is published at ~clock_rate (100 Hz of sim time by default; the 60 Hz
 main loop's rospy.Rate still keeps its rate on average) plus on every step that publishes a message, not on
 every physics step (project4.sim.simulator.ClockSchedule). With ~publish_queue_size 0 (default) the
-high-rate topics (/clock, /scan, /imu, /wheel_encoders, /ground_truth/odom) publish synchronously: publish()
+high-rate topics (/clock, scan, imu, wheel_encoders, ground_truth/odom) publish synchronously: publish()
 writes to each subscriber's socket itself instead of handing the bytes to a writer thread per connection
 (rospy's queue_size > 0: a thread switch per message and connection, which halved the achievable rate). A
 subscriber that stops reading then slows the simulator instead of losing messages. Messages are built once
@@ -16,27 +16,36 @@ and only their changing fields are refilled (rospy serializes a message inside p
 
 Lockstep (~sync_topic, off by default): faster than real time, a node that cannot keep up (the scan matcher
 on a loaded machine) falls behind, and everything downstream of it (tf odom -> base_link, AMCL, the driving)
-degrades. With ~sync_topic set (e.g. /odom: one message per scan the scan matcher processed, stamped with the
+degrades. With ~sync_topic set (e.g. odom: one message per scan the scan matcher processed, stamped with the
 scan's time) the simulator does not step more than ~sync_lead [s] of sim time past the newest stamp on it, so
 the simulation slows to its slowest consumer instead; it stops waiting after ~sync_timeout [s] of wall time
-(a warning), and waits only once that topic has delivered its first message.
+(a warning), and waits only once that topic has delivered its first message. Several topics (separated by
+spaces) are each waited for in that way: the simulator steps only as fast as the slowest of them.
 
-Subscribes: /vesc/high_level/ackermann_cmd_mux/input/nav_0 (ackermann_msgs/AckermannDriveStamped; the
-arrival time in sim time is the command's age reference), ~teleport (geometry_msgs/Pose2D, map frame).
-Service: ~reset (std_srvs/Empty): back to the start pose at rest.
-Publishes: /clock (see Speed), /scan (sensor_msgs/LaserScan, frame laser; +inf = no return),
-/wheel_encoders (sensor_msgs/JointState rear_left_wheel, rear_right_wheel), /imu (sensor_msgs/Imu, frame
-base_link, no orientation), /ground_truth/odom (nav_msgs/Odometry map -> base_link, evaluation only),
-/ground_truth/path (nav_msgs/Path, latched, ~path_publish_rate), ~footprint (PolygonStamped in base_link),
+Two stacks on one master (CLOCK_NOTES below): ROS 1 has one /clock. One simulator publishes it (~publish_clock true,
+the default); every other one has ~publish_clock false and follows it: it takes physics step k once /clock has
+reached k / physics_rate (after catching up silently to the first /clock it reads: the car is at rest until
+then), so its stamps lie on the same time grid and never ahead of the clock, and its real_time_factor is
+unused. The clock's simulator lists every stack's odometry in ~sync_topic (e.g. 'odom /car2/odom'), so the
+shared clock runs at the pace of the slowest stack.
+
+Topics are relative names (in the node's namespace: a launch file's `<group ns="car1">` gives /car1/scan),
+except /clock. Subscribes: vesc/high_level/ackermann_cmd_mux/input/nav_0 (ackermann_msgs/AckermannDriveStamped;
+the arrival time in sim time is the command's age reference), ~teleport (geometry_msgs/Pose2D, map frame),
+/clock when following it. Service: ~reset (std_srvs/Empty): back to the start pose at rest.
+Publishes: /clock (see Speed), scan (sensor_msgs/LaserScan, frame ~laser_frame; +inf = no return),
+wheel_encoders (sensor_msgs/JointState rear_left_wheel, rear_right_wheel), imu (sensor_msgs/Imu, frame
+~base_frame, no orientation), ground_truth/odom (nav_msgs/Odometry ~map_frame -> ~base_frame, evaluation only),
+ground_truth/path (nav_msgs/Path, latched, ~path_publish_rate), ~footprint (PolygonStamped in ~base_frame),
 ~collisions (std_msgs/UInt32 running count, latched, on change and at 1 Hz), and with ~publish_odom_tf the
-ideal tf odom -> base_link (odom frame == map frame); the static tf base_link -> laser (laser_x, laser_y,
-laser_z: where the scans are taken). Every stamp is the simulator's own time.
+ideal tf ~odom_frame -> ~base_frame (odom frame == map frame); the static tf ~base_frame -> ~laser_frame
+(laser_x, laser_y, laser_z: where the scans are taken). Every stamp is the simulator's own time.
 
 Depth camera (~publish_camera; parameters ~camera/<name> of project4.sim.depth_camera.DepthCameraConfig, at
 ~camera/rate), topics as a ROS RGB-D driver's with depth registered to colour (one optical frame):
 camera/depth/image_raw (32FC1 [m], NaN = no reading), camera/color/image_raw (rgb8), camera/color/camera_info
-and camera/depth/camera_info (the same intrinsics), all in frame camera_optical; ground_truth/camera/labels
-(mono8: 0 none, 1 floor, 2 wall; evaluation only); static tf base_link -> camera_link -> camera_optical.
+and camera/depth/camera_info (the same intrinsics), all in frame ~optical_frame; ground_truth/camera/labels
+(mono8: 0 none, 1 floor, 2 wall; evaluation only); static tf ~base_frame -> ~camera_frame -> ~optical_frame.
 The floor texture is ~camera/floor_texture, else the map YAML's `floor_texture` field, else plain tiles.
 """
 import math
@@ -68,10 +77,18 @@ from project4.sim.sensors import WHEEL_NAMES
 from project4.sim.simulator import (CameraReading, ClockSchedule, Collision, EncoderReading, GroundTruth,
                                     ImuReading, Scan, Simulator)
 
-MAP_FRAME, ODOM_FRAME, BASE_FRAME, LASER_FRAME = 'map', 'odom', 'base_link', 'laser'
-CAMERA_FRAME, OPTICAL_FRAME = 'camera_link', 'camera_optical'
-CMD_TOPIC = '/vesc/high_level/ackermann_cmd_mux/input/nav_0'
+CMD_TOPIC = 'vesc/high_level/ackermann_cmd_mux/input/nav_0'
+CLOCK_TOPIC = '/clock'  # global in ROS 1: one per master
 WARN_PERIOD = 5.0  # [s] between repeats of one warning
+CLOCK_NOTES = (
+    'Two stacks on one master: ROS 1 has one `/clock`, so one simulator publishes it (`~publish_clock` true, '
+    'the default) and every other one sets `~publish_clock` false and follows it: it takes physics step k once '
+    '`/clock` has reached k / `~physics_rate` (it first catches up silently to the first `/clock` it reads; the '
+    'car is at rest until then), so its stamps lie on the same time grid and never ahead of the clock, and its '
+    '`~real_time_factor` is unused. The clock\'s simulator lists every stack\'s odometry in `~sync_topic` '
+    '(e.g. `odom /car2/odom`), so the shared clock runs at the pace of the slowest stack. Topics are relative '
+    'names (a launch file\'s `<group ns="car1">` gives `/car1/scan`), except `/clock`; frames are parameters '
+    '(`~base_frame` ... `car1/base_link`).')
 PATH_MIN_STEP = 0.1  # [m] between poses kept in /ground_truth/path
 PATH_MAX_POSES = 5000  # the oldest are dropped (keeps serialisation cheap)
 
@@ -80,25 +97,28 @@ INTERFACE = NodeInterface(
     executable='simulator',
     summary='The Box2D racecar in the walls of a map, with lidar, wheel encoders and IMU; the clock of the system.',
     usage='rosrun project4 simulator _map_file:=maps/mymap.yaml   (with /use_sim_time true)',
+    notes=CLOCK_NOTES,
     config=SimulatorConfig,
     sub_configs=(('camera', DepthCameraConfig),),
     subscribes=(
         Topic(CMD_TOPIC, 'ackermann_msgs/AckermannDriveStamped', 'drive commands (stale after ~cmd_timeout)'),
         Topic('~teleport', 'geometry_msgs/Pose2D', 'move the car to this pose (map frame), at rest'),
-        Topic('', 'any', 'lockstep: a stamped topic the slowest consumer publishes per input', when='~sync_topic',
-              param='sync_topic'),
+        Topic('', 'any', 'lockstep: stamped topics (separated by spaces) the slowest consumers publish per input',
+              when='~sync_topic', param='sync_topic'),
+        Topic(CLOCK_TOPIC, 'rosgraph_msgs/Clock', "another simulator's clock, followed step by step",
+              when='~publish_clock false'),
     ),
     publishes=(
-        Topic('/clock', 'rosgraph_msgs/Clock', 'simulated time, at least ~clock_rate Hz'),
-        Topic('scan', 'sensor_msgs/LaserScan', 'the lidar, frame laser (+inf: no return)'),
+        Topic(CLOCK_TOPIC, 'rosgraph_msgs/Clock', 'simulated time, at least ~clock_rate Hz', when='~publish_clock'),
+        Topic('scan', 'sensor_msgs/LaserScan', 'the lidar, frame ~laser_frame (+inf: no return)'),
         Topic('wheel_encoders', 'sensor_msgs/JointState', 'rear wheel angles [rad] (quantized to ticks) and rates'),
-        Topic('imu', 'sensor_msgs/Imu', 'yaw rate and accelerations, frame base_link, no orientation'),
-        Topic('ground_truth/odom', 'nav_msgs/Odometry', 'the true pose map -> base_link (evaluation only)'),
+        Topic('imu', 'sensor_msgs/Imu', 'yaw rate and accelerations, frame ~base_frame, no orientation'),
+        Topic('ground_truth/odom', 'nav_msgs/Odometry', 'the true pose ~map_frame -> ~base_frame (evaluation only)'),
         Topic('ground_truth/path', 'nav_msgs/Path', 'latched: the true path, ~path_publish_rate Hz'),
-        Topic('~footprint', 'geometry_msgs/PolygonStamped', 'latched: the collision box in base_link'),
+        Topic('~footprint', 'geometry_msgs/PolygonStamped', 'latched: the collision box in ~base_frame'),
         Topic('~collisions', 'std_msgs/UInt32', 'latched: running count of collisions'),
         Topic('camera/depth/image_raw', 'sensor_msgs/Image', 'depth (32FC1 [m], NaN: nothing in range), frame '
-              'camera_optical, ~camera/rate Hz', when='~publish_camera'),
+              '~optical_frame, ~camera/rate Hz', when='~publish_camera'),
         Topic('camera/color/image_raw', 'sensor_msgs/Image', 'colour (rgb8), registered to the depth',
               when='~publish_camera'),
         Topic('camera/color/camera_info', 'sensor_msgs/CameraInfo', 'the pinhole intrinsics', when='~publish_camera'),
@@ -107,11 +127,13 @@ INTERFACE = NodeInterface(
               '(evaluation only)', when='~publish_camera'),
     ),
     services=(Topic('~reset', 'std_srvs/Empty', 'back to the start pose at rest'),),
-    tf_broadcasts=(Transform('base_link', 'laser', 'the lidar mount (~laser_x, ~laser_y, ~laser_z)', static=True),
-                   Transform('odom', 'base_link', 'ideal odometry (odom frame == map frame)', when='~publish_odom_tf'),
-                   Transform('base_link', 'camera_link', 'the depth camera mount (~camera/camera_x, _y, _z, '
+    tf_broadcasts=(Transform('~base_frame', '~laser_frame', 'the lidar mount (~laser_x, ~laser_y, ~laser_z)',
+                             static=True),
+                   Transform('~odom_frame', '~base_frame', 'ideal odometry (odom frame == map frame)',
+                             when='~publish_odom_tf'),
+                   Transform('~base_frame', '~camera_frame', 'the depth camera mount (~camera/camera_x, _y, _z, '
                              '_pitch)', static=True, when='~publish_camera'),
-                   Transform('camera_link', 'camera_optical', 'the optical frame (z forward, x right, y down)',
+                   Transform('~camera_frame', '~optical_frame', 'the optical frame (z forward, x right, y down)',
                              static=True, when='~publish_camera')),
 )
 
@@ -127,7 +149,7 @@ class SimulatorNode:
         queue = config.publish_queue_size or None  # None: rospy's synchronous publishing
         with warnings.catch_warnings():  # rospy warns about queue_size None; here it is chosen (see Speed)
             warnings.simplefilter('ignore')
-            self.clock_pub = rospy.Publisher('/clock', Clock, queue_size=queue)
+            self.clock_pub = rospy.Publisher(CLOCK_TOPIC, Clock, queue_size=queue) if config.publish_clock else None
             self.scan_pub = rospy.Publisher('scan', LaserScan, queue_size=queue)
             self.encoder_pub = rospy.Publisher('wheel_encoders', JointState, queue_size=queue)
             self.imu_pub = rospy.Publisher('imu', Imu, queue_size=queue)
@@ -147,27 +169,30 @@ class SimulatorNode:
         if self.sim.camera is not None:
             cam = self.sim.camera.config
             link = cam.link_to_base()
-            mounts.append(matrix_to_transform(link, BASE_FRAME, CAMERA_FRAME))
-            mounts.append(matrix_to_transform(np.linalg.inv(link) @ cam.optical_to_base(), CAMERA_FRAME,
-                                              OPTICAL_FRAME))
+            mounts.append(matrix_to_transform(link, config.base_frame, config.camera_frame))
+            mounts.append(matrix_to_transform(np.linalg.inv(link) @ cam.optical_to_base(), config.camera_frame,
+                                              config.optical_frame))
             self._images = {name: Image() for name in ('depth', 'color', 'labels')}
-            self._info_msg = camera_info(self.sim.camera.camera, OPTICAL_FRAME)
+            self._info_msg = camera_info(self.sim.camera.camera, config.optical_frame)
         self.static_tf.sendTransform(mounts)  # one latched message: a second call would replace the first
         self.path = Path()
-        self.path.header.frame_id = MAP_FRAME
+        self.path.header.frame_id = config.map_frame
         self._clock_msg = Clock()
         self._scan_msg = self._make_scan_msg()
         self._imu_msg = self._make_imu_msg()
         self._encoder_msg = JointState(name=list(WHEEL_NAMES))
         self._truth_msg = Odometry()
-        self._truth_msg.header.frame_id, self._truth_msg.child_frame_id = MAP_FRAME, BASE_FRAME
+        self._truth_msg.header.frame_id, self._truth_msg.child_frame_id = config.map_frame, config.base_frame
         self.next_path_time = 0.0
         self.next_status_time = 0.0
-        self.sync = threading.Condition()
-        self.sync_stamp = None  # [s] newest stamp on ~sync_topic
-        self.sync_stale = False  # the consumer timed out: no waiting until it publishes again
-        self.sync_sub = (rospy.Subscriber(config.sync_topic, rospy.AnyMsg, self.on_sync, queue_size=10)
-                         if config.sync_topic else None)
+        self.sync = threading.Condition()  # guards the stamps below (sync topics and the followed clock)
+        self.sync_stamps = {}  # {~sync_topic name: [s] its newest stamp}, from its first message on
+        self.sync_stale = set()  # the topics that timed out: not waited for until they publish again
+        self.sync_subs = [rospy.Subscriber(topic, rospy.AnyMsg, self.on_sync, callback_args=topic, queue_size=10)
+                          for topic in config.sync_topic.split()]
+        self.clock_now = None  # [s] the newest /clock read (following another simulator's clock)
+        self.clock_sub = (rospy.Subscriber(CLOCK_TOPIC, Clock, self.on_clock, queue_size=10)
+                          if not config.publish_clock else None)
         self.cmd_sub = rospy.Subscriber(CMD_TOPIC, AckermannDriveStamped, self.on_command, queue_size=10)
         self.teleport_sub = rospy.Subscriber('~teleport', Pose2D, self.on_teleport, queue_size=10)
         self.reset_srv = rospy.Service('~reset', Empty, self.on_reset)
@@ -187,36 +212,63 @@ class SimulatorNode:
         if result.warning:
             self.warn(result.warning, 'command_clamped' if result.accepted else 'command_dropped')
 
-    def on_sync(self, msg):
-        """A raw message on ~sync_topic: its Header (seq, stamp secs, nsecs) opens the serialized bytes."""
+    def on_sync(self, msg, topic):
+        """A raw message on a ~sync_topic topic: its Header (seq, stamp secs, nsecs) opens the serialized bytes."""
         try:
             _, secs, nsecs = struct.unpack_from('<3I', msg._buff, 0)
         except struct.error:
-            self.warn(f'{self.config.sync_topic}: message too short for a Header: ignored', 'sync_header')
+            self.warn(f'{topic}: message too short for a Header: ignored', 'sync_header')
             return
         with self.sync:
             stamp = secs + 1e-9 * nsecs
-            if self.sync_stamp is None or stamp > self.sync_stamp:
-                self.sync_stamp = stamp
-                self.sync_stale = False
+            if topic not in self.sync_stamps or stamp > self.sync_stamps[topic]:
+                self.sync_stamps[topic] = stamp
+                self.sync_stale.discard(topic)
                 self.sync.notify_all()
 
+    def _slowest_consumer(self):
+        """(topic, stamp [s]) of the sync topic with the oldest newest stamp, among those waited for; None if
+        none (caller holds self.sync)."""
+        waited = [(stamp, topic) for topic, stamp in self.sync_stamps.items() if topic not in self.sync_stale]
+        return min(waited)[::-1] if waited else None
+
     def wait_for_consumer(self, t_next):
-        """Lockstep: block (wall) until t_next [s] is within sync_lead of the newest sync stamp, at most
-        sync_timeout."""
+        """Lockstep: block (wall) until t_next [s] is within sync_lead of every sync topic's newest stamp, at
+        most sync_timeout for each topic that holds it back."""
         c = self.config
         with self.sync:
-            if self.sync_stamp is None or self.sync_stale or t_next <= self.sync_stamp + c.sync_lead:
-                return
-            deadline = time.monotonic() + c.sync_timeout
-            while t_next > self.sync_stamp + c.sync_lead and not rospy.is_shutdown():
+            deadline, holding = None, None
+            while not rospy.is_shutdown():
+                slowest = self._slowest_consumer()
+                if slowest is None or t_next <= slowest[1] + c.sync_lead:
+                    return
+                if slowest[0] != holding:
+                    deadline, holding = time.monotonic() + c.sync_timeout, slowest[0]
                 left = deadline - time.monotonic()
                 if left <= 0:
-                    self.warn(f'{c.sync_topic} stuck at {self.sync_stamp:.3f} s (sim time {t_next:.3f} s): not '
-                              f'waiting longer than sync_timeout {c.sync_timeout:g} s', 'sync_timeout')
-                    self.sync_stale = True  # wait again only once the consumer publishes again
-                    return
+                    self.warn(f'{holding} stuck at {slowest[1]:.3f} s (sim time {t_next:.3f} s): not waiting '
+                              f'longer than sync_timeout {c.sync_timeout:g} s', 'sync_timeout')
+                    self.sync_stale.add(holding)  # waited for again once it publishes again
+                    continue
                 self.sync.wait(min(left, 0.1))
+
+    def on_clock(self, msg):
+        """/clock of the simulator that publishes it (~publish_clock false): the time this one may step to."""
+        t = msg.clock.to_sec()
+        with self.sync:
+            if self.clock_now is not None and t < self.clock_now:
+                self.warn(f'/clock went back from {self.clock_now:.3f} s to {t:.3f} s: this simulator waits until '
+                          f'it passes {self.sim.time:.3f} s again', 'clock_back')
+            self.clock_now = t
+            self.sync.notify_all()
+
+    def wait_for_clock(self, t_next):
+        """Following /clock: block (wall) until the clock has reached t_next [s]; the first reading also
+        returns (the caller catches up to it)."""
+        with self.sync:
+            while not rospy.is_shutdown() and (self.clock_now is None or t_next > self.clock_now + 1e-9):
+                self.sync.wait(0.1)
+            return self.clock_now
 
     def on_teleport(self, msg):
         with self.lock:
@@ -241,7 +293,7 @@ class SimulatorNode:
         """Static tf base_link -> laser: where the simulated lidar's scans are taken (laser_x/y/z)."""
         c = self.sim.config
         msg = TransformStamped()
-        msg.header.frame_id, msg.child_frame_id = BASE_FRAME, LASER_FRAME
+        msg.header.frame_id, msg.child_frame_id = c.base_frame, c.laser_frame
         msg.transform.translation.x, msg.transform.translation.y = c.laser_x, c.laser_y
         msg.transform.translation.z = c.laser_z
         msg.transform.rotation.w = 1.0
@@ -250,7 +302,7 @@ class SimulatorNode:
     def _make_scan_msg(self):
         c = self.config
         msg = LaserScan()
-        msg.header.frame_id = LASER_FRAME
+        msg.header.frame_id = c.laser_frame
         msg.angle_min, msg.angle_max = c.angle_min, c.angle_max
         msg.angle_increment = self.sim.lidar.model.angle_increment
         msg.time_increment = 0.0  # the whole scan is taken at the stamp
@@ -261,7 +313,7 @@ class SimulatorNode:
     def _make_imu_msg(self):
         c = self.config
         msg = Imu()
-        msg.header.frame_id = BASE_FRAME
+        msg.header.frame_id = c.base_frame
         msg.orientation.w = 1.0
         msg.orientation_covariance[0] = -1.0  # no orientation estimate
         msg.angular_velocity_covariance[8] = c.imu_gyro_noise_std ** 2
@@ -299,25 +351,25 @@ class SimulatorNode:
         msg.twist.twist.angular.z = float(e.twist[2])
         self.truth_pub.publish(msg)
         if self.tf is not None:
-            self.tf.sendTransform(array_to_transform(e.pose, ODOM_FRAME, BASE_FRAME, stamp))
+            self.tf.sendTransform(array_to_transform(e.pose, self.config.odom_frame, self.config.base_frame, stamp))
         poses = self.path.poses
         if not poses or math.hypot(poses[-1].pose.position.x - e.pose[0],
                                    poses[-1].pose.position.y - e.pose[1]) >= PATH_MIN_STEP:
             p = PoseStamped()
-            p.header.stamp, p.header.frame_id = stamp, MAP_FRAME
+            p.header.stamp, p.header.frame_id = stamp, self.config.map_frame
             p.pose = array_to_pose(e.pose)
             poses.append(p)
             if len(poses) > PATH_MAX_POSES:
                 del poses[:len(poses) - PATH_MAX_POSES]
 
     def publish_camera(self, e: CameraReading, stamp):
-        f, m = e.frame, self._images
-        self.depth_pub.publish(array_to_image(f.depth, '32FC1', stamp, OPTICAL_FRAME, m['depth']))
-        self.color_pub.publish(array_to_image(f.rgb, 'rgb8', stamp, OPTICAL_FRAME, m['color']))
+        f, m, optical = e.frame, self._images, self.config.optical_frame
+        self.depth_pub.publish(array_to_image(f.depth, '32FC1', stamp, optical, m['depth']))
+        self.color_pub.publish(array_to_image(f.rgb, 'rgb8', stamp, optical, m['color']))
         self._info_msg.header.stamp = stamp
         self.color_info_pub.publish(self._info_msg)
         self.depth_info_pub.publish(self._info_msg)
-        self.labels_pub.publish(array_to_image(f.labels, 'mono8', stamp, OPTICAL_FRAME, m['labels']))
+        self.labels_pub.publish(array_to_image(f.labels, 'mono8', stamp, optical, m['labels']))
 
     def publish_collision(self, e: Collision, stamp):
         rospy.logwarn(f'simulator: collision #{e.count} at ({e.position[0]:.2f}, {e.position[1]:.2f}) '
@@ -334,7 +386,7 @@ class SimulatorNode:
             self.next_status_time = t + 1.0
             self.collision_pub.publish(UInt32(self.sim.collisions))
             msg = PolygonStamped()
-            msg.header.stamp, msg.header.frame_id = stamp, BASE_FRAME
+            msg.header.stamp, msg.header.frame_id = stamp, self.config.base_frame
             msg.polygon.points = [Point32(float(x), float(y), 0.0) for x, y in self.sim.car.footprint()]
             self.footprint_pub.publish(msg)
         if t >= self.next_path_time:
@@ -342,17 +394,31 @@ class SimulatorNode:
             self.path.header.stamp = stamp
             self.path_pub.publish(self.path)
 
+    def catch_up(self, t):
+        """Following /clock: step silently (the car at rest, nothing published) to the first clock reading t [s]."""
+        if t is None:
+            return
+        with self.lock:
+            while self.sim.time + self.sim.dt <= t + 1e-9:
+                self.sim.step()
+        rospy.loginfo(f'simulator: following /clock from {self.sim.time:.3f} s')
+
     def run(self):
-        """Step, publish and pace until shutdown."""
+        """Step, publish and pace until shutdown (following /clock when ~publish_clock is false)."""
         handlers = {Scan: self.publish_scan, EncoderReading: self.publish_encoders, ImuReading: self.publish_imu,
                     GroundTruth: self.publish_truth, Collision: self.publish_collision,
                     CameraReading: self.publish_camera}
-        rtf = self.config.real_time_factor
+        following = self.clock_pub is None
+        rtf = 0.0 if following else self.config.real_time_factor  # a follower is paced by the clock it reads
         clock = ClockSchedule(self.config.clock_rate, self.config.physics_rate)
+        if following:
+            self.catch_up(self.wait_for_clock(self.sim.time + self.sim.dt))
         wall0, sim0 = time.monotonic(), self.sim.time
         while not rospy.is_shutdown():
-            if self.sync_sub is not None:
+            if self.sync_subs:
                 self.wait_for_consumer(self.sim.time + self.sim.dt)
+            if following:
+                self.wait_for_clock(self.sim.time + self.sim.dt)
             with self.lock:
                 events = self.sim.step()
                 t = self.sim.time
@@ -362,8 +428,9 @@ class SimulatorNode:
             if published:
                 stamp = rospy.Time(0, int(round(k * 1e9 / self.config.physics_rate)))  # exact for 200 Hz
                 try:
-                    self._clock_msg.clock = stamp
-                    self.clock_pub.publish(self._clock_msg)
+                    if not following:
+                        self._clock_msg.clock = stamp
+                        self.clock_pub.publish(self._clock_msg)
                     for e in events:
                         handlers[type(e)](e, stamp)
                     if status:

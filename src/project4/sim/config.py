@@ -2,13 +2,16 @@
 import math
 from dataclasses import dataclass, fields
 
+FRAME_FIELDS = ('map_frame', 'odom_frame', 'base_frame', 'laser_frame', 'camera_frame', 'optical_frame')
+
 
 @dataclass(frozen=True)
 class SimulatorConfig:
     """The racecar simulator's parameters (MIT racecar / course Project 4 values by default).
 
-    Frames and topics are fixed by the node; everything else lives here. base_link is the rear axle
-    centre (REP 105 racecar convention), x forward, y left.
+    Topics are named by the node (relative names: a launch file's `<group ns>` moves them); frames and
+    everything else live here. base_link is the rear axle centre (REP 105 racecar convention), x forward,
+    y left.
     """
 
     # World and start
@@ -22,16 +25,27 @@ class SimulatorConfig:
     #                                      publishes a message (so no stamp is ahead of the clock)
     publish_queue_size: int = 0          # rospy queue of the high-rate topics; 0 = synchronous publishing (fastest)
     sync_topic: str = ''                 # lockstep: a topic of stamped messages (Header first, any type) that the
-    #                                      slowest consumer publishes per input it processed, e.g. /odom of the
-    #                                      scan matcher; '' = off
+    #                                      slowest consumer publishes per input it processed, e.g. odom of the
+    #                                      scan matcher, or several separated by spaces (the clock waits for the
+    #                                      slowest: 'odom /car2/odom' for two stacks on one clock); '' = off
     sync_lead: float = 0.1               # [s] sim time the simulator may run ahead of the newest sync_topic stamp
     sync_timeout: float = 1.0            # [s] wall: a consumer silent this long is not waited for (warning)
+    publish_clock: bool = True           # publish /clock, paced by real_time_factor; false: follow the /clock
+    #                                      another simulator publishes (a second stack on the same master), each
+    #                                      physics step once /clock has reached its time
     random_seed: int = -1                # -1 = seed from entropy
     publish_odom_tf: bool = False        # publish ideal odom -> base_link (odom frame == map frame)
     ground_truth_rate: float = 50.0      # [Hz] /ground_truth/odom (and odom tf)
     path_publish_rate: float = 2.0       # [Hz] /ground_truth/path
     publish_camera: bool = False         # the depth camera (project4.sim.depth_camera; its parameters are
     #                                      ~camera/<name>, DepthCameraConfig)
+    # Frames (a second stack on the same master prefixes them, e.g. car2/base_link)
+    map_frame: str = 'map'               # the world frame: ground truth, ~teleport poses
+    odom_frame: str = 'odom'             # parent of the ideal odometry tf (publish_odom_tf)
+    base_frame: str = 'base_link'        # the car: imu, footprint, parent of the sensor mounts
+    laser_frame: str = 'laser'           # the lidar: frame of the scans
+    camera_frame: str = 'camera_link'    # the depth camera's mount (x forward, z up)
+    optical_frame: str = 'camera_optical'  # the depth camera's optical frame: its images and camera_info
     # Car body and wheels
     wheelbase: float = 0.325             # [m] rear to front axle
     track: float = 0.2                   # [m] left to right wheel centres
@@ -98,6 +112,15 @@ class SimulatorConfig:
         if self.sync_topic and not self.sync_lead > 1.0 / self.scan_rate:
             raise ValueError(f'simulator parameter sync_lead must exceed one scan period (1/scan_rate = '
                              f'{1.0 / self.scan_rate:.3f} s) when sync_topic is set, got {self.sync_lead!r}')
+        for name in FRAME_FIELDS:
+            value = getattr(self, name)
+            if not value or value != value.strip() or ' ' in value or value.startswith('/'):
+                raise ValueError(f'simulator parameter {name} must be a tf frame name (not empty, no spaces, no '
+                                 f'leading /), got {value!r}')
+        frames = [getattr(self, name) for name in FRAME_FIELDS]
+        if len(set(frames)) != len(frames):
+            raise ValueError(f'simulator parameters {", ".join(FRAME_FIELDS)} must be different frames, got '
+                             f'{frames!r}')
         if self.physics_rate < 200:
             raise ValueError(f'simulator parameter physics_rate must be >= 200 Hz, got {self.physics_rate!r}')
         for name in ('scan_rate', 'encoder_rate', 'imu_rate', 'ground_truth_rate', 'clock_rate'):
