@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from project4.maps import OCCUPIED, OccupancyMap, load_map
-from project4.sim.config import SimulatorConfig
+from project4.sim.config import FRAME_FIELDS, SimulatorConfig
 from project4.sim.simulator import ClockSchedule, Collision, EncoderReading, GroundTruth, ImuReading, Scan, Simulator
 from project4.sim.vehicle import ackermann_angles
 from project4.testing import seeded_rng
@@ -246,6 +246,19 @@ def test_validate_rejects_bad_parameters():
         SimulatorConfig(publish_queue_size=-1).validate()
     with pytest.raises(ValueError, match='sync_lead'):
         SimulatorConfig(sync_lead=-0.1).validate()
+
+
+@pytest.mark.parametrize('value', ['', '/base_link', 'car 1/base_link', ' base_link'])
+def test_validate_rejects_a_frame_that_is_no_tf_name(value):
+    with pytest.raises(ValueError, match='base_frame'):
+        SimulatorConfig(base_frame=value).validate()
+
+
+def test_validate_rejects_two_frames_of_one_name_and_takes_prefixed_ones():
+    with pytest.raises(ValueError, match='different frames'):
+        SimulatorConfig(laser_frame='base_link').validate()
+    prefixed = SimulatorConfig(**{name: f'car2/{getattr(SimulatorConfig(), name)}' for name in FRAME_FIELDS})
+    assert prefixed.validate().base_frame == 'car2/base_link'
 
 
 @pytest.mark.parametrize('clock_rate', [100.0, 120.0, 200.0, 33.0])

@@ -22,12 +22,8 @@ the simulation slows to its slowest consumer instead; it stops waiting after ~sy
 (a warning), and waits only once that topic has delivered its first message. Several topics (separated by
 spaces) are each waited for in that way: the simulator steps only as fast as the slowest of them.
 
-Two stacks on one master (CLOCK_NOTES below): ROS 1 has one /clock. One simulator publishes it (~publish_clock true,
-the default); every other one has ~publish_clock false and follows it: it takes physics step k once /clock has
-reached k / physics_rate (after catching up silently to the first /clock it reads: the car is at rest until
-then), so its stamps lie on the same time grid and never ahead of the clock, and its real_time_factor is
-unused. The clock's simulator lists every stack's odometry in ~sync_topic (e.g. 'odom /car2/odom'), so the
-shared clock runs at the pace of the slowest stack.
+Two stacks on one master: one simulator publishes /clock, every other one follows it (~publish_clock false);
+CLOCK_NOTES below gives the design (docs/nodes/simulator.md shows it).
 
 Topics are relative names (in the node's namespace: a launch file's `<group ns="car1">` gives /car1/scan),
 except /clock. Subscribes: vesc/high_level/ackermann_cmd_mux/input/nav_0 (ackermann_msgs/AckermannDriveStamped;

@@ -156,6 +156,27 @@ class SimulatorCheck(unittest.TestCase):
         time.sleep(1.0)  # less than sync_timeout: still held at the new stamp + lead
         self.assertLessEqual((clock.latest().clock - now).to_sec(), 1.0 + 0.1 + 0.01)
 
+    def test_7_lockstep_waits_for_the_slowest_of_several_topics(self):
+        # simulator.test lists /sync_probe_2 in ~sync_topic too, unheard of until now: from its first message on,
+        # the clock waits for the older of the two newest stamps
+        clock = Collector('/clock', Clock)
+        probes = [rospy.Publisher(topic, Header, queue_size=1) for topic in ('/sync_probe', '/sync_probe_2')]
+        end = time.time() + 10.0
+        while any(p.get_num_connections() == 0 for p in probes) and time.time() < end:
+            time.sleep(0.05)
+        now = clock.wait_for(1)[-1].clock
+        probes[0].publish(Header(stamp=now + rospy.Duration(2.0)))
+        probes[1].publish(Header(stamp=now + rospy.Duration(1.0)))
+        for limit in (1.0, 2.0):
+            end = time.time() + 10.0
+            while time.time() < end and (clock.latest().clock - now).to_sec() < limit + 0.05:
+                time.sleep(0.05)
+            time.sleep(1.0)  # less than sync_timeout: held at the slower topic's stamp + lead
+            ahead = (clock.latest().clock - now).to_sec()
+            self.assertGreaterEqual(ahead, limit + 0.05)
+            self.assertLessEqual(ahead, limit + 0.1 + 0.01)
+            probes[1].publish(Header(stamp=now + rospy.Duration(2.0)))  # the slower one catches up
+
 
 if __name__ == '__main__':
     rostest.rosrun('project4', 'simulator_check', SimulatorCheck)

@@ -5,8 +5,9 @@ each localize and lap the course track, and nothing of a stack leaks out of its 
 Checked per car: slam_main's result (one lap, no error), no collision, amcl_pose in the car's own map frame and
 within a margin of that car's /carN/ground_truth/odom (read for evaluation only). Checked for the graph: every
 topic a stack's node publishes or subscribes and every service it offers lies under /car1/ or /car2/ (or is one
-of ROS 1's global topics: /clock, /tf, /tf_static, /rosout; car1's simulator also reads /car2/odom), /car1/scan and /car2/scan exist and /scan does not,
-and every tf frame on /tf and /tf_static carries a car's prefix.
+of ROS 1's global topics: /clock, /tf, /tf_static, /rosout; car1's simulator also reads /car2/odom), /car1/scan
+and /car2/scan exist and /scan does not, and every tf frame on /tf and /tf_static carries a car's prefix. Both
+cars' ground truth is stamped on the one clock.
 """
 import json
 import threading
