@@ -22,6 +22,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(ROOT, 'src'))
 
 from project4.evaluation.results import command_line, metric, write_result  # noqa: E402
+from project4.laser_scan import LaserScan  # noqa: E402
 from project4.localization import AmclConfig, AmclFilter  # noqa: E402
 from project4.localization.beams import select_beams  # noqa: E402
 from project4.localization.raycast import GridRayCaster  # noqa: E402
@@ -59,6 +60,7 @@ def main(argv=None):
     lp = POSE[:2] + 0.265 * np.array([np.cos(POSE[2]), np.sin(POSE[2])])
     scan = caster.cast(lp[0], lp[1], POSE[2] + angles, 10.0)
     scan[scan >= 10.0] = np.inf
+    laser_scan = LaserScan(scan, angle_min, inc, 0.1, 10.0)
     print(f'# bench_amcl: {args.map}, scan 1081 beams, likelihood_field, diff-corrected; updates per CPU second '
           f'(process time, one thread), load average {os.getloadavg()[0]:.1f}')
     full = {}
@@ -78,9 +80,9 @@ def main(argv=None):
 
             def step():
                 state['odom'] = state['odom'] + np.array([0.02, 0.0, 0.001])
-                amcl.update(state['odom'], scan, angle_min, inc, 0.1, 10.0, LASER)
+                amcl.update(state['odom'], laser_scan, LASER)
             full[n, b] = _time(step, min_time)
-            beams = select_beams(scan, angle_min, inc, 0.1, 10.0, b, -1.0, 12.0)
+            beams = select_beams(laser_scan, b, -1.0, 12.0)
             parts = amcl.particles[:n] if amcl.n_particles >= n else np.resize(amcl.particles, (n, 3))
             model_only[n, b] = _time(lambda: amcl.laser_model.log_likelihood(parts, beams, LASER), min_time)
     for title, table in (('full filter update (motion + likelihood_field + KLD resampling + clusters)', full),

@@ -32,9 +32,9 @@ def time_scans(trajectory, sensors, config, repeats=3):
     for _ in range(repeats):
         odo = KeyframeOdometry(config, BASE_TO_LASER)
         wall, cpu = [], []
-        for t, scan in zip(trajectory.times, sensors.scans):
+        for scan in sensors.scans:
             w0, c0 = time.perf_counter(), time.process_time()
-            odo.process(scan, t)
+            odo.process(scan)
             wall.append(time.perf_counter() - w0)
             cpu.append(time.process_time() - c0)
         wall, cpu = np.array(wall[1:]), np.array(cpu[1:])

@@ -16,7 +16,7 @@ from project4.evaluation.results import command_line, metric, write_result
 from project4.maps import load_map
 from project4.sim.config import SimulatorConfig
 from project4.sim.lidar import scan_angles
-from project4.sim.simulator import Scan, Simulator
+from project4.sim.simulator import LidarReading, Simulator
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 # Clockwise loop through the corridor centres of the course track (clear of its boxes), back to the start.
@@ -79,7 +79,7 @@ def run_lap(occupancy_map, config, speed, control_rate):
     t0, c0 = time.perf_counter(), time.process_time()
     while not driver.finished and sim.time < 4.0 * lap_length / speed:
         sim.command(speed, driver.steering(sim.pose))
-        scans += sum(isinstance(e, Scan) for e in sim.advance(period))
+        scans += sum(isinstance(e, LidarReading) for e in sim.advance(period))
         travelled += float(np.hypot(*(sim.pose[:2] - last[:2])))
         last = sim.pose
     wall, cpu = time.perf_counter() - t0, time.process_time() - c0

@@ -11,6 +11,7 @@ import time
 import numpy as np
 
 from project4.evaluation.results import command_line, metric, write_result
+from project4.laser_scan import LaserScan
 from project4.mapping.simulated_lap import simulate_lap
 from project4.mapping.slam import ParticleSlam
 from project4.mapping.slam_config import SlamConfig
@@ -30,7 +31,7 @@ def main(argv=None):
         slam = ParticleSlam(SlamConfig(particles=n), log.laser_pose, np.random.default_rng(1), initial_pose=lap.truth[0])
         t0 = time.process_time()
         for k in range(len(log)):
-            slam.process_scan(log.odom_poses[k], log.ranges[k], log.angles, log.range_min, log.range_max, log.times[k])
+            slam.process_scan(log.odom_poses[k], LaserScan.of_log(log, k))
         cpu = time.process_time() - t0
         stamps, poses = slam.trajectory()
         idx = np.searchsorted(log.times, stamps)

@@ -1,6 +1,7 @@
 """A small asymmetric synthetic room and a scan simulator on it (the localization tests' world)."""
 import numpy as np
 
+from project4.laser_scan import LaserScan
 from project4.maps import OccupancyMap
 from project4.localization.raycast import GridRayCaster
 
@@ -44,6 +45,9 @@ class ScanSim:
         return r
 
     def update(self, amcl, odom, pose, rng):
-        return amcl.update(odom, self.scan(pose, rng), self.angle_min, self.angle_increment, 0.05,
-                           self.range_max, self.laser_pose)
+        return amcl.update(odom, self.laser_scan(self.scan(pose, rng)), self.laser_pose)
+
+    def laser_scan(self, ranges):
+        """LaserScan of ranges (N,) [m] taken with this simulator's beams (range_min 0.05 m)."""
+        return LaserScan(ranges, self.angle_min, self.angle_increment, 0.05, self.range_max)
 

@@ -2,6 +2,7 @@
 import numpy as np
 import pytest
 
+from project4.laser_scan import LaserScan
 from project4.localization.beams import Beams, select_beams
 from project4.localization.likelihood_field import LikelihoodFieldModel, LikelihoodFieldProbModel
 from project4.maps import OccupancyMap
@@ -77,7 +78,7 @@ def test_max_range_and_nan_beams_are_skipped_and_outside_map_gets_cap():
 def test_beam_selection_follows_amcl_step_and_range_rules():
     ranges = np.linspace(0.05, 20, 1081)
     ranges[18] = np.nan
-    b = select_beams(ranges, -2.0, 0.004, 0.1, 30.0, 60, laser_min_range=-1, laser_max_range=12.0)
+    b = select_beams(LaserScan(ranges, -2.0, 0.004, 0.1, 30.0), 60, laser_min_range=-1, laser_max_range=12.0)
     assert b.ranges.size == 61                       # step (1081 - 1) // 59 = 18
     assert b.range_max == 12.0
     assert b.bearings[1] == pytest.approx(-2.0 + 18 * 0.004)
@@ -85,7 +86,7 @@ def test_beam_selection_follows_amcl_step_and_range_rules():
     assert np.isnan(b.ranges[1])
     assert np.all(b.ranges[np.isfinite(b.ranges)] <= 12.0)
     with pytest.raises(ValueError, match='empty'):
-        select_beams([], 0.0, 0.01, 0.1, 10.0, 30)
+        select_beams(LaserScan([], 0.0, 0.01, 0.1, 10.0), 30)
 
 
 def _wall_and_skipping_model(max_dist):

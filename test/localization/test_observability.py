@@ -38,7 +38,7 @@ def drive(occ, start_x, travel, every=0.1, noise=0.0, seed=0):
     n = int(round(travel / every)) + 1
     path = np.column_stack([start_x + every * np.arange(n), np.zeros(n), np.zeros(n)])
     rng = seeded_rng(seed)
-    beams = [select_beams(sim.scan(p, rng), sim.angle_min, sim.angle_increment, 0.05, sim.range_max, 60)
+    beams = [select_beams(sim.laser_scan(sim.scan(p, rng)), 60)
              for p in path]
     return path, beams
 

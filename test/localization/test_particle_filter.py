@@ -3,6 +3,7 @@ import numpy as np
 import pytest
 
 from project4.geometry import compose, relative, wrap_angle
+from project4.laser_scan import LaserScan
 from project4.localization import AmclConfig, AmclFilter
 from project4.localization.recovery import RecoveryAverages
 from project4.maps import OccupancyMap
@@ -115,13 +116,12 @@ def test_seed_reproduces_and_update_thresholds(room, scan_sim):
     outs = []
     for _ in range(2):
         amcl = AmclFilter(room, cfg)
-        first = amcl.update(PATH_START, scan, scan_sim.angle_min, scan_sim.angle_increment, 0.05, 10.0,
-                            scan_sim.laser_pose)
+        first = amcl.update(PATH_START, scan_sim.laser_scan(scan), scan_sim.laser_pose)
         assert first.updated and first.estimate is not None
-        small = amcl.update(PATH_START + [0.1, 0.0, 0.1], scan, scan_sim.angle_min, scan_sim.angle_increment)
+        small = amcl.update(PATH_START + [0.1, 0.0, 0.1], scan_sim.laser_scan(scan))
         assert not small.updated                     # below update_min_d / update_min_a
         amcl.request_nomotion_update()
-        forced = amcl.update(PATH_START + [0.1, 0.0, 0.1], scan, scan_sim.angle_min, scan_sim.angle_increment)
+        forced = amcl.update(PATH_START + [0.1, 0.0, 0.1], scan_sim.laser_scan(scan))
         assert forced.updated and forced.resampled
         outs.append(amcl.particles.copy())
     assert np.array_equal(outs[0], outs[1])
@@ -130,11 +130,11 @@ def test_seed_reproduces_and_update_thresholds(room, scan_sim):
 def test_bad_input_raises_or_skips(room, scan_sim):
     amcl = AmclFilter(room, _config(), rng=seeded_rng(0))
     with pytest.raises(ValueError, match='odom'):
-        amcl.update([np.nan, 0, 0], np.ones(10), -1.0, 0.2)
+        amcl.update([np.nan, 0, 0], LaserScan(np.ones(10), -1.0, 0.2))
     with pytest.raises(ValueError, match='empty'):
-        amcl.update([0, 0, 0], [], -1.0, 0.2)
+        amcl.update([0, 0, 0], LaserScan([], -1.0, 0.2))
     before = amcl.particles.copy()
-    r = amcl.update([0, 0, 0], np.full(100, np.nan), -1.0, 0.02, 0.05, 10.0)
+    r = amcl.update([0, 0, 0], LaserScan(np.full(100, np.nan), -1.0, 0.02, 0.05, 10.0))
     assert r.updated and r.n_beams == 0 and not r.resampled
     assert np.array_equal(before, amcl.particles)   # first update: no motion, no weighting
     with pytest.raises(ValueError, match='covariance'):
@@ -160,7 +160,7 @@ def test_sensor_resetting_draws_poses_that_fit_the_scan(room, scan_sim):
     from project4.localization.beams import select_beams
     true = np.array([3.2, -0.4, 0.0])
     scan = scan_sim.scan(true, seeded_rng(0))
-    beams = select_beams(scan, scan_sim.angle_min, scan_sim.angle_increment, 0.05, scan_sim.range_max, 60)
+    beams = select_beams(scan_sim.laser_scan(scan), 60)
 
     def near_fraction(candidates):
         amcl = AmclFilter(room, _config(recovery_candidates=candidates, global_likelihood_power=0.1),
@@ -193,7 +193,7 @@ def test_resampling_without_evidence_leaves_the_kld_sized_cloud_in_place(room):
     odom = np.array([1.0, 2.0, 0.5])
     means = []
     for _ in range(150):
-        assert amcl.update(odom, ranges, -np.pi / 2, np.pi / 180, 0.05, 10.0).resampled
+        assert amcl.update(odom, LaserScan(ranges, -np.pi / 2, np.pi / 180, 0.05, 10.0)).resampled
         means.append(amcl.particles[:, :2].mean(axis=0))
     assert amcl.n_particles < cfg.max_particles // 4     # KLD: a compact cloud needs few particles
     drift = np.hypot(*(np.array(means[1:]) - means[0]).T).max()
@@ -215,9 +215,9 @@ def test_resampling_with_injection_keeps_the_random_poses_and_draws_the_rest_sys
     amcl = AmclFilter(room, cfg, rng=seeded_rng(4), laser_model=_Uninformative())
     amcl.recovery = _SteadyInjection(0.001, 0.1)
     ranges, odom = np.full(181, 2.0), np.array([1.0, 2.0, 0.5])
-    amcl.update(odom, ranges, -np.pi / 2, np.pi / 180, 0.05, 10.0)
+    amcl.update(odom, LaserScan(ranges, -np.pi / 2, np.pi / 180, 0.05, 10.0))
     prev = amcl.particles.copy()
-    assert amcl.update(odom, ranges, -np.pi / 2, np.pi / 180, 0.05, 10.0).resampled and not amcl.lost
+    assert amcl.update(odom, LaserScan(ranges, -np.pi / 2, np.pi / 180, 0.05, 10.0)).resampled and not amcl.lost
     inj = amcl.injected
     n = np.count_nonzero(~inj)
     assert len(inj) == amcl.n_particles < cfg.max_particles   # KLD sized the set below the draws
@@ -290,8 +290,7 @@ def _lost_log_weight_change(room, scan_sim, travel, prepare=None, **kw):
         prepare(amcl)
     logs = []
     for o, z in zip(odom, scans):
-        r = amcl.update(o, z, scan_sim.angle_min, scan_sim.angle_increment, 0.05, scan_sim.range_max,
-                        scan_sim.laser_pose)
+        r = amcl.update(o, scan_sim.laser_scan(z), scan_sim.laser_pose)
         assert r.updated and not r.resampled and amcl.lost
         with np.errstate(divide='ignore'):      # particles off free space weigh 0
             logs.append(np.log(amcl.weights))
@@ -474,8 +473,7 @@ def test_a_kidnap_opens_the_recovery_power_gate_and_the_exit_closes_it(room, sca
         amcl = AmclFilter(room, cfg, rng=seeded_rng(2))
         strong, lost, peak = [], [], []
         for o, z in zip(odom, scans):
-            amcl.update(o, z, scan_sim.angle_min, scan_sim.angle_increment, 0.05, scan_sim.range_max,
-                        scan_sim.laser_pose)
+            amcl.update(o, scan_sim.laser_scan(z), scan_sim.laser_pose)
             strong.append(amcl.mode == 'kidnap_strong')
             lost.append(amcl.lost)
             peak.append(amcl.recovery.random_fraction)
@@ -495,8 +493,7 @@ def test_a_kidnap_opens_the_recovery_power_gate_and_the_exit_closes_it(room, sca
     for o, z in zip(odom[:5], scans[:5]):
         amcl.recovery.log_w_slow, amcl.recovery.log_w_fast = 0.0, np.log(0.5)
         assert amcl.recovery.random_fraction >= 0.5 - 1e-9
-        r = amcl.update(o, z, scan_sim.angle_min, scan_sim.angle_increment, 0.05, scan_sim.range_max,
-                        scan_sim.laser_pose)
+        r = amcl.update(o, scan_sim.laser_scan(z), scan_sim.laser_pose)
         assert r.resampled and amcl.mode == 'global' and amcl.lost_injection
 
 
@@ -588,7 +585,7 @@ def test_a_lost_filter_reports_a_covariance_that_spans_its_hypotheses(room, scan
     amcl.global_localization()
     amcl.particles = np.vstack([a + rng.normal(0.0, [0.03, 0.03, 0.01], (1000, 3)),
                                 b + rng.normal(0.0, [0.03, 0.03, 0.01], (1000, 3))])
-    r = amcl.update(np.zeros(3), np.full(181, np.nan), scan_sim.angle_min, scan_sim.angle_increment, 0.05, 10.0)
+    r = amcl.update(np.zeros(3), scan_sim.laser_scan(np.full(181, np.nan)))
     est = r.estimate
     assert amcl.lost and est.n_clusters == 2 and len(amcl.clusters) == 2
     assert np.sqrt(est.cov[0, 0]) > 1.0                                  # half the 2.5 m between the modes

@@ -1,6 +1,7 @@
 """Degenerate scan matches: the match information of a corridor, and keeping odometry where the scan says nothing."""
 import numpy as np
 
+from project4.laser_scan import LaserScan
 from project4.mapping import scan_correlation as sc
 from project4.mapping.log_odds_grid import LogOddsGrid
 from project4.mapping.slam import ParticleSlam
@@ -75,7 +76,7 @@ def test_slam_keeps_the_odometry_along_a_featureless_corridor():
             pts, hit = corridor_scan(x)
             r = np.where(hit, np.hypot(pts[:, 0], pts[:, 1]) + rng.normal(0, 0.005, len(a)), np.inf)
             odom = np.array([0.98 * x, 0.002 * k, 0.0])
-            slam.process_scan(odom, r, a, 0.05, 8.0, 0.1 * k)
+            slam.process_scan(odom, LaserScan.from_angles(r, a, 0.05, 8.0, 0.1 * k))
         final = slam.particles[slam.best]
         assert abs(0.98 * xs[-1] - final[0]) < 0.12
         assert abs(final[1]) < 0.02 and abs(final[2]) < 0.01        # the odometry: 0.158 m sideways

@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from project4.geometry import relative
+from project4.laser_scan import LaserScan
 from project4.mapping import trajectory_error as te
 from project4.mapping.slam import ParticleSlam
 from project4.mapping.slam_config import SlamConfig
@@ -37,7 +38,7 @@ def test_killian_first_loop_closures_are_right_and_the_slice_stays_near_the_refe
     first = 100
     slam = ParticleSlam(SlamConfig(**CONFIG), log.laser_pose, seeded_rng(seed))
     for i in range(first, len(log)):
-        slam.process_scan(log.odom_poses[i], log.ranges[i], log.angles, log.range_min, log.range_max, log.times[i])
+        slam.process_scan(log.odom_poses[i], LaserScan.of_log(log, i))
     ref = k.reference[first:]
     _, est = slam.trajectory()
     assert est.shape == ref.shape                   # one keyframe per scan

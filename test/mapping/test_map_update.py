@@ -7,6 +7,7 @@ it is now recorded at; DistanceField.refresh after growth must equal a field com
 import numpy as np
 import pytest
 
+from project4.laser_scan import LaserScan
 from project4.mapping.log_odds_grid import LogOddsGrid
 from project4.mapping.scan_correlation import DistanceField
 from project4.mapping.simulated_lap import simulate_lap
@@ -85,7 +86,7 @@ def run():
     slam = ParticleSlam(SlamConfig(particles=3, loop_closure=True), log.laser_pose, seeded_rng(0),
                         initial_pose=truth[0])
     for k in range(len(log)):
-        slam.process_scan(log.odom_poses[k], log.ranges[k], log.angles, log.range_min, log.range_max, log.times[k])
+        slam.process_scan(log.odom_poses[k], LaserScan.of_log(log, k))
     assert not slam.loop.closures and slam.updates > 20
     return slam
 
@@ -129,7 +130,7 @@ def test_sequential_rebuild_with_no_pose_moved_gives_the_incremental_grid():
     slam = ParticleSlam(SlamConfig(particles=2, loop_closure=True, loop_map_update='rebuild'), log.laser_pose,
                         seeded_rng(0), initial_pose=truth[0])
     for k in range(len(log)):
-        slam.process_scan(log.odom_poses[k], log.ranges[k], log.angles, log.range_min, log.range_max, log.times[k])
+        slam.process_scan(log.odom_poses[k], LaserScan.of_log(log, k))
     logodds, hits, visits = slam.grid.logodds.copy(), slam.grid.hits.copy(), slam.grid.visits.copy()
     assert slam.rebuild_sequential() == len(slam.loop) > 10
     np.testing.assert_array_equal(slam.grid.logodds, logodds)     # integrate's rule, exactly
@@ -160,7 +161,7 @@ def test_update_map_that_grows_the_grid_low_refreshes_the_field_where_walls_left
     slam = ParticleSlam(SlamConfig(particles=2, loop_closure=True), log.laser_pose, seeded_rng(0),
                         initial_pose=truth[0])
     for k in range(len(log)):
-        slam.process_scan(log.odom_poses[k], log.ranges[k], log.angles, log.range_min, log.range_max, log.times[k])
+        slam.process_scan(log.odom_poses[k], LaserScan.of_log(log, k))
     moved = slam.loop.poses.copy()
     moved[len(moved) // 2:] += [-12.0, -9.0, 0.0]               # beyond the grid's low corner: it grows there
     shape = slam.grid.shape

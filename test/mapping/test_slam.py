@@ -3,6 +3,7 @@ import numpy as np
 import pytest
 
 from project4.geometry import compose
+from project4.laser_scan import LaserScan
 from project4.mapping import scan_correlation as sc
 from project4.mapping.log_odds_grid import LogOddsGrid
 from project4.mapping.simulated_lap import simulate_lap
@@ -92,7 +93,7 @@ def test_slam_follows_the_true_path_better_than_odometry(lap):
     log, truth = lap
     slam = ParticleSlam(SlamConfig(particles=10), log.laser_pose, seeded_rng(0), initial_pose=truth[0])
     for k in range(len(log)):
-        slam.process_scan(log.odom_poses[k], log.ranges[k], log.angles, log.range_min, log.range_max, log.times[k])
+        slam.process_scan(log.odom_poses[k], LaserScan.of_log(log, k))
     stamps, poses = slam.trajectory()
     idx = np.searchsorted(log.times, stamps)
     assert np.array_equal(log.times[idx], stamps)
@@ -116,11 +117,11 @@ def test_resampling_happens_when_n_eff_drops(lap):
     log, truth = lap
     slam = ParticleSlam(SlamConfig(particles=20, resampleThreshold=1.0), log.laser_pose, seeded_rng(1))
     for k in range(60):
-        slam.process_scan(log.odom_poses[k], log.ranges[k], log.angles, log.range_min, log.range_max, log.times[k])
+        slam.process_scan(log.odom_poses[k], LaserScan.of_log(log, k))
     assert slam.resamples > 0 and slam.last_neff <= 20
     slam2 = ParticleSlam(SlamConfig(particles=20, resampleThreshold=0.0), log.laser_pose, seeded_rng(1))
     for k in range(60):
-        slam2.process_scan(log.odom_poses[k], log.ranges[k], log.angles, log.range_min, log.range_max, log.times[k])
+        slam2.process_scan(log.odom_poses[k], LaserScan.of_log(log, k))
     assert slam2.resamples == 0
 
 
@@ -130,7 +131,7 @@ def test_same_seed_same_result(lap):
     for _ in range(2):
         slam = ParticleSlam(SlamConfig(particles=5), log.laser_pose, seeded_rng(7))
         for k in range(40):
-            slam.process_scan(log.odom_poses[k], log.ranges[k], log.angles, log.range_min, log.range_max, log.times[k])
+            slam.process_scan(log.odom_poses[k], LaserScan.of_log(log, k))
         runs.append(slam.trajectory()[1])
     np.testing.assert_array_equal(runs[0], runs[1])
 
@@ -138,35 +139,37 @@ def test_same_seed_same_result(lap):
 def test_bad_input_raises_clear_errors(lap):
     log, _ = lap
     slam = ParticleSlam(SlamConfig(particles=3), log.laser_pose, seeded_rng(0))
-    args = (log.angles, log.range_min, log.range_max)
-    assert slam.process_scan(log.odom_poses[0], log.ranges[0], *args, 10.0)
-    assert not slam.process_scan(log.odom_poses[0], log.ranges[0], *args, 10.1)    # did not move: skipped
+
+    def scan(ranges, stamp):
+        return LaserScan.from_angles(ranges, log.angles, log.range_min, log.range_max, stamp)
+    assert slam.process_scan(log.odom_poses[0], scan(log.ranges[0], 10.0))
+    assert not slam.process_scan(log.odom_poses[0], scan(log.ranges[0], 10.1))    # did not move: skipped
     with pytest.raises(SlamInputError, match='backwards') as jitter:
-        slam.process_scan(log.odom_poses[1], log.ranges[1], *args, 9.5)
+        slam.process_scan(log.odom_poses[1], scan(log.ranges[1], 9.5))
     assert not isinstance(jitter.value, SlamTimeJump)
     with pytest.raises(SlamTimeJump, match='backwards'):                          # a bag looping
-        slam.process_scan(log.odom_poses[1], log.ranges[1], *args, 8.0)
+        slam.process_scan(log.odom_poses[1], scan(log.ranges[1], 8.0))
     with pytest.raises(SlamInputError, match='not finite'):
-        slam.process_scan([np.nan, 0, 0], log.ranges[1], *args, 11.0)
-    with pytest.raises(SlamInputError, match='ranges'):
-        slam.process_scan(log.odom_poses[1], log.ranges[1][:-3], *args, 11.0)
+        slam.process_scan([np.nan, 0, 0], scan(log.ranges[1], 11.0))
+    with pytest.raises(ValueError, match='ranges'):
+        scan(log.ranges[1][:-3], 11.0)
     nan_scan = np.full(log.beam_count, np.nan)
-    slam.process_scan(log.odom_poses[20], nan_scan, *args, 12.0)                 # no usable beam: odometry only
+    slam.process_scan(log.odom_poses[20], scan(nan_scan, 12.0))                   # no usable beam: odometry only
 
 
 def test_no_return_clears_only_as_far_as_the_sensor_reaches():
     # a 5.6 m lidar (URG-04LX) and maxUrange 10: a beam without return says nothing beyond 5.6 m
     slam = ParticleSlam(SlamConfig(particles=1, maxUrange=10.0), np.zeros(3), seeded_rng(0))
     angles = np.array([0.0, 0.5, 1.0])
-    pts, hit = slam.scan_points(np.array([np.inf, 5.6, 3.0]), angles, 0.02, 5.6)[:2]
+    pts, hit = slam.scan_points(LaserScan.from_angles([np.inf, 5.6, 3.0], angles, 0.02, 5.6))[:2]
     np.testing.assert_allclose(np.hypot(pts[:, 0], pts[:, 1]), [5.6, 5.6, 3.0])
     assert hit.tolist() == [False, False, True]
     far = ParticleSlam(SlamConfig(particles=1, maxUrange=4.0), np.zeros(3), seeded_rng(0))
-    pts, hit = far.scan_points(np.array([np.inf, 5.0, 3.0]), angles, 0.02, 5.6)[:2]
+    pts, hit = far.scan_points(LaserScan.from_angles([np.inf, 5.0, 3.0], angles, 0.02, 5.6))[:2]
     np.testing.assert_allclose(np.hypot(pts[:, 0], pts[:, 1]), [4.0, 4.0, 3.0])   # clipped to maxUrange
     for bad_max in (np.nan, 0.01):
         with pytest.raises(SlamInputError, match='range_max'):
-            slam.scan_points(np.array([1.0, 2.0, 3.0]), angles, 0.02, bad_max)
+            slam.scan_points(LaserScan.from_angles([1.0, 2.0, 3.0], angles, 0.02, bad_max))
 
 
 def test_a_gmapping_sized_extent_starts_small_around_the_start(lap):
@@ -178,21 +181,20 @@ def test_a_gmapping_sized_extent_starts_small_around_the_start(lap):
     slam = ParticleSlam(wide, log.laser_pose, seeded_rng(0))
     assert slam.grid.shape == (800, 800)                                               # not 4000 x 4000
     for k in range(5):
-        slam.process_scan(log.odom_poses[k], log.ranges[k], log.angles, log.range_min, log.range_max, log.times[k])
+        slam.process_scan(log.odom_poses[k], LaserScan.of_log(log, k))
 
 
 def test_an_odometry_jump_is_skipped_and_mapping_goes_on_from_the_new_origin(lap):
     log, _ = lap
     slam = ParticleSlam(SlamConfig(particles=3), log.laser_pose, seeded_rng(0))
-    args = (log.angles, log.range_min, log.range_max)
     for k in range(10):
-        slam.process_scan(log.odom_poses[k], log.ranges[k], *args, log.times[k])
+        slam.process_scan(log.odom_poses[k], LaserScan.of_log(log, k))
     before = slam.trajectory()[1][-1].copy()
     restarted = log.odom_poses - log.odom_poses[10] + np.array([1000.0, 0.0, 0.0])   # the odometry restarted far off
     with pytest.raises(SlamOdomJump, match='jumped'):
-        slam.process_scan(restarted[10], log.ranges[10], *args, log.times[10])
+        slam.process_scan(restarted[10], LaserScan.of_log(log, 10))
     for k in range(11, 30):
-        slam.process_scan(restarted[k], log.ranges[k], *args, log.times[k])
+        slam.process_scan(restarted[k], LaserScan.of_log(log, k))
     after = slam.trajectory()[1][-1]
     travelled = np.hypot(*(log.odom_poses[29, :2] - log.odom_poses[10, :2]))
     assert np.hypot(*(after[:2] - before[:2])) < travelled + 0.5                    # not 1000 m away

@@ -8,6 +8,7 @@ import os
 import numpy as np
 import pytest
 
+from project4.laser_scan import LaserScan
 from project4.mapping import trajectory_error as te
 from project4.mapping.slam import ParticleSlam
 from project4.mapping.slam_config import SlamConfig
@@ -29,7 +30,7 @@ def run_slam(log, reference, seed=0, **overrides):
     slam = ParticleSlam(config, log.laser_pose, seeded_rng(seed))
     angles = log.angles
     for k in range(len(log)):
-        slam.process_scan(log.odom_poses[k], log.ranges[k], angles, log.range_min, log.range_max, log.times[k])
+        slam.process_scan(log.odom_poses[k], LaserScan.of_log(log, k))
     _, est = slam.trajectory()
     assert slam.updates == len(log)                # one update per scan (linearUpdate 0): est[k] is at scan k
     return slam, est, reference, log.odom_poses

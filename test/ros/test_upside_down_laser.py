@@ -2,7 +2,8 @@
 import numpy as np
 from geometry_msgs.msg import Quaternion, Transform
 
-from project4.ros.conversions import ScanData, is_upside_down, transform_to_array, upright, upright_scan
+from project4.laser_scan import LaserScan
+from project4.ros.conversions import is_upside_down, transform_to_array
 
 
 def _quaternion(roll, pitch, yaw):
@@ -28,15 +29,15 @@ def test_mirrored_beams_point_where_the_mount_sends_them():
     angles = angle_min + inc * np.arange(n)
     beams = _rotation(mount.rotation) @ np.stack([np.cos(angles), np.sin(angles), np.zeros(n)])   # (3, n)
     ranges = np.linspace(1.0, 5.0, n)
-    up_ranges, up_min = upright(ranges, angle_min, inc)
-    up_angles = yaw + up_min + inc * np.arange(n)                   # as an upright laser at `yaw` sees them
+    up = LaserScan(ranges, angle_min, inc, 0.1, 10.0).upright()
+    up_angles = yaw + up.angles                                     # as an upright laser at `yaw` sees them
     # beam k of the upright scan is beam n-1-k of the real one, in the same direction with the same range
     np.testing.assert_allclose(np.cos(up_angles), beams[0][::-1], atol=1e-12)
     np.testing.assert_allclose(np.sin(up_angles), beams[1][::-1], atol=1e-12)
-    np.testing.assert_array_equal(up_ranges, ranges[::-1])
-    scan = upright_scan(ScanData(ranges, angles, 0.1, 10.0, 0.0, 'laser'))
-    np.testing.assert_allclose(scan.angles, up_min + inc * np.arange(n), atol=1e-12)
-    np.testing.assert_array_equal(scan.ranges, up_ranges)
+    np.testing.assert_array_equal(up.ranges, ranges[::-1])
+    uneven = LaserScan.from_angles(ranges, angles + 1e-3 * np.sin(angles), 0.1, 10.0).upright()
+    assert not uneven.evenly_spaced
+    np.testing.assert_allclose(uneven.angles, -(angles + 1e-3 * np.sin(angles))[::-1], atol=1e-12)
 
 
 def test_upright_and_tilted_mounts_are_not_upside_down():

@@ -2,8 +2,8 @@
 import numpy as np
 
 from project4.geometry import compose
+from project4.laser_scan import LaserScan
 from project4.maps import OccupancyMap
-from project4.scan_matching.correspondences import Scan
 from project4.sim.lidar import Lidar, LidarModel, RayCaster
 from project4.testing import seeded_rng
 
@@ -24,13 +24,13 @@ def box_world(width, height, boxes=(), res=RES):
 
 
 def make_scan(caster, laser_pose, rng=None, noise=0.0, beams=1081):
-    """A Scan (float64 ranges, +inf = no return) from a laser at world pose laser_pose."""
+    """A LaserScan (float64 ranges, +inf = no return) from a laser at world pose laser_pose."""
     model = LidarModel(num_beams=beams, range_noise_std=noise)
     lidar = Lidar(caster, model)
     ranges = lidar.scan(laser_pose, rng or seeded_rng(0)).astype(np.float64)
-    return Scan(ranges, model.angles, model.range_min, model.range_max)
+    return LaserScan.from_angles(ranges, model.angles, model.range_min, model.range_max)
 
 
 def base_scan(caster, base_pose, base_to_laser, rng=None, noise=0.0, beams=1081):
-    """A Scan from the laser mounted at base_to_laser on a base at world pose base_pose."""
+    """A LaserScan from the laser mounted at base_to_laser on a base at world pose base_pose."""
     return make_scan(caster, compose(base_pose, base_to_laser), rng, noise, beams)

@@ -1,15 +1,15 @@
 """Scan points filtering, local line fits and correspondence search."""
 import numpy as np
 
-from project4.scan_matching.correspondences import Scan, build_reference, find_correspondences, fit_lines, \
-    scan_points
+from project4.laser_scan import LaserScan
+from project4.scan_matching.correspondences import build_reference, find_correspondences, fit_lines, scan_points
 from project4.testing import seeded_rng
 
 
 def test_scan_points_drop_nan_inf_and_out_of_range():
     ranges = np.array([1.0, np.nan, np.inf, -np.inf, 0.05, 10.0, 12.0, 2.0, -1.0])
     angles = np.linspace(-0.4, 0.4, len(ranges))
-    pts, beams = scan_points(Scan(ranges, angles, 0.1, 10.0))
+    pts, beams = scan_points(LaserScan.from_angles(ranges, angles, 0.1, 10.0))
     assert beams.tolist() == [0, 7]
     np.testing.assert_allclose(pts[1], [2.0 * np.cos(angles[7]), 2.0 * np.sin(angles[7])])
 

@@ -6,7 +6,6 @@ import pytest
 
 from project4.geometry import compose, relative
 from project4.scan_matching.config import LaserScanMatcherConfig
-from project4.scan_matching.correspondences import Scan
 from project4.scan_matching.keyframe_odometry import FALLBACK, INITIALISED, MATCHED, REINITIALISED, RESET, \
     SKIPPED, KeyframeOdometry
 
@@ -24,7 +23,7 @@ def drive(caster, poses, cfg=CFG, rng=None, noise=0.0, corrupt=None, **kw):
         scan = base_scan(caster, p, B2L, rng, noise)
         if corrupt is not None:
             scan = corrupt(scan, k)
-        ups.append(odo.process(scan, 0.025 * k, **kw))
+        ups.append(odo.process(scan.stamped(0.025 * k), **kw))
     return odo, ups
 
 
@@ -35,7 +34,7 @@ def straight(start, step, n):
 
 def test_first_scan_initialises_at_the_initial_pose(room):
     odo = KeyframeOdometry(CFG, B2L, initial_pose=(1.0, 2.0, 0.5))
-    up = odo.process(base_scan(room, np.array([2.0, 2.0, 0.0]), B2L), 0.0)
+    up = odo.process(base_scan(room, np.array([2.0, 2.0, 0.0]), B2L).stamped(0.0))
     assert up.status == INITIALISED and up.keyframe
     np.testing.assert_allclose(up.pose, [1.0, 2.0, 0.5])
 
@@ -64,7 +63,7 @@ def test_keyframe_distance_is_the_bases_not_the_lasers(room):
     mount = np.array([0.8, 0.0, 0.0])
     odo = KeyframeOdometry(CFG, mount)
     poses = [np.array([4.0, 3.0, 0.05 * k]) for k in range(9)]
-    ups = [odo.process(base_scan(room, p, mount), 0.025 * k) for k, p in enumerate(poses)]
+    ups = [odo.process(base_scan(room, p, mount).stamped(0.025 * k)) for k, p in enumerate(poses)]
     assert [u.keyframe for u in ups] == [True, False, False, False, True, False, False, False, True]
     assert all(u.status == MATCHED for u in ups[1:])
 
@@ -87,7 +86,7 @@ def test_nan_inf_and_out_of_range_readings_are_ignored(room):
         r[pick[250:300]] = -np.inf
         r[pick[300:350]] = 0.01           # below range_min
         r[pick[350:400]] = 55.0           # beyond range_max
-        return Scan(r, scan.angles, scan.range_min, scan.range_max)
+        return scan.with_ranges(r)
 
     poses = straight([2.0, 2.5, 0.2], 0.05, 20)
     odo, ups = drive(room, poses, rng=rng, noise=0.01, corrupt=corrupt)
@@ -101,7 +100,7 @@ def test_all_invalid_scan_falls_back_to_the_prediction(room):
     poses = straight([2.0, 3.0, 0.0], 0.05, 6)
 
     def blind(scan, k):
-        return Scan(np.full_like(scan.ranges, np.nan), scan.angles, scan.range_min, scan.range_max) if k == 4 else scan
+        return scan.with_ranges(np.full_like(scan.ranges, np.nan)) if k == 4 else scan
 
     odo, ups = drive(room, poses, corrupt=blind)
     assert ups[4].status == FALLBACK and odo.stats.fallbacks == 1
@@ -115,9 +114,9 @@ def test_correction_beyond_max_linear_correction_is_refused(corridor):
     odo = KeyframeOdometry(cfg, B2L)
     a = np.array([20.0, 1.1, 0.0])
     b = compose(a, [0.05, 0.0, 0.0])
-    odo.process(base_scan(corridor, a, B2L), 0.0)
+    odo.process(base_scan(corridor, a, B2L).stamped(0.0))
     wrong = np.array([0.05, 0.2, 0.0])                  # 0.2 m sideways: the walls pull it back
-    up = odo.process(base_scan(corridor, b, B2L), 0.025, odom_delta=wrong)
+    up = odo.process(base_scan(corridor, b, B2L).stamped(0.025), odom_delta=wrong)
     assert up.status == FALLBACK and odo.stats.fallbacks == 1
     assert up.reason
     np.testing.assert_allclose(up.pose, wrong, atol=1e-9)      # the prediction, not a jump
@@ -127,8 +126,8 @@ def test_correction_beyond_max_angular_correction_is_refused(room):
     cfg = dataclasses.replace(CFG, max_angular_correction_deg=2.0)
     odo = KeyframeOdometry(cfg, B2L)
     a = np.array([3.0, 3.0, 0.0])
-    odo.process(base_scan(room, a, B2L), 0.0)
-    up = odo.process(base_scan(room, compose(a, [0.02, 0.0, 0.0]), B2L), 0.025, imu_yaw_delta=0.1)
+    odo.process(base_scan(room, a, B2L).stamped(0.0))
+    up = odo.process(base_scan(room, compose(a, [0.02, 0.0, 0.0]), B2L).stamped(0.025), imu_yaw_delta=0.1)
     assert up.status == FALLBACK and 'max_angular_correction_deg' in up.reason
     assert abs(up.pose[2] - 0.1) < 1e-9
 
@@ -147,12 +146,12 @@ def test_corridor_keeps_the_prediction_along_its_axis(corridor):
 def test_beam_count_change_reinitialises(room):
     odo = KeyframeOdometry(CFG, B2L)
     a = np.array([3.0, 3.0, 0.0])
-    odo.process(base_scan(room, a, B2L), 0.0)
-    odo.process(base_scan(room, compose(a, [0.05, 0, 0]), B2L), 0.025)
-    up = odo.process(base_scan(room, compose(a, [0.1, 0, 0]), B2L, beams=721), 0.05)
+    odo.process(base_scan(room, a, B2L).stamped(0.0))
+    odo.process(base_scan(room, compose(a, [0.05, 0, 0]), B2L).stamped(0.025))
+    up = odo.process(base_scan(room, compose(a, [0.1, 0, 0]), B2L, beams=721).stamped(0.05))
     assert up.status == REINITIALISED and odo.stats.reinitialisations == 1
     assert abs(up.pose[0] - 0.1) < 0.01                  # constant velocity kept it moving
-    up = odo.process(base_scan(room, compose(a, [0.15, 0, 0]), B2L, beams=721), 0.075)
+    up = odo.process(base_scan(room, compose(a, [0.15, 0, 0]), B2L, beams=721).stamped(0.075))
     assert up.status == MATCHED and abs(up.pose[0] - 0.15) < 0.01
 
 
@@ -161,27 +160,27 @@ def test_a_blind_scan_of_another_beam_count_keeps_the_keyframe(room):
     # the old keyframe, so the prediction's error (2 intervals for 1 step here) does not stay in the pose
     odo = KeyframeOdometry(CFG, B2L)
     a = np.array([3.0, 3.0, 0.0])
-    odo.process(base_scan(room, a, B2L), 0.0)
-    odo.process(base_scan(room, compose(a, [0.025, 0, 0]), B2L), 0.05)
-    blind = base_scan(room, a, B2L, beams=100)._replace(ranges=np.full(100, np.nan))
-    up = odo.process(blind, 0.1)
+    odo.process(base_scan(room, a, B2L).stamped(0.0))
+    odo.process(base_scan(room, compose(a, [0.025, 0, 0]), B2L).stamped(0.05))
+    blind = base_scan(room, a, B2L, beams=100).with_ranges(np.full(100, np.nan))
+    up = odo.process(blind.stamped(0.1))
     assert up.status == FALLBACK and '0 valid readings: keyframe kept' in up.reason and not up.keyframe
     assert odo.stats.reinitialisations == 0
-    up = odo.process(base_scan(room, compose(a, [0.05, 0, 0]), B2L), 0.15)
+    up = odo.process(base_scan(room, compose(a, [0.05, 0, 0]), B2L).stamped(0.15))
     assert up.status == MATCHED and abs(up.pose[0] - 0.05) < 0.003
 
 
 def test_time_going_backwards_resets_and_duplicates_are_skipped(room):
     odo = KeyframeOdometry(CFG, B2L)
     a = np.array([3.0, 3.0, 0.0])
-    odo.process(base_scan(room, a, B2L), 10.0)
-    up = odo.process(base_scan(room, compose(a, [0.05, 0, 0]), B2L), 10.025)
+    odo.process(base_scan(room, a, B2L).stamped(10.0))
+    up = odo.process(base_scan(room, compose(a, [0.05, 0, 0]), B2L).stamped(10.025))
     assert up.status == MATCHED and up.pose[0] > 0.04
-    assert odo.process(base_scan(room, compose(a, [0.05, 0, 0]), B2L), 10.025).status == SKIPPED
-    up = odo.process(base_scan(room, a, B2L), 5.0)
+    assert odo.process(base_scan(room, compose(a, [0.05, 0, 0]), B2L).stamped(10.025)).status == SKIPPED
+    up = odo.process(base_scan(room, a, B2L).stamped(5.0))
     assert up.status == RESET and odo.stats.resets == 1
     np.testing.assert_allclose(up.pose, 0.0)
-    assert odo.process(base_scan(room, compose(a, [0.05, 0, 0]), B2L), 5.025).status == MATCHED
+    assert odo.process(base_scan(room, compose(a, [0.05, 0, 0]), B2L).stamped(5.025)).status == MATCHED
 
 
 def test_bad_config_is_refused():
@@ -202,7 +201,7 @@ def test_constant_velocity_carries_the_motion_through_a_featureless_corridor():
     for use_vel in (True, False):
         odo = KeyframeOdometry(dataclasses.replace(CFG, use_vel=use_vel), B2L)
         for k, scan in enumerate(scans):
-            up = odo.process(scan, 0.025 * k)
+            up = odo.process(scan.stamped(0.025 * k))
         errors[use_vel] = abs(up.pose[0] - truth[0])
         if use_vel:
             assert odo.stats.degenerate > 100

@@ -7,7 +7,8 @@ import pytest
 
 from project4.maps import OCCUPIED, OccupancyMap, load_map
 from project4.sim.config import SimulatorConfig
-from project4.sim.simulator import ClockSchedule, Collision, EncoderReading, GroundTruth, ImuReading, Scan, Simulator
+from project4.sim.simulator import (ClockSchedule, Collision, EncoderReading, GroundTruth, ImuReading, LidarReading,
+                                    Simulator)
 from project4.sim.vehicle import ackermann_angles
 from project4.testing import seeded_rng
 from data_paths import COURSE_MAP
@@ -139,11 +140,11 @@ def test_acceleration_is_limited():
 def test_sensor_rates_and_shapes():
     sim = make_sim()
     events = drive(sim, 1.0, 1.0, 0.1)
-    kinds = {k: [e for e in events if isinstance(e, k)] for k in (Scan, EncoderReading, ImuReading, GroundTruth)}
-    assert [len(kinds[k]) for k in (Scan, EncoderReading, ImuReading, GroundTruth)] == [40, 50, 100, 50]
-    stamps = [e.stamp for e in kinds[Scan]]
+    kinds = {k: [e for e in events if isinstance(e, k)] for k in (LidarReading, EncoderReading, ImuReading, GroundTruth)}
+    assert [len(kinds[k]) for k in (LidarReading, EncoderReading, ImuReading, GroundTruth)] == [40, 50, 100, 50]
+    stamps = [e.stamp for e in kinds[LidarReading]]
     np.testing.assert_allclose(np.diff(stamps), 0.025, atol=1e-9)
-    assert kinds[Scan][0].ranges.shape == (1081,)
+    assert kinds[LidarReading][0].ranges.shape == (1081,)
     assert kinds[EncoderReading][0].position.shape == (2,)
 
 
@@ -222,7 +223,7 @@ def test_seed_makes_runs_identical():
     def run(seed):
         sim = make_sim(seed, m, initial_pose_x=-3.5, initial_pose_y=12.0)
         events = drive(sim, 2.0, 2.0, -0.15)
-        return np.concatenate([e.ranges for e in events if isinstance(e, Scan)]), sim.pose
+        return np.concatenate([e.ranges for e in events if isinstance(e, LidarReading)]), sim.pose
 
     (a, pa), (b, pb), (c, _) = run(3), run(3), run(4)
     assert np.array_equal(a, b) and np.array_equal(pa, pb)

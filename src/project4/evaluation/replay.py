@@ -15,6 +15,7 @@ from project4.evaluation.metrics import (HOLD, JUMP_THRESHOLD, MIN_CLUSTER_WEIGH
                                          STD_THRESHOLD, cloud_position_std, cluster_position_std,
                                          concentrated_spread, convergence, log_near_wall_share)
 from project4.geometry import compose
+from project4.laser_scan import LaserScan
 from project4.localization import AmclConfig, AmclFilter, make_laser_model
 from project4.maps import distance_to_obstacles
 
@@ -80,13 +81,12 @@ def replay_log(log, occupancy_map, config=None, rng=None, initial='global', lase
     updated = np.zeros(k, dtype=bool)
     c_std = np.zeros(k)
     c_weight = np.zeros(k)
-    angles_min, inc = log.angle_min, log.angle_increment
     map_to_odom = None
     spread = cloud_position_std(filt.particles, filt.weights)
     start = time.perf_counter()
     for s in range(k):
         odom = log.odom_poses[s]
-        result = filt.update(odom, log.ranges[s], angles_min, inc, log.range_min, log.range_max, log.laser_pose)
+        result = filt.update(odom, LaserScan.of_log(log, s), log.laser_pose)
         if result.estimate is not None or map_to_odom is None:
             map_to_odom = filt.map_to_odom(odom)
         if result.updated:

@@ -7,7 +7,8 @@ from project4.localization.config import AmclConfig
 from project4.localization.particle_filter import (LASER_MODELS, AmclFilter, Estimate, UpdateResult,
                                                    make_laser_model)
 from project4.localization.motion_models import ODOM_MODELS, make_odometry_model
+from project4.laser_scan import LaserScan
 from project4.localization.beams import Beams, scan_problem, select_beams
 
-__all__ = ['AmclConfig', 'AmclFilter', 'Beams', 'Estimate', 'LASER_MODELS', 'ODOM_MODELS', 'UpdateResult',
+__all__ = ['AmclConfig', 'AmclFilter', 'Beams', 'Estimate', 'LASER_MODELS', 'LaserScan', 'ODOM_MODELS', 'UpdateResult',
            'make_laser_model', 'make_odometry_model', 'scan_problem', 'select_beams']

@@ -10,6 +10,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from project4.laser_scan import LaserScan, scan_problem  # noqa: F401 (scan_problem: part of this API)
+
 
 class Beams(NamedTuple):
     """The beams of one scan selected for a laser model.
@@ -30,18 +32,16 @@ class Beams(NamedTuple):
         return int(np.count_nonzero(np.isfinite(r) & (r < self.range_max)))
 
 
-def select_beams(ranges, angle_min, angle_increment, range_min, range_max, max_beams,
-                 laser_min_range=-1.0, laser_max_range=-1.0):
-    """Beams (see module doc) from a scan: ranges (n,) [m] with NaN/inf allowed, angles [rad] of the laser frame.
+def select_beams(scan: LaserScan, max_beams, laser_min_range=-1.0, laser_max_range=-1.0):
+    """Beams (see module doc) from a LaserScan (ranges [m] with NaN/inf allowed, bearings [rad] in the laser frame).
 
-    Raises ValueError for an empty scan or non-finite angles.
+    Raises ValueError for an empty scan.
     """
-    r = np.asarray(ranges, dtype=np.float64).ravel()
+    r = scan.ranges
     n = r.size
     if n == 0:
         raise ValueError('empty scan: no ranges')
-    if not (np.isfinite(angle_min) and np.isfinite(angle_increment)):
-        raise ValueError(f'scan angles not finite: angle_min {angle_min}, angle_increment {angle_increment}')
+    range_max, range_min = scan.range_max, scan.range_min
     rmax = float(range_max) if np.isfinite(range_max) and range_max > 0 else np.inf
     if laser_max_range > 0:
         rmax = min(rmax, float(laser_max_range))
@@ -56,23 +56,8 @@ def select_beams(ranges, angle_min, angle_increment, range_min, range_max, max_b
     with np.errstate(invalid='ignore'):
         sel[sel <= rmin] = rmax
         sel[sel > rmax] = rmax          # inf and beyond-max readings are max-range readings
-    bearings = float(angle_min) + float(angle_increment) * idx
+    if scan.evenly_spaced:
+        bearings = float(scan.angle_min) + float(scan.angle_increment) * idx
+    else:
+        bearings = scan.angles[idx]
     return Beams(sel, bearings.astype(np.float64), rmax)
-
-
-def scan_problem(n_ranges, angle_min, angle_max, angle_increment):
-    """Why a LaserScan with n_ranges readings and these angles [rad] cannot be used, or None if it can.
-
-    Unusable: no readings, a non-finite angle, or a range count that differs by more than one from the
-    count the angles span ((angle_max - angle_min) / angle_increment + 1; a zero increment spans nothing).
-    """
-    if n_ranges == 0:
-        return 'empty scan'
-    if not np.all(np.isfinite([angle_min, angle_max, angle_increment])):
-        return (f'scan angles not finite (angle_min {angle_min}, angle_max {angle_max}, '
-                f'angle_increment {angle_increment})')
-    if angle_increment != 0.0:
-        spanned = int(round((angle_max - angle_min) / angle_increment)) + 1
-        if abs(spanned - n_ranges) > 1:
-            return f'scan has {n_ranges} ranges but its angles span {spanned} beams'
-    return None

@@ -21,9 +21,9 @@ Python API (what a replay or the ROS node uses)::
     # (rng default: from config.random_seed; odom_model / laser_model override the dict choice)
     # starts from config.initial_pose_* / initial_cov_*; or f.initialize(mean (3,), cov (3, 3));
     # f.global_localization() spreads max_particles uniformly over free space.
-    r = f.update(odom_pose, ranges, angle_min, angle_increment, range_min, range_max, laser_pose)
+    r = f.update(odom_pose, scan, laser_pose)
     #   odom_pose (3,): base_link in the odom frame at the scan's time [m, m, rad]
-    #   ranges (n,) [m] (NaN/inf allowed), angles [rad] in the laser frame, laser_pose (3,) in base_link
+    #   scan: project4.laser_scan.LaserScan (NaN/inf ranges allowed), laser_pose (3,) in base_link
     #   r.updated: the filter ran (motion since the last update exceeded update_min_d / update_min_a,
     #   or a no-motion update was requested); r.resampled; r.estimate (Estimate or None): the new pose
     #   estimate when amcl would publish one (after a resampling step, even one that selective_resampling
@@ -86,6 +86,7 @@ import numpy as np
 
 from project4.geometry import compose, inverse, wrap_angle
 from project4.localization.beam_model import BeamModel
+from project4.laser_scan import LaserScan
 from project4.localization.beams import Beams, select_beams
 from project4.localization.clustering import cluster_stats, clusters
 from project4.localization.config import AmclConfig
@@ -290,12 +291,10 @@ class AmclFilter:
         return compose(pose, inverse(np.asarray(odom_pose, dtype=float)))
 
     # -- one filter step --------------------------------------------------------------------------
-    def update(self, odom_pose, ranges, angle_min, angle_increment, range_min=0.0, range_max=np.inf,
-               laser_pose=(0.0, 0.0, 0.0)):
+    def update(self, odom_pose, scan: LaserScan, laser_pose=(0.0, 0.0, 0.0)):
         """One scan (see the module doc). Raises ValueError for a non-finite odom pose or an empty scan."""
         c = self.config
-        beams = select_beams(ranges, angle_min, angle_increment, range_min, range_max, c.laser_max_beams,
-                             c.laser_min_range, c.laser_max_range)
+        beams = select_beams(scan, c.laser_max_beams, c.laser_min_range, c.laser_max_range)
         return self.update_beams(odom_pose, beams, laser_pose)
 
     def update_beams(self, odom_pose, beams: Beams, laser_pose=(0.0, 0.0, 0.0)):

@@ -58,6 +58,7 @@ sits at `laser_pose` in base_link. The map frame coincides with the odom frame a
 import numpy as np
 
 from project4.geometry import compose, inverse, relative, wrap_angle
+from project4.laser_scan import LaserScan
 from project4.localization.resampling import effective_sample_size, systematic_resample
 from project4.mapping.log_odds_grid import LogOddsGrid
 from project4.mapping.loop_closure import LoopCloser
@@ -213,8 +214,8 @@ class ParticleSlam:
         return stamps, poses
 
     # ---- the filter ----------------------------------------------------------------------------------
-    def scan_points(self, ranges, angles, range_min, range_max):
-        """A scan -> endpoints (B, 2) in base_link and hit (B,) bool for the map; match points (M, 2), normals (M, 2).
+    def scan_points(self, scan: LaserScan):
+        """A LaserScan -> endpoints (B, 2) in base_link and hit (B,) bool for the map; match points (M, 2), normals (M, 2).
 
         The match points are one in (lskip + 1) of the hits closer than maxUrange - MATCH_RANGE_MARGIN
         (the map reaches that far ahead, so no endpoint falls just past its frontier), chosen evenly over
@@ -227,12 +228,8 @@ class ParticleSlam:
         a SlamInputError.
         """
         c = self.config
-        ranges = np.asarray(ranges, dtype=float).reshape(-1)
-        angles = np.asarray(angles, dtype=float).reshape(-1)
-        if ranges.size != angles.size:
-            raise SlamInputError(f'scan has {ranges.size} ranges but {angles.size} angles')
-        if not np.isfinite(angles).all():
-            raise SlamInputError('scan angles are not finite')
+        ranges, angles = scan.ranges, scan.angles
+        range_min, range_max = scan.range_min, scan.range_max
         if not (np.isfinite(range_min) and range_max > range_min):   # also false for a NaN range_max
             raise SlamInputError(f'scan range_min {range_min}, range_max {range_max}: no usable interval')
         max_range = range_max if c.maxRange <= 0 else min(c.maxRange, range_max)
@@ -360,8 +357,8 @@ class ParticleSlam:
         self._history.append((stamp, self.particles.copy(), self._ancestor.copy()))
         self._ancestor = np.arange(self.particles.shape[0])
 
-    def process_scan(self, odom_pose, ranges, angles, range_min, range_max, stamp):
-        """Feed one scan taken at odometry pose odom_pose (3,) (base_link in odom) at time stamp [s].
+    def process_scan(self, odom_pose, scan: LaserScan):
+        """Feed one LaserScan taken at odometry pose odom_pose (3,) (base_link in odom) at time scan.stamp [s].
 
         Returns True when the filter updated (moved enough, or the first scan), False when skipped.
         Raises SlamInputError for a NaN pose, mismatched arrays, time going backwards or an odometry jump.
@@ -370,11 +367,11 @@ class ParticleSlam:
         odom_pose = np.asarray(odom_pose, dtype=float).reshape(3)
         if not np.isfinite(odom_pose).all():
             raise SlamInputError(f'odometry pose is not finite: {odom_pose}')
-        stamp = float(stamp)
+        stamp = float(scan.stamp)
         if self.last_scan_stamp is not None and stamp < self.last_scan_stamp:
             error = SlamTimeJump if stamp < self.last_scan_stamp - TIME_JUMP_BACK else SlamInputError
             raise error(f'time went backwards: scan at {stamp:.3f} s after one at {self.last_scan_stamp:.3f} s')
-        pts, hit, match, normals, fine, fine_normals = self.scan_points(ranges, angles, range_min, range_max)
+        pts, hit, match, normals, fine, fine_normals = self.scan_points(scan)
         self.last_scan_stamp = stamp
 
         if not self.initialized:

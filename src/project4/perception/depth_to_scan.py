@@ -8,24 +8,11 @@ from its origin; a bin without a point reads +inf (REP 117's "nothing within ran
 """
 from __future__ import annotations
 
-from typing import NamedTuple
-
 import numpy as np
 
+from project4.laser_scan import LaserScan
+
 from .pinhole import PinholeCamera
-
-
-class DepthScan(NamedTuple):
-    """ranges (N,) [m] (+inf: no obstacle) at angles angle_min + i angle_increment [rad] in base_link."""
-    ranges: np.ndarray
-    angle_min: float
-    angle_increment: float
-    range_min: float
-    range_max: float
-
-    @property
-    def angles(self) -> np.ndarray:
-        return self.angle_min + self.angle_increment * np.arange(len(self.ranges))
 
 
 def scan_angle_span(camera: PinholeCamera, base_from_optical: np.ndarray):
@@ -39,7 +26,7 @@ def scan_angle_span(camera: PinholeCamera, base_from_optical: np.ndarray):
 
 
 class DepthToScan:
-    """Turns obstacle points into a DepthScan for one camera mount (base_from_optical: 4x4 base_link <-
+    """Turns obstacle points into a LaserScan (in base_link, +inf: no obstacle) for one camera mount (base_from_optical: 4x4 base_link <-
     optical frame)."""
 
     def __init__(self, camera: PinholeCamera, base_from_optical: np.ndarray, angle_increment: float,
@@ -52,7 +39,7 @@ class DepthToScan:
         self.range_min, self.range_max = float(range_min), float(range_max)
         self.min_height, self.max_height = float(min_height), float(max_height)
 
-    def scan(self, points: np.ndarray, heights: np.ndarray, ground: np.ndarray | None = None) -> DepthScan:
+    def scan(self, points: np.ndarray, heights: np.ndarray, ground: np.ndarray | None = None) -> LaserScan:
         """points (H, W, 3) [m] in the optical frame (NaN invalid), heights (H, W) [m] above the floor
         plane, ground (H, W) bool pixels to leave out (the floor itself)."""
         with np.errstate(invalid='ignore'):
@@ -68,4 +55,4 @@ class DepthToScan:
         ok = (rng >= self.range_min) & (rng <= self.range_max) & (b >= 0) & (b < self.n_bins)
         ranges = np.full(self.n_bins, np.inf)
         np.minimum.at(ranges, b[ok], rng[ok])
-        return DepthScan(ranges, self.angle_min, self.angle_increment, self.range_min, self.range_max)
+        return LaserScan(ranges, self.angle_min, self.angle_increment, self.range_min, self.range_max)

@@ -45,7 +45,7 @@ from tf2_msgs.msg import TFMessage
 from project4.geometry import compose, relative
 from project4.localization import AmclConfig, AmclFilter, scan_problem
 from project4.ros.conversions import (array_to_pose, array_to_transform, covariance_3x3_to_6x6,
-                                      covariance_6x6_to_3x3, msg_to_occupancy_map, pose_to_array, upright)
+                                      covariance_6x6_to_3x3, msg_to_occupancy_map, pose_to_array, scan_from_msg)
 from project4.ros.fast_messages import NumpyLaserScan, ParticleCloud
 from project4.ros.interface import NodeInterface, Topic, Transform
 from project4.ros.params import load_config_or_exit
@@ -347,11 +347,8 @@ class AmclNode:
         self.last_stamp = t
         t0 = time.perf_counter()
         try:
-            ranges, angle_min = np.asarray(msg.ranges, dtype=np.float64), msg.angle_min
-            if flipped:
-                ranges, angle_min = upright(ranges, angle_min, msg.angle_increment)
-            result = self.filter.update(odom, ranges, angle_min, msg.angle_increment, msg.range_min,
-                                        msg.range_max, laser)
+            scan = scan_from_msg(msg)
+            result = self.filter.update(odom, scan.upright() if flipped else scan, laser)
         except ValueError as e:
             rospy.logwarn_throttle(WARN_PERIOD, f'amcl: scan ignored: {e}')
             return

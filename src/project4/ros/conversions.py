@@ -1,22 +1,11 @@
 """Conversions between ROS messages and the library's numpy types (poses (x, y, theta), OccupancyMap, scans)."""
-from typing import NamedTuple
-
 import numpy as np
 from geometry_msgs.msg import Pose, Quaternion, TransformStamped
 from nav_msgs.msg import MapMetaData, OccupancyGrid
 
 from project4.geometry import yaw_from_quaternion
+from project4.laser_scan import LaserScan
 from project4.maps import OccupancyMap
-
-
-class ScanData(NamedTuple):
-    """A LaserScan as arrays: ranges (N,) [m] (NaN/inf kept), beam angles (N,) [rad] in the scan frame."""
-    ranges: np.ndarray
-    angles: np.ndarray
-    range_min: float
-    range_max: float
-    stamp: float
-    frame_id: str
 
 
 def yaw_to_quaternion(yaw):
@@ -47,18 +36,6 @@ def is_upside_down(transform):
     in the parent: a laser mounted so (a roll of pi) sweeps its beams the other way round in the parent."""
     q = getattr(transform, 'transform', transform).rotation
     return 1.0 - 2.0 * (q.x * q.x + q.y * q.y) < 0.0
-
-
-def upright(ranges, angle_min, angle_increment):
-    """(ranges, angle_min): an upside-down laser's scan as an upright laser at the same (x, y, yaw) reports it,
-    the beams in reverse order from -(last angle); angle_increment stays the same."""
-    ranges = np.asarray(ranges, dtype=np.float64)
-    return ranges[::-1].copy(), -(angle_min + (ranges.size - 1) * angle_increment)
-
-
-def upright_scan(scan):
-    """ScanData of an upside-down laser -> the ScanData an upright laser at the same (x, y, yaw) reports."""
-    return scan._replace(ranges=scan.ranges[::-1].copy(), angles=-scan.angles[::-1])
 
 
 def transform_to_array(transform):
@@ -99,12 +76,12 @@ def covariance_6x6_to_3x3(cov36):
     return full[np.ix_(idx, idx)]
 
 
-def scan_to_data(msg):
-    """sensor_msgs/LaserScan -> ScanData (ranges as float64, angles from angle_min/angle_increment)."""
-    ranges = np.asarray(msg.ranges, dtype=np.float64)
-    angles = msg.angle_min + msg.angle_increment * np.arange(ranges.size)
-    return ScanData(ranges, angles, float(msg.range_min), float(msg.range_max),
-                    msg.header.stamp.to_sec(), msg.header.frame_id)
+def scan_from_msg(msg):
+    """sensor_msgs/LaserScan -> project4.laser_scan.LaserScan (ranges as float64, stamp [s]).
+
+    Raises ValueError for non-finite angles."""
+    return LaserScan(np.asarray(msg.ranges, dtype=np.float64), float(msg.angle_min), float(msg.angle_increment),
+                     float(msg.range_min), float(msg.range_max), msg.header.stamp.to_sec())
 
 
 def map_metadata(occupancy_map, stamp=None):

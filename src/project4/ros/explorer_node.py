@@ -16,7 +16,7 @@ from sensor_msgs.msg import LaserScan
 
 from project4.control.follow_the_gap import LapCounter, follow_the_gap
 from project4.mapping.explorer_config import ExplorerConfig
-from project4.ros.conversions import scan_to_data
+from project4.ros.conversions import scan_from_msg
 from project4.ros.interface import NodeInterface, Topic, Transform
 from project4.ros.params import load_config_or_exit
 from project4.ros.tf_lookup import lookup_pose
@@ -78,8 +78,8 @@ class ExplorerNode:
                 self.drive(0.0, 0.0)
                 return
             rospy.loginfo(f'explorer: tf {self.wait_for_frame} -> {self.config.base_frame} is up, driving')
-        scan = scan_to_data(msg)
         try:
+            scan = scan_from_msg(msg)
             steering, speed = follow_the_gap(scan.ranges, scan.angles, self.config)
         except ValueError as e:
             rospy.logwarn_throttle(WARN_PERIOD, f'explorer: scan ignored: {e}')

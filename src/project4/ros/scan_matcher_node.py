@@ -29,7 +29,7 @@ from std_msgs.msg import String
 from tf2_msgs.msg import TFMessage
 
 from project4.ros.conversions import array_to_pose, array_to_transform, covariance_3x3_to_6x6, pose_to_array, \
-    scan_to_data, upright_scan
+    scan_from_msg
 from project4.ros.fast_messages import NumpyLaserScan
 from project4.ros.interface import NodeInterface, Topic, Transform
 from project4.ros.params import load_config_or_exit
@@ -166,14 +166,14 @@ class ScanMatcherNode:
             self.warn(f'scan dropped: {type(e).__name__}: {e}', 'exception')
 
     def process(self, msg):
-        scan = scan_to_data(msg)
+        scan = scan_from_msg(msg)
         frame = msg.header.frame_id or 'laser'
         mount = self.laser_offset(frame)
         if mount is None:
             return
         offset, flipped = mount
         if flipped:
-            scan = upright_scan(scan)
+            scan = scan.upright()
         if self.odometry is None or not np.allclose(self.odometry.base_to_laser, offset):
             self.odometry = KeyframeOdometry(self.config, offset)
         t = scan.stamp
@@ -186,7 +186,7 @@ class ScanMatcherNode:
                     odom_delta = self.wheel.delta(self.last_scan_stamp, t)
         self.predictions['imu'] += imu_delta is not None
         self.predictions['odom'] += odom_delta is not None
-        update = self.odometry.process(scan, t, imu_delta, odom_delta)
+        update = self.odometry.process(scan, imu_delta, odom_delta)
         if update.status == SKIPPED:
             self.warn(f'scan at {t:.3f} s skipped: {update.reason}', 'skipped')
             return

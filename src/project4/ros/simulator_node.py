@@ -66,7 +66,7 @@ from project4.sim.config import SimulatorConfig
 from project4.sim.depth_camera import DepthCameraConfig, resolve_floor_texture
 from project4.sim.sensors import WHEEL_NAMES
 from project4.sim.simulator import (CameraReading, ClockSchedule, Collision, EncoderReading, GroundTruth,
-                                    ImuReading, Scan, Simulator)
+                                    ImuReading, LidarReading, Simulator)
 
 MAP_FRAME, ODOM_FRAME, BASE_FRAME, LASER_FRAME = 'map', 'odom', 'base_link', 'laser'
 CAMERA_FRAME, OPTICAL_FRAME = 'camera_link', 'camera_optical'
@@ -270,7 +270,7 @@ class SimulatorNode:
         msg.linear_acceleration_covariance[8] = var
         return msg
 
-    def publish_scan(self, e: Scan, stamp):
+    def publish_scan(self, e: LidarReading, stamp):
         msg = self._scan_msg
         msg.header.stamp = stamp
         msg.ranges = e.ranges.tolist()
@@ -344,8 +344,8 @@ class SimulatorNode:
 
     def run(self):
         """Step, publish and pace until shutdown."""
-        handlers = {Scan: self.publish_scan, EncoderReading: self.publish_encoders, ImuReading: self.publish_imu,
-                    GroundTruth: self.publish_truth, Collision: self.publish_collision,
+        handlers = {LidarReading: self.publish_scan, EncoderReading: self.publish_encoders,
+                    ImuReading: self.publish_imu, GroundTruth: self.publish_truth, Collision: self.publish_collision,
                     CameraReading: self.publish_camera}
         rtf = self.config.real_time_factor
         clock = ClockSchedule(self.config.clock_rate, self.config.physics_rate)

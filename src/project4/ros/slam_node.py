@@ -32,7 +32,7 @@ from project4.maps import save_map
 from project4.mapping.slam import ParticleSlam, SlamInputError, SlamOdomJump, SlamTimeJump
 from project4.mapping.slam_config import SLAM_PARAM_ALIASES, SlamConfig
 from project4.ros.conversions import array_to_pose, array_to_transform, map_metadata, occupancy_map_to_msg, \
-    scan_to_data, upright_scan
+    scan_from_msg
 from project4.ros.fast_messages import NumpyLaserScan
 from project4.ros.interface import NodeInterface, Topic, Transform
 from project4.ros.params import load_config_or_exit
@@ -104,18 +104,22 @@ class SlamNode:
         self.scan_count += 1
         if (self.scan_count - 1) % c.throttle_scans:
             return
-        scan = scan_to_data(msg)
+        try:
+            scan = scan_from_msg(msg)
+        except ValueError as e:
+            rospy.logwarn_throttle(WARN_PERIOD, f'slam: scan ignored: {e}')
+            return
         if scan.ranges.size == 0:
             rospy.logwarn_throttle(WARN_PERIOD, 'slam: empty scan ignored')
             return
         if self.slam is None:
-            laser, self.laser_upside_down, error = lookup_mount(self.tf_buffer, c.base_frame, scan.frame_id,
+            laser, self.laser_upside_down, error = lookup_mount(self.tf_buffer, c.base_frame, msg.header.frame_id,
                                                                 TF_TIMEOUT)
             if laser is None:
-                rospy.logwarn_throttle(WARN_PERIOD, f'slam: no tf {c.base_frame} -> {scan.frame_id}: {error}')
+                rospy.logwarn_throttle(WARN_PERIOD, f'slam: no tf {c.base_frame} -> {msg.header.frame_id}: {error}')
                 return
         if self.laser_upside_down:
-            scan = upright_scan(scan)
+            scan = scan.upright()
         odom = self.lookup(c.odom_frame, c.base_frame, msg.header.stamp)
         if odom is None:
             return
@@ -126,8 +130,7 @@ class SlamNode:
                           f'particles; first pose {np.round(initial, 3).tolist() if initial is not None else "odom"}')
         with self.lock:
             try:
-                updated = self.slam.process_scan(odom, scan.ranges, scan.angles, scan.range_min, scan.range_max,
-                                                 scan.stamp)
+                updated = self.slam.process_scan(odom, scan)
             except SlamTimeJump as e:
                 # a new timeline (a bag looping): the scans to come are another run, so mapping starts again
                 rospy.logwarn(f'slam: {e}; starting a new map (tf buffer cleared)')

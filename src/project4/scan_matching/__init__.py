@@ -8,8 +8,8 @@
 - `evaluation`: simulated laps of the course track and drift figures (tools/eval_scan_matcher).
 """
 from project4.scan_matching.config import LaserScanMatcherConfig
-from project4.scan_matching.correspondences import Scan
+from project4.laser_scan import LaserScan
 from project4.scan_matching.keyframe_odometry import KeyframeOdometry, OdometryUpdate
 from project4.scan_matching.plicp import MatchResult, match
 
-__all__ = ['KeyframeOdometry', 'LaserScanMatcherConfig', 'MatchResult', 'OdometryUpdate', 'Scan', 'match']
+__all__ = ['KeyframeOdometry', 'LaserScanMatcherConfig', 'MatchResult', 'LaserScan', 'OdometryUpdate', 'match']

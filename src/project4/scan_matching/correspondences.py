@@ -17,25 +17,17 @@ import numpy as np
 from numpy.lib.stride_tricks import sliding_window_view
 from scipy.spatial import cKDTree
 
-
-class Scan(NamedTuple):
-    """A planar laser scan in the library: ranges (N,) [m] (NaN/inf allowed), beam angles (N,) [rad]."""
-    ranges: np.ndarray
-    angles: np.ndarray
-    range_min: float
-    range_max: float
+from project4.laser_scan import LaserScan
 
 
-def scan_points(scan):
-    """Valid readings of `scan` as points (M, 2) [m] in the scan frame, in beam order.
+def scan_points(scan: LaserScan):
+    """Valid readings of a LaserScan as points (M, 2) [m] in the laser frame, in beam order.
 
     A reading is valid if finite and range_min <= r < range_max (a reading at range_max is "no return").
     Returns (points (M, 2), beam indices (M,) int).
     """
-    ranges = np.asarray(scan.ranges, dtype=float)
-    angles = np.asarray(scan.angles, dtype=float)
-    if ranges.shape != angles.shape or ranges.ndim != 1:
-        raise ValueError(f'scan ranges {ranges.shape} and angles {angles.shape} must be equal 1-D shapes')
+    ranges = scan.ranges
+    angles = scan.angles
     with np.errstate(invalid='ignore'):
         valid = np.isfinite(ranges) & np.isfinite(angles) & (ranges >= scan.range_min) & (ranges < scan.range_max)
     idx = np.flatnonzero(valid)

@@ -13,7 +13,7 @@ import numpy as np
 
 from project4.geometry import compose, relative, wrap_angle
 from project4.scan_matching.config import LaserScanMatcherConfig
-from project4.scan_matching.correspondences import Scan
+from project4.laser_scan import LaserScan
 from project4.scan_matching.keyframe_odometry import KeyframeOdometry
 
 BASE_TO_LASER = np.array([0.265, 0.0, 0.0])   # racecar Hokuyo mount (x, y, yaw) in base_link
@@ -115,13 +115,13 @@ def simulate_sensors(trajectory, caster, rng, lidar_model=None, imu_rate_noise=0
     lidar = Lidar(caster, model)
     angles = model.angles
     scans = []
-    for pose in trajectory.poses:       # one vectorized ray cast per scan
+    for t, pose in zip(trajectory.times, trajectory.poses):       # one vectorized ray cast per scan
         laser = compose(pose, BASE_TO_LASER)
         ranges = lidar.scan(laser, rng).astype(np.float64)
         if clutter > 0:
             hit = np.flatnonzero(rng.random(len(ranges)) < clutter)
             ranges[hit] = rng.uniform(model.range_min, np.minimum(ranges[hit], model.range_max))
-        scans.append(Scan(ranges, angles, model.range_min, model.range_max))
+        scans.append(LaserScan.from_angles(ranges, angles, model.range_min, model.range_max, t))
     inc = relative(trajectory.poses[:-1], trajectory.poses[1:])
     dt = np.diff(trajectory.times)
     imu = np.zeros(len(trajectory.times))
@@ -153,10 +153,10 @@ def run_odometry(trajectory, sensors, config=None, use_imu=False, use_odom=False
     start = trajectory.poses[0]
     est = np.zeros_like(trajectory.poses)
     elapsed = 0.0
-    for k, (t, scan) in enumerate(zip(trajectory.times, sensors.scans)):
+    for k, scan in enumerate(sensors.scans):
         t0 = time.perf_counter()
-        up = odo.process(scan, t, sensors.imu_yaw_delta[k] if use_imu and k else None,
-                         sensors.odom_delta[k] if use_odom and k else None)
+        up = odo.process(scan, sensors.imu_yaw_delta[k] if use_imu and k else None,
+                     sensors.odom_delta[k] if use_odom and k else None)
         elapsed += time.perf_counter() - t0
         est[k] = compose(start, up.pose)
     err = np.hypot(*(est[:, :2] - trajectory.poses[:, :2]).T)

@@ -30,6 +30,7 @@ import numpy as np
 
 from project4.geometry import compose, inverse, relative
 from project4.scan_matching.config import LaserScanMatcherConfig
+from project4.laser_scan import LaserScan
 from project4.scan_matching.correspondences import build_reference, scan_points
 from project4.scan_matching.plicp import match
 
@@ -132,15 +133,15 @@ class KeyframeOdometry:
         return inc
 
     # -- main entry ----------------------------------------------------------------------------------
-    def process(self, scan, stamp, imu_yaw_delta=None, odom_delta=None):
-        """Update the odometry with `scan` (has ranges, angles, range_min, range_max) taken at `stamp` [s].
+    def process(self, scan: LaserScan, imu_yaw_delta=None, odom_delta=None):
+        """Update the odometry with a LaserScan (in the laser frame) taken at scan.stamp [s].
 
         imu_yaw_delta: base yaw change [rad] since the previous scan from the IMU, or None.
         odom_delta: base motion (3,) since the previous scan in the previous base frame, from wheel
         odometry, or None. Returns an OdometryUpdate.
         """
         cfg = self.config
-        stamp = float(stamp)
+        stamp = float(scan.stamp)
         self.stats.scans += 1
         beams = len(scan.ranges)
         if self._last_stamp is not None and stamp < self._last_stamp:

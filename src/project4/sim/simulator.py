@@ -3,7 +3,7 @@
     sim = Simulator(SimulatorConfig(), load_map('maps/mymap.yaml'), np.random.default_rng(0))
     sim.command(speed=1.0, steering_angle=0.1)      # like one AckermannDriveStamped message
     for event in sim.advance(1.0):                   # 1 s of simulated time
-        ...                                          # Scan, EncoderReading, ImuReading, GroundTruth, Collision
+        ...                                          # LidarReading, EncoderReading, ImuReading, GroundTruth, Collision
     # with a depth camera (project4.sim.depth_camera): CameraReading events at its rate as well
     sim = Simulator(config, grid, rng, camera_config=DepthCameraConfig(), floor_texture=texture)
 
@@ -28,7 +28,7 @@ from project4.sim.vehicle import Car
 from project4.sim.walls import WallGeometry
 
 
-class Scan(NamedTuple):
+class LidarReading(NamedTuple):
     """A lidar scan: stamp [s], ranges (num_beams,) float32 [m] (+inf = no return), laser pose (3,) world."""
     stamp: float
     ranges: np.ndarray
@@ -277,7 +277,7 @@ class Simulator:
             entry[3] = _first_step(entry[2], entry[1], c.physics_rate)
             if kind == 'scan':
                 laser = self.laser_pose()
-                events.append(Scan(t, self.lidar.scan(laser, self.lidar_rng), laser))
+                events.append(LidarReading(t, self.lidar.scan(laser, self.lidar_rng), laser))
             elif kind == 'encoders':
                 events.append(EncoderReading(t, *self.encoders.read()))
             elif kind == 'camera':
