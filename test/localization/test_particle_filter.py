@@ -177,8 +177,24 @@ def test_sensor_resetting_draws_poses_that_fit_the_scan(room, scan_sim):
 class _Uninformative:
     """A laser model whose scans say nothing: log p = 0 for every pose."""
 
-    def log_likelihood(self, particles, beams, laser_pose, converged):
+    def log_likelihood(self, particles, beams, laser_pose, converged=False):
         return np.zeros(len(particles))
+
+    def log_likelihood_and_fit(self, particles, beams, laser_pose, converged=False, fit=True):
+        return np.zeros(len(particles)), (np.zeros(len(particles)) if fit else None)
+
+    def mean_log_likelihood(self, particles, beams, laser_pose):
+        return np.zeros(len(particles))
+
+
+def test_a_model_without_the_declared_interface_is_refused_by_name(room):
+    class ScoreOnly:
+        def log_likelihood(self, particles, beams, laser_pose, converged=False):
+            return np.zeros(len(particles))
+    with pytest.raises(TypeError, match='log_likelihood_and_fit, mean_log_likelihood'):
+        AmclFilter(room, _config(), rng=seeded_rng(0), laser_model=ScoreOnly())
+    with pytest.raises(TypeError, match='motion model: it has no sample'):
+        AmclFilter(room, _config(), rng=seeded_rng(0), odom_model=object())
 
 
 def test_resampling_without_evidence_leaves_the_kld_sized_cloud_in_place(room):

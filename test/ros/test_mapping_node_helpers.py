@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from project4.mapping.explorer_config import ExplorerConfig
+from project4.control.explorer_config import ExplorerConfig
 from project4.mapping.slam_config import SlamConfig
 from project4.ros.explorer_node import float32_safe
 

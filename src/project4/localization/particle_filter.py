@@ -7,12 +7,10 @@ random poses injected by sensor resetting (Lenser and Veloso 2000), resampled po
 and Smith 1993) and, while lost, a tempered likelihood as in annealed particle filtering (Deutscher, Blake and
 Reid 2000).
 
-Usable offline with plain numpy inputs (no ROS). The models come in through a small interface and are
-chosen from dicts keyed by the parameter value:
-- motion model (`ODOM_MODELS[odom_model_type]`, motion_models.py):
-  `sample(particles (N, 3), odom_old (3,), odom_new (3,), rng) -> (N, 3)`
-- laser model (`LASER_MODELS[laser_model_type]`, likelihood_field.py / beam_model.py):
-  `log_likelihood(particles (N, 3), beams: Beams, laser_pose (3,), converged: bool) -> (N,) log p`
+Usable offline with plain numpy inputs (no ROS). The models come in through the interfaces of models.py
+(typing.Protocol: MotionModel, LaserModel) and are chosen from dicts keyed by the parameter value:
+- motion model: `ODOM_MODELS[odom_model_type]` (motion_models.py);
+- laser model: `LASER_MODELS[laser_model_type]` (likelihood_field.py / beam_model.py).
 
 Python API (what a replay or the ROS node uses)::
 
@@ -93,6 +91,7 @@ from project4.localization.config import AmclConfig
 from project4.localization.hypotheses import HYPOTHESIS_STEP, HYPOTHESIS_TIE, HypothesisTracker
 from project4.localization.kld import adaptive_count
 from project4.localization.likelihood_field import LikelihoodFieldModel, LikelihoodFieldProbModel
+from project4.localization.models import LaserModel, MotionModel, require
 from project4.localization.motion_models import make_odometry_model
 from project4.localization.recovery import FreeSpaceSampler, RecoveryAverages
 from project4.localization.resampling import effective_sample_size, systematic_resample
@@ -155,7 +154,7 @@ class AmclFilter:
         self.free_space_only = bool(free_space_only)
         seed = self.config.random_seed
         self.rng = rng if rng is not None else np.random.default_rng(None if seed < 0 else seed)
-        self.odom_model = odom_model or make_odometry_model(self.config)
+        self.odom_model = require(odom_model or make_odometry_model(self.config), MotionModel, 'motion model')
         self.laser_model = None
         self._laser_model_override = laser_model
         self._force_update = False
@@ -176,7 +175,8 @@ class AmclFilter:
         particles = self._initial_cloud(self.config.initial_pose if mean is None else mean,
                                         self.config.initial_cov if cov is None else cov)
         free_space = FreeSpaceSampler(occupancy_map)
-        laser_model = self._laser_model_override or make_laser_model(occupancy_map, self.config)
+        laser_model = require(self._laser_model_override or make_laser_model(occupancy_map, self.config),
+                              LaserModel, 'laser model')
         self.map, self.laser_model, self.free_space = occupancy_map, laser_model, free_space
         self.recovery = RecoveryAverages(self.config.recovery_alpha_slow, self.config.recovery_alpha_fast)
         self._set_particles(particles)
@@ -392,16 +392,11 @@ class AmclFilter:
             factor = max(1.0, self._step / self.config.global_tempering_step)
             power = power * (min(MAX_TEMPERING_FACTOR, factor) if self._global_lost else factor)
         power = min(1.0, power)
-        if lost and power > 0.0 and hasattr(model, 'mean_log_likelihood'):
-            fit = model.mean_log_likelihood(particles, beams, laser_pose)   # the laser model's p is not used
-            log_p = None
-        elif hasattr(model, 'log_likelihood_and_fit'):
-            log_p, fit = model.log_likelihood_and_fit(particles, beams, laser_pose, converged)
-        else:   # a model with log_likelihood only: its log p per beam stands in for the fit
-            log_p = model.log_likelihood(particles, beams, laser_pose, converged)
-            fit = log_p / max(1, beams.n_valid)
         if lost and power > 0.0:
+            fit = model.mean_log_likelihood(particles, beams, laser_pose)   # the laser model's p is not used
             log_p = power * beams.n_valid * fit
+        else:
+            log_p, fit = model.log_likelihood_and_fit(particles, beams, laser_pose, converged)
         if self.free_space_only:
             free = self.in_free_space(particles)
             log_p = np.where(free, log_p, -np.inf)

@@ -3,7 +3,7 @@
 Subscribes scan (sensor_msgs/LaserScan); tf ~odom_frame -> ~base_frame (to count laps, no ground truth).
 Publishes ~drive_topic (ackermann_msgs/AckermannDriveStamped, default the course's nav_0 input).
 After ~laps laps (0: never) it stops the car and shuts down (mark it required in a launch file to end the
-run, so the slam node's ~save_on_shutdown writes the map). Parameters: project4.mapping.explorer_config.
+run, so the slam node's ~save_on_shutdown writes the map). Parameters: project4.control.explorer_config.
 ExplorerConfig (FollowTheGapConfig's, plus ~wait_for_frame: when set, the car stays still until tf
 wait_for_frame -> ~base_frame exists, e.g. `map` so that mapping runs before the car moves; '' = drive at once;
 ~tf_timeout [s] for each tf lookup).
@@ -15,7 +15,7 @@ from ackermann_msgs.msg import AckermannDriveStamped
 from sensor_msgs.msg import LaserScan
 
 from project4.control.follow_the_gap import LapCounter, follow_the_gap
-from project4.mapping.explorer_config import ExplorerConfig
+from project4.control.explorer_config import ExplorerConfig
 from project4.ros.conversions import scan_from_msg
 from project4.ros.interface import NodeInterface, Topic, Transform
 from project4.ros.params import load_config_or_exit

@@ -5,27 +5,15 @@ given). Parameters: `~frame_id` (default "map"). A bad map stops the node with o
 the field and the value, and exit status 1.
 """
 import sys
-from dataclasses import dataclass
 
 import rospy
 from nav_msgs.msg import MapMetaData, OccupancyGrid
 from nav_msgs.srv import GetMap, GetMapResponse
 
-from project4.maps import MapError, load_map
+from project4.maps import MapError, MapServerConfig, load_map
 from project4.ros.conversions import occupancy_map_to_msg
 from project4.ros.interface import NodeInterface, Topic
 from project4.ros.params import load_config_or_exit
-
-
-@dataclass(frozen=True)
-class MapServerConfig:
-    """map_server's parameters."""
-    frame_id: str = 'map'               # frame of the published map
-    yaml_filename: str = ''             # the map YAML when none is on the command line
-
-    def validate(self):
-        if not self.frame_id or self.frame_id.strip() != self.frame_id:
-            raise ValueError(f'parameter frame_id must be a non-empty frame name, got {self.frame_id!r}')
 
 
 INTERFACE = NodeInterface(
