@@ -32,7 +32,7 @@ def test_no_bare_generator_seed_in_tests(path):
 def test_rostest_seeds_take_the_shift(path):
     with open(path) as f:
         text = f.read()
-    literal = re.findall(r'name="(?:random_)?seed"\s+(?:value|default)="(\d+)"', text)
+    literal = re.findall(r'name="[\w/]*seed"\s+(?:value|default)="(\d+)"', text)
     assert not literal, f'{path}: a literal seed; use $(eval int(optenv(\'{SEED_SHIFT_ENV}\', \'0\')) + n)'
 
 

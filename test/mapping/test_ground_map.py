@@ -129,6 +129,17 @@ def test_regrid_keeps_colours_where_cells_line_up():
     assert other.seen.sum() == 0
 
 
+def test_regrid_of_a_turned_map_shifts_along_its_own_axes():
+    camera = PinholeCamera(1, 1, 100.0, 100.0, 0.0, 0.0)
+    ground = GroundMap(10, 10, 0.1, (1.0, 0.0, math.pi / 2))       # cell (i, j) centre: (1 - (j + .5) 0.1, (i + .5) 0.1)
+    ground.add_frame(np.ones((1, 1), bool), np.full((1, 1, 3), 55, np.uint8), np.ones((1, 1)), camera,
+                     looking_down(0.45, 0.35, 1.0))
+    assert ground.seen[5, 3]
+    grown = ground.regrid(OccupancyMap(np.zeros((20, 20), np.int8), 0.1, (1.3, -0.2, math.pi / 2)))  # 2, 3 cells
+    assert grown.seen.sum() == 1 and grown.seen[8, 5]
+    np.testing.assert_array_equal(grown.colour()[8, 5], [55, 55, 55])
+
+
 def test_save_round_trip_and_failed_save_leaves_old_files(tmp_path, monkeypatch):
     rng = seeded_rng(5)
     texture = random_texture(rng, shape=(20, 30))

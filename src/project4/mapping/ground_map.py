@@ -97,7 +97,10 @@ class GroundMap:
         out.frames = self.frames
         if occupancy_map.resolution != self.resolution or abs(occupancy_map.origin[2] - self.origin[2]) > 1e-9:
             return out
-        shift = (np.asarray(self.origin[:2]) - np.asarray(occupancy_map.origin[:2])) / self.resolution
+        yaw = float(self.origin[2])       # both grids turned by yaw: the offset in cells is along their axes
+        offset = np.asarray(self.origin[:2], dtype=float) - np.asarray(occupancy_map.origin[:2], dtype=float)
+        c, s = np.cos(yaw), np.sin(yaw)
+        shift = np.array([c * offset[0] + s * offset[1], -s * offset[0] + c * offset[1]]) / self.resolution
         di, dj = (int(round(v)) for v in shift)
         if not np.allclose(shift, (di, dj), atol=1e-6):
             return out
