@@ -26,8 +26,8 @@ def scan_angle_span(camera: PinholeCamera, base_from_optical: np.ndarray):
 
 
 class DepthToScan:
-    """Turns obstacle points into a LaserScan (in base_link, +inf: no obstacle) for one camera mount (base_from_optical: 4x4 base_link <-
-    optical frame)."""
+    """Turns obstacle points into a LaserScan (in base_link, +inf: no obstacle) for one camera mount
+    (base_from_optical: 4x4 base_link <- optical frame)."""
 
     def __init__(self, camera: PinholeCamera, base_from_optical: np.ndarray, angle_increment: float,
                  range_min: float, range_max: float, min_height: float, max_height: float):
