@@ -18,7 +18,7 @@ MAX_SPEED ?=
 SEED   ?=
 GROUND ?=
 
-.PHONY: setup demo test unit-test rostest e2e bench eval evaluate clean
+.PHONY: setup demo test unit-test rostest e2e bench eval evaluate soak clean
 .DEFAULT_GOAL := demo
 
 setup: $(STAMP)/apt $(STAMP)/venv $(STAMP)/catkin
@@ -105,6 +105,12 @@ evaluate: setup
 	@$(RUN) python tools/evaluate --map "$(MAP)" --laps "$(LAPS)" --report "$(REPORT)" \
 		$(if $(START),--start "$(START)") $(if $(MAX_SPEED),--max-speed "$(MAX_SPEED)") $(if $(SEED),--seed "$(SEED)") \
 		$(if $(filter 1 true yes,$(GROUND)),--ground)
+
+# The soak (about 20 min for 20 laps): the whole stack lap after lap, the nodes' memory and CPU sampled every
+# 10 s; writes the result `soak` and re-renders docs/BENCHMARKS.md. LAPS defaults to 20 here.
+soak: setup
+	@$(RUN) python tools/soak --laps "$(if $(filter command line,$(origin LAPS)),$(LAPS),20)" \
+		$(if $(SEED),--seed "$(SEED)") --result; r=$$?; $(RUN) python tools/render_benchmarks; exit $$r
 
 clean:
 	rm -rf $(WS) $(STAMP)
