@@ -71,7 +71,7 @@ from project4.sim.config import SimulatorConfig
 from project4.sim.depth_camera import DepthCameraConfig, resolve_floor_texture
 from project4.sim.sensors import WHEEL_NAMES
 from project4.sim.simulator import (CameraReading, ClockSchedule, Collision, EncoderReading, GroundTruth,
-                                    ImuReading, Scan, Simulator)
+                                    ImuReading, LidarReading, Simulator)
 
 CMD_TOPIC = 'vesc/high_level/ackermann_cmd_mux/input/nav_0'
 CLOCK_TOPIC = '/clock'  # global in ROS 1: one per master
@@ -318,7 +318,7 @@ class SimulatorNode:
         msg.linear_acceleration_covariance[8] = var
         return msg
 
-    def publish_scan(self, e: Scan, stamp):
+    def publish_scan(self, e: LidarReading, stamp):
         msg = self._scan_msg
         msg.header.stamp = stamp
         msg.ranges = e.ranges.tolist()
@@ -401,8 +401,8 @@ class SimulatorNode:
 
     def run(self):
         """Step, publish and pace until shutdown (following /clock when ~publish_clock is false)."""
-        handlers = {Scan: self.publish_scan, EncoderReading: self.publish_encoders, ImuReading: self.publish_imu,
-                    GroundTruth: self.publish_truth, Collision: self.publish_collision,
+        handlers = {LidarReading: self.publish_scan, EncoderReading: self.publish_encoders,
+                    ImuReading: self.publish_imu, GroundTruth: self.publish_truth, Collision: self.publish_collision,
                     CameraReading: self.publish_camera}
         following = self.clock_pub is None
         rtf = 0.0 if following else self.config.real_time_factor  # a follower is paced by the clock it reads
