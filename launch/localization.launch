@@ -20,7 +20,7 @@
     <rosparam command="load" file="$(find project4)/config/odometry.yaml"/>
   </node>
 
-  <node pkg="project4" type="amcl" name="amcl" output="screen">
+  <node pkg="project4" type="amcl" name="amcl" output="screen" respawn="true">
     <rosparam command="load" file="$(find project4)/config/localization.yaml"/>
     <param name="initial_pose_x" value="$(arg initial_pose_x)"/>
     <param name="initial_pose_y" value="$(arg initial_pose_y)"/>

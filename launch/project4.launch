@@ -37,7 +37,8 @@
 
   <include file="$(find project4)/launch/laser_scan_matcher.launch"/>
 
-  <node if="$(eval localization == 'amcl')" pkg="project4" type="amcl" name="amcl" output="screen">
+  <!-- respawned when it dies: it starts again from the pose it saved (~save_pose_rate, ~initial_pose_*) -->
+  <node if="$(eval localization == 'amcl')" pkg="project4" type="amcl" name="amcl" output="screen" respawn="true">
     <rosparam command="load" file="$(find project4)/config/localization.yaml"/>
     <param name="initial_pose_x" value="$(arg x)"/>
     <param name="initial_pose_y" value="$(arg y)"/>

@@ -17,6 +17,13 @@ Needs tf ~odom_frame_id -> ~base_frame_id at each scan's stamp (waits up to 0.3 
 the scan's frame. Parameters: project4.localization.AmclConfig (ROS amcl's names and defaults); an
 unknown model type or an impossible value stops the node at start with one clear line.
 
+Saved pose: as ROS amcl, every 1 / ~save_pose_rate s the estimate goes to ~initial_pose_x/y/a and
+~initial_cov_xx/yy/aa, so that amcl started again (a launch file's respawn="true") begins where it was. With it
+goes ~saved_pose (ours): that pose, the odom -> base_link pose at its stamp and the stamp. A restarted amcl
+whose ~initial_pose_* still hold the saved pose moves it on by the odometry since the stamp at its first scan
+(the car drove on while amcl was down); after an initial pose set by anyone else, or on another timeline
+(the scan older than the stamp), it starts from ~initial_pose_* as they are.
+
 Bad input never kills the node: NaN-only or empty scans, a changing number of ranges, non-finite angles, a
 missing tf and time going backwards (a bag looping: the tf buffer is cleared and the odometry reference
 reset) each give a throttled warning, and the scan is skipped or used as far as it is valid. "Backwards" is
@@ -47,7 +54,7 @@ from project4.localization import AmclConfig, AmclFilter, scan_problem
 from project4.ros.conversions import (array_to_pose, array_to_transform, covariance_3x3_to_6x6,
                                       covariance_6x6_to_3x3, msg_to_occupancy_map, pose_to_array, upright)
 from project4.ros.fast_messages import NumpyLaserScan, ParticleCloud
-from project4.ros.interface import NodeInterface, Topic, Transform
+from project4.ros.interface import NodeInterface, Param, Topic, Transform
 from project4.ros.params import load_config_or_exit
 from project4.ros.tf_lookup import TfListener, lookup_mount, lookup_pose
 
@@ -58,6 +65,8 @@ TF_TIMEOUT = 0.3        # [s] (ROS time) wait for the odom tf at a scan's stamp:
 BACKWARDS_SLACK = 0.5   # [s] a scan this much older than the previous one means time went backwards
 SCAN_CHECK_PERIOD = 15.0  # [s] of ROS time without a scan before the warning (as ROS amcl)
 HOUSEKEEPING_WAKE = 1.0   # [s wall] between the housekeeping thread's checks
+SAVED_POSE_KEYS = ('x', 'y', 'a', 'odom_x', 'odom_y', 'odom_a', 'stamp')   # ~saved_pose's entries
+SAVED_POSE_MATCH = 1e-6   # [m, rad] ~initial_pose_* equal to ~saved_pose's pose: nobody set another since
 TRACE_FIELDS = ('wall', 'stamp', 'ros_now', 'update_ms', 'particles', 'lost', 'global_lost', 'random_fraction',
                 'lost_travel', 'resampled', 'x', 'y', 'a', 'cluster_weight', 'clusters')
 
@@ -68,6 +77,9 @@ INTERFACE = NodeInterface(
             "topics and services.",
     usage='rosrun project4 amcl',
     config=AmclConfig,
+    params=(Param('saved_pose', 'dict', None, 'written by the node every 1 / ~save_pose_rate s with '
+                  '~initial_pose_*: x, y, a (the pose saved there), odom_x, odom_y, odom_a (odom -> base_link at '
+                  'its stamp), stamp [s]; read at start to move the saved pose on by the odometry since'),),
     subscribes=(
         Topic('scan', 'sensor_msgs/LaserScan', 'the laser scans (a laser mounted upside down works)'),
         Topic('initialpose', 'geometry_msgs/PoseWithCovarianceStamped',
@@ -110,6 +122,8 @@ class AmclNode:
         self.last_stamp = None
         self.last_count = None
         self.latest_map_to_odom = None
+        self.estimate_odom = None           # (odom -> base_link (3,), stamp [s]) of the latest estimate
+        self.resume = self.saved_pose_from_server()   # (saved pose (3,), cov, odom (3,), stamp) or None
         self.last_cloud_time = None
         self.last_scan_wall = None
         self.map_received = False
@@ -189,6 +203,8 @@ class AmclNode:
         rospy.loginfo(f'amcl: received a {occ.width} x {occ.height} map @ {occ.resolution:.3f} m/cell')
         if mean is None:
             mean, cov = self.pose_from_server()
+        else:
+            self.resume = None                # set_map's initial pose wins over the saved one
         with self.lock:
             try:
                 if self.filter is None:
@@ -210,6 +226,38 @@ class AmclNode:
                 self.filter.global_localization()
                 self.pending_global = False
         return True
+
+    def saved_pose_from_server(self):
+        """(pose (3,), cov (3, 3), odom pose (3,), stamp [s]) of ~saved_pose when ~initial_pose_* still hold its
+        pose (this node saved them before it restarted), else None."""
+        saved = rospy.get_param('~saved_pose', None)
+        if not isinstance(saved, dict):
+            return None
+        try:
+            values = np.array([float(saved[k]) for k in SAVED_POSE_KEYS])
+        except (KeyError, TypeError, ValueError):
+            rospy.logwarn(f'amcl: ignoring ~saved_pose without {", ".join(SAVED_POSE_KEYS)}: {saved!r}')
+            return None
+        mean, cov = self.pose_from_server()
+        if not np.all(np.isfinite(values)) or np.abs(values[:3] - mean).max() > SAVED_POSE_MATCH:
+            return None
+        return mean, cov, values[3:6], values[6]
+
+    def resume_saved_pose(self, odom, stamp):
+        """At the first scan after a restart: the filter re-initialized at the saved pose moved on by the odometry
+        from the saved odom pose to `odom` (3,) (at scan time `stamp` [s]), unless that scan is older than the
+        save (another timeline)."""
+        mean, cov, odom_then, t_then = self.resume
+        self.resume = None
+        if stamp < t_then:
+            rospy.loginfo(f'amcl: the saved pose is from a later time ({t_then:.3f} s > {stamp:.3f} s): '
+                          'starting from ~initial_pose_* as they are')
+            return
+        pose = compose(mean, relative(odom_then, odom))
+        moved = float(np.hypot(*(pose[:2] - mean[:2])))
+        rospy.loginfo(f'amcl: resuming from the saved pose {mean[0]:.3f} {mean[1]:.3f} {mean[2]:.3f} moved on by '
+                      f'{moved:.2f} m of odometry since its stamp: {pose[0]:.3f} {pose[1]:.3f} {pose[2]:.3f}')
+        self.filter.initialize(pose, cov)
 
     def pose_from_server(self):
         """(mean (3,), cov (3, 3)) from ~initial_pose_* / ~initial_cov_* (NaN values keep the config's)."""
@@ -248,6 +296,7 @@ class AmclNode:
         mean, cov = pose
         rospy.loginfo(f'amcl: setting pose: {mean[0]:.3f} {mean[1]:.3f} {mean[2]:.3f}')
         with self.lock:
+            self.resume = None
             if self.filter is None:
                 self.pending_initial_pose = (mean, cov)
                 self.pending_global = False           # the later request wins
@@ -276,6 +325,7 @@ class AmclNode:
 
     def on_global_localization(self, _req):
         with self.lock:
+            self.resume = None
             if self.filter is None:
                 rospy.loginfo('amcl: global_localization before the map: done once the map arrives')
                 self.pending_global = True
@@ -345,6 +395,8 @@ class AmclNode:
         # (tf buffer cleared, odometry reference taken again a scan or two later) loses the motion
         # driven meanwhile (0.4 m at 0.8 m/s in amcl.test's bad-input phase).
         self.last_stamp = t
+        if self.resume is not None:
+            self.resume_saved_pose(odom, t)
         t0 = time.perf_counter()
         try:
             ranges, angle_min = np.asarray(msg.ranges, dtype=np.float64), msg.angle_min
@@ -363,6 +415,7 @@ class AmclNode:
         if result.estimate is not None:
             self.publish_pose(result.estimate, stamp)
             self.latest_map_to_odom = self.filter.map_to_odom(odom)
+            self.estimate_odom = (odom, t)
         if c.tf_broadcast and self.latest_map_to_odom is not None:
             tf_stamp = stamp + rospy.Duration(c.transform_tolerance)
             self.tf_pub.publish(TFMessage([array_to_transform(self.latest_map_to_odom, c.global_frame_id,
@@ -428,14 +481,18 @@ class AmclNode:
                 self.check_scans()
 
     def save_pose(self):
+        """The latest estimate into ~initial_pose_* / ~initial_cov_* (as ROS amcl), then ~saved_pose."""
         with self.lock:
-            if self.filter is None or self.latest_map_to_odom is None:
+            if self.filter is None or self.latest_map_to_odom is None or self.estimate_odom is None:
                 return
             est = self.filter.estimate
+            odom, stamp = self.estimate_odom
         for name, v in (('initial_pose_x', est.pose[0]), ('initial_pose_y', est.pose[1]),
                         ('initial_pose_a', est.pose[2]), ('initial_cov_xx', est.cov[0, 0]),
                         ('initial_cov_yy', est.cov[1, 1]), ('initial_cov_aa', est.cov[2, 2])):
             rospy.set_param('~' + name, float(v))
+        values = (*est.pose, *odom, stamp)
+        rospy.set_param('~saved_pose', {k: float(v) for k, v in zip(SAVED_POSE_KEYS, values)})
 
     def check_scans(self):
         if self.last_scan_wall is None or rospy.get_time() - self.last_scan_wall > SCAN_CHECK_PERIOD:
@@ -445,6 +502,6 @@ class AmclNode:
 
 def main():
     rospy.init_node('amcl')
-    config = load_config_or_exit(AmclConfig)
+    config = load_config_or_exit(AmclConfig, known=INTERFACE.extra_parameter_names())
     AmclNode(config)
     rospy.spin()
