@@ -86,3 +86,15 @@ def test_bad_input():
         PurePursuit(np.zeros((2, 2)))
     with pytest.raises(ValueError, match='a_lat_max'):
         SpeedProfileConfig(a_lat_max=0.0).validate()
+
+
+def test_points_at_interpolates_wraps_a_loop_and_clamps_an_open_path():
+    side = np.linspace(0.0, 4.0, 9)[:-1]
+    square = np.vstack([np.column_stack([side, 0 * side]), np.column_stack([4 + 0 * side, side]),
+                        np.column_stack([4 - side, 4 + 0 * side]), np.column_stack([0 * side, 4 - side])])
+    loop = PurePursuit(square)
+    np.testing.assert_allclose(loop.points_at([1.0, 5.25, 17.0, -1.0]), [[1, 0], [4, 1.25], [1, 0], [0, 1]],
+                               atol=1e-12)
+    np.testing.assert_allclose(loop.point_at(5.25), [4, 1.25], atol=1e-12)
+    line = PurePursuit(square[:17], closed=False)      # 8 m: the first two sides
+    np.testing.assert_allclose(line.points_at([-1.0, 6.0, 20.0]), [[0, 0], [4, 2], [4, 4]], atol=1e-12)

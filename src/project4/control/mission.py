@@ -7,13 +7,16 @@ the distance driven along it (a lap = one path length of progress past the start
 the start after the last lap, then FINISH (speed 0, for good). When the car is farther than
 `replan_distance` from the path it plans an RRT detour from its pose back to the path `rejoin_distance`
 ahead (2x, 3x if that fails; at most once per replan_period, lost_speed meanwhile) and follows that
-until it is back. `PoseExtrapolator` composes AMCL's last pose with odometry.
+until it is back. It brakes to a stop while the lidar shows an obstacle on the path ahead within the stopping
+distance (control.obstacle_stop; counted in obstacle_stops) and drives on once the corridor stays clear for
+obstacle_clear_time. `PoseExtrapolator` composes AMCL's last pose with odometry.
 """
 import enum
 from dataclasses import dataclass, replace
 
 import numpy as np
 
+from project4.control.obstacle_stop import corridor_samples, obstacle_ahead, stopping_distance
 from project4.control.pure_pursuit import PurePursuit, PurePursuitConfig
 from project4.control.speed_profile import SpeedProfileConfig
 from project4.geometry import compose, inverse
@@ -75,6 +78,16 @@ class MainConfig:
     max_pose_std_yaw: float = 0.2   # [rad] ... and whose yaw std is within this (control.pose_trust)
     nomotion_update_period: float = 0.5  # [s] while stopped on an untrusted pose, ask amcl for an update
     #                                      without motion this often (request_nomotion_update; 0: never)
+    obstacle_stop: bool = True      # brake to a stop while the lidar shows an obstacle on the path ahead, inside
+    #                                 the stopping distance (control.obstacle_stop), and while no scan comes
+    car_width: float = 0.3          # [m] the car's width: the corridor checked along the path is this wide
+    #                                 plus obstacle_clearance on each side
+    obstacle_clearance: float = 0.05  # [m] the corridor's margin on each side of the car
+    obstacle_margin: float = 0.7    # [m] the corridor's length beyond the braking distance v^2 / (2 a_decel),
+    #                                 from the rear axle: the car's front (0.41 m ahead) and the gap kept
+    obstacle_min_points: int = 3    # scan points inside the corridor that make an obstacle (fewer: noise)
+    obstacle_clear_time: float = 0.3  # [s] the corridor stays clear this long before the car drives on
+    scan_timeout: float = 0.5       # [s] with obstacle_stop, no scan for this long: stop until scans return
     odom_frame: str = 'odom'            # the odometry frame
     base_frame: str = 'base_link'       # the robot base frame
     map_frame: str = 'map'              # the map frame (of /amcl_pose and the planned path)
@@ -85,7 +98,7 @@ class MainConfig:
         for name in ('MaxStep', 'max_alpha', 'wheelbase', 'rate', 'v_max', 'v_min', 'a_lat_max', 'a_accel',
                      'a_decel', 'cmd_accel', 'lookahead_min', 'lookahead_max', 'max_steering', 'path_clearance',
                      'kappa_max', 'replan_distance', 'rejoin_distance', 'replan_period', 'lost_speed', 'pose_timeout',
-                     'max_pose_std_xy', 'max_pose_std_yaw'):
+                     'max_pose_std_xy', 'max_pose_std_yaw', 'car_width', 'scan_timeout'):
             value = getattr(self, name)
             if not (np.isfinite(value) and value > 0):
                 raise ValueError(f'{name} must be a positive number, got {value!r}')
@@ -94,6 +107,12 @@ class MainConfig:
                              f'K={self.K!r}, margin={self.margin!r}, waypoint_margin={self.waypoint_margin!r}')
         if not (np.isfinite(self.nomotion_update_period) and self.nomotion_update_period >= 0):
             raise ValueError(f'nomotion_update_period must be >= 0, got {self.nomotion_update_period!r}')
+        for name in ('obstacle_clearance', 'obstacle_margin', 'obstacle_clear_time'):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value >= 0):
+                raise ValueError(f'{name} must be >= 0, got {value!r}')
+        if self.obstacle_min_points < 1:
+            raise ValueError(f'obstacle_min_points must be >= 1, got {self.obstacle_min_points!r}')
         if not (np.isfinite(self.finish_overshoot) and self.finish_overshoot >= 0):
             raise ValueError(f'finish_overshoot must be >= 0, got {self.finish_overshoot!r}')
         if not np.isfinite([self.start_x, self.start_y, self.start_yaw]).all():
@@ -206,6 +225,11 @@ class LapMission:
         self.distance = 0.0
         self.replans = 0
         self.pose_stops = 0      # times the car stopped while running because no trusted pose came
+        self.obstacle_stops = 0  # times it stopped for an obstacle on the path ahead
+        self.scan_stops = 0      # times it stopped because no scan came (obstacle_stop)
+        self.obstacle = None     # [m] distance along the path of the obstacle the car stopped for, or None
+        self._blocked_until = -np.inf   # [s] the car waits for a clear corridor until then at least
+        self._blind = False      # the last tick had no scan
         self._driving = False    # the last tick had a pose
         self._last_pose = None
         self._speed = 0.0
@@ -262,9 +286,13 @@ class LapMission:
                     return PurePursuit(pts, cfg.pursuit_config(), cfg.speed_config(), closed=False)
         return None
 
-    def tick(self, t, pose):
+    def tick(self, t, pose, obstacles=None, blind=False):
         """Drive command for pose (3,) [map frame] at time t [s]; None pose: stop (no trusted localization; the
-        car waits there before its start and stops while running, counted in pose_stops)."""
+        car waits there before its start and stops while running, counted in pose_stops).
+
+        obstacles: (N, 2) scan points [m, map frame] of the latest scan, checked for an obstacle on the path
+        ahead (None: not checked); blind: no recent scan, so stop (counted in scan_stops). Both only with
+        obstacle_stop."""
         stop = Drive(0.0, 0.0, self.config.a_decel)
         if self.state != State.RUNNING:
             return stop
@@ -305,14 +333,44 @@ class LapMission:
             self.replans += 1
         if self.detour is None and off_path:
             cmd = replace(cmd, speed=min(cmd.speed, self.config.lost_speed))
+        follow = self.pursuit
         if self.detour is not None:
             dcmd = self.detour.command(pose, self._speed)
             if dcmd.progress >= self.detour.length - 0.3 or cmd.lateral_error < 0.2:
                 self.detour = None
             else:
-                cmd = dcmd
+                cmd, follow = dcmd, self.detour
+        if self.config.obstacle_stop and self._must_wait(t, follow, cmd.speed, obstacles, blind):
+            return self.stop(t)
         self._speed = cmd.speed
         return Drive(cmd.speed, cmd.steering, self._ramp_limit(t, cmd.speed))
+
+    def _must_wait(self, t, follow, speed, obstacles, blind):
+        """Whether to stop this tick for an obstacle inside the stopping distance on the path `follow` ahead
+        (counted in obstacle_stops when it starts) or for lack of scans (scan_stops). The corridor's length is
+        that of the faster of the command's and the last driven speed, so a stopped car waits until it could
+        stop again before the obstacle at the speed it would drive."""
+        cfg = self.config
+        if blind:
+            if not self._blind:
+                self.scan_stops += 1
+                self._blind = True
+            return True
+        self._blind = False
+        if obstacles is None:
+            return t < self._blocked_until
+        length = stopping_distance(max(speed, self._speed), cfg.a_decel, cfg.obstacle_margin)
+        centers = corridor_samples(follow.points_at, follow.s[follow.index], length)
+        hit = obstacle_ahead(obstacles, centers, 0.5 * cfg.car_width + cfg.obstacle_clearance,
+                             cfg.obstacle_min_points)
+        if hit is not None:
+            if t >= self._blocked_until:
+                self.obstacle_stops += 1
+            self.obstacle = hit
+            self._blocked_until = t + cfg.obstacle_clear_time
+            return True
+        self.obstacle = None
+        return t < self._blocked_until
 
     def stop(self, t):
         """A stop command at time t [s] while running (no pose, or a failed control step): braking at a_decel,
@@ -334,12 +392,14 @@ class LapMission:
         return accel
 
     def result(self):
-        """Summary dict: state, error, laps_completed, lap_times_s, distance_m, planning_time_s, replans."""
+        """Summary dict: state, error, laps_completed, lap_times_s, distance_m, planning_time_s, replans,
+        pose_stops, obstacle_stops, scan_stops."""
         running = None if self.start_time is None else ((self.finish_time or 0.0) - self.start_time)
         return {
             'state': self.state.name, 'error': self.error, 'laps_completed': self.laps_completed(),
             'laps_requested': self.config.laps, 'lap_times_s': [round(v, 3) for v in self.lap_times],
             'distance_m': round(self.distance, 3), 'replans': self.replans, 'pose_stops': self.pose_stops,
+            'obstacle_stops': self.obstacle_stops, 'scan_stops': self.scan_stops,
             'planning_time_s': None if self.circuit is None else round(self.circuit.planning_time, 3),
             'path_length_m': None if self.pursuit is None else round(self.pursuit.length, 3),
             'drive_time_s': None if self.finish_time is None else round(running, 3),

@@ -108,14 +108,19 @@ class PurePursuit:
 
     def point_at(self, s):
         """Point (2,) at arc length s (wrapped on a closed path, clamped on an open one)."""
+        return self.points_at([s])[0]
+
+    def points_at(self, s):
+        """Points (K, 2) at arc lengths s (K,) (wrapped on a closed path, clamped on an open one)."""
+        s = np.asarray(s, dtype=float)
         if self.closed:
             s = s % self.length
             xs = np.append(self.s, self.length)
             pts = np.vstack([self.path, self.path[:1]])
         else:
-            s = min(max(s, 0.0), self.length)
+            s = np.clip(s, 0.0, self.length)
             xs, pts = self.s, self.path
-        return np.array([np.interp(s, xs, pts[:, 0]), np.interp(s, xs, pts[:, 1])])
+        return np.column_stack([np.interp(s, xs, pts[:, 0]), np.interp(s, xs, pts[:, 1])])
 
     def reset(self, pose):
         """Forget the last nearest point (after a jump of the pose)."""

@@ -7,12 +7,14 @@ stays stopped. The pose is /amcl_pose (geometry_msgs/PoseWithCovarianceStamped) 
 odom -> base_link (map -> odom from AMCL's pose and the odom pose at its stamp, composed with the latest
 odom pose). The car drives only on a trusted pose (control.pose_trust): a stale /amcl_pose (pose_timeout) or one
 whose covariance is past max_pose_std_xy / max_pose_std_yaw stops it (before its start it waits), and meanwhile
-the node calls amcl's request_nomotion_update every nomotion_update_period s. Ground truth is never read.
+the node calls amcl's request_nomotion_update every nomotion_update_period s. With obstacle_stop it also brakes
+to a stop while the latest scan shows an obstacle on the path ahead within the stopping distance
+(control.obstacle_stop), and while no usable scan came for scan_timeout s. Ground truth is never read.
 
 Publishes: /vesc/high_level/ackermann_cmd_mux/input/nav_0 (ackermann_msgs/AckermannDriveStamped), /waypoints
 (visualization_msgs/MarkerArray), /planned_path (nav_msgs/Path), /rrt_tree (MarkerArray, ~publish_tree),
 ~state (std_msgs/String: INIT, PATH_PLANNING, RUNNING, FINISH; latched) and ~result (std_msgs/String, JSON
-summary, latched, on FINISH). Parameters: project4.control.mission.MainConfig.
+summary, latched, on FINISH: pose_stops, obstacle_stops and scan_stops count the stops). Parameters: project4.control.mission.MainConfig.
 """
 import json
 import threading
@@ -28,13 +30,16 @@ from std_srvs.srv import Empty
 from visualization_msgs.msg import Marker, MarkerArray
 
 from project4.control.mission import LapMission, MainConfig, PoseExtrapolator, State
+from project4.control.obstacle_stop import scan_points
 from project4.control.pose_trust import pose_std, pose_trusted
+from project4.localization import scan_problem
 from project4.maps import MapError, load_map
 from project4.planning.map_rotation import RotatedMap
-from project4.ros.conversions import array_to_pose, pose_to_array
+from project4.ros.conversions import array_to_pose, pose_to_array, upright
+from project4.ros.fast_messages import NumpyLaserScan
 from project4.ros.interface import NodeInterface, Topic, Transform
 from project4.ros.params import load_config_or_exit
-from project4.ros.tf_lookup import lookup_pose
+from project4.ros.tf_lookup import lookup_mount, lookup_pose
 from project4.ros.throttle import ThrottledLog
 
 DRIVE_TOPIC = '/vesc/high_level/ackermann_cmd_mux/input/nav_0'
@@ -48,7 +53,8 @@ INTERFACE = NodeInterface(
     usage='rosrun project4 slam_main _map_file:=maps/mymap.yaml',
     config=MainConfig,
     subscribes=(Topic('/amcl_pose', 'geometry_msgs/PoseWithCovarianceStamped', 'the pose, extrapolated to now '
-                      'with the odometry'),),
+                      'with the odometry'),
+                Topic('scan', 'sensor_msgs/LaserScan', 'obstacles on the path ahead', when='~obstacle_stop'),),
     publishes=(
         Topic(DRIVE_TOPIC, 'ackermann_msgs/AckermannDriveStamped', 'drive commands at ~rate Hz'),
         Topic('~state', 'std_msgs/String', 'latched: INIT, PATH_PLANNING, RUNNING or FINISH'),
@@ -59,7 +65,8 @@ INTERFACE = NodeInterface(
     ),
     service_calls=(Topic('request_nomotion_update', 'std_srvs/Empty', "amcl's update without motion, every "
                          '~nomotion_update_period s while stopped on an untrusted pose'),),
-    tf_needs=(Transform('~odom_frame', '~base_frame', 'the odometry between AMCL poses'),),
+    tf_needs=(Transform('~odom_frame', '~base_frame', 'the odometry between AMCL poses'),
+              Transform('~base_frame', 'the scan frame', 'where the laser is mounted', when='~obstacle_stop')),
 )
 
 
@@ -137,6 +144,11 @@ class MainNode:
         self.path_pub = rospy.Publisher('/planned_path', Path, queue_size=1, latch=True)
         self.tree_pub = rospy.Publisher('/rrt_tree', MarkerArray, queue_size=1, latch=True)
         self.amcl_sub = rospy.Subscriber('/amcl_pose', PoseWithCovarianceStamped, self.on_amcl, queue_size=5)
+        self.last_scan = None       # (arrival [s], ranges (N,), angle_min, angle_increment, range_min, range_max,
+        #                             laser mount (3,), stamp)
+        self.laser_mounts = {}      # scan frame -> (pose (3,) in base_frame, upside down)
+        if config.obstacle_stop:
+            self.scan_sub = rospy.Subscriber('scan', NumpyLaserScan, self.on_scan, queue_size=1, buff_size=2 ** 22)
         self._published_state = None
         self._result_sent = False
 
@@ -168,6 +180,57 @@ class MainNode:
         with self.lock:
             self.extrapolator.on_amcl(pose, odom)
             self.amcl_std, self.amcl_trusted, self.last_amcl = std, trusted, rospy.get_time()
+
+    def on_scan(self, msg):
+        """Keep the latest usable scan with its laser mount and the odometry at its stamp (a scan without valid
+        readings, of impossible angles or stamped more than scan_timeout away from now is skipped, warned)."""
+        now = rospy.get_time()
+        stamp = msg.header.stamp
+        n = len(msg.ranges)
+        problem = scan_problem(n, msg.angle_min, msg.angle_max, msg.angle_increment)
+        if problem is not None:
+            self.warn(f'{problem}: scan skipped', 'scan_bad')
+            return
+        if abs(stamp.to_sec() - now) > self.config.scan_timeout:
+            self.warn(f'scan stamped {stamp.to_sec() - now:+.2f} s from now (beyond scan_timeout '
+                      f'{self.config.scan_timeout} s): skipped', 'scan_stamp')
+            return
+        ranges = np.asarray(msg.ranges, dtype=np.float64)
+        if not np.any(np.isfinite(ranges) & (ranges >= msg.range_min) & (ranges <= msg.range_max)):
+            self.warn('scan without a valid range (NaN, inf or out of limits): skipped', 'scan_empty')
+            return
+        frame = msg.header.frame_id.strip('/') or self.config.base_frame
+        mount = self.laser_mounts.get(frame)
+        if mount is None:
+            pose, flipped, error = lookup_mount(self.tf_buffer, self.config.base_frame, frame, 0.0)
+            if pose is None:
+                self.warn(f'no tf {self.config.base_frame} -> {frame}: {error}', 'scan_tf')
+                return
+            mount = self.laser_mounts[frame] = (pose, flipped)
+        angle_min = msg.angle_min
+        if mount[1]:
+            ranges, angle_min = upright(ranges, angle_min, msg.angle_increment)
+        scan = (now, ranges, angle_min, msg.angle_increment, msg.range_min, msg.range_max, mount[0], stamp)
+        with self.lock:
+            self.last_scan = scan
+
+    def obstacle_view(self, t):
+        """(obstacles (N, 2) [m, map frame] of the latest scan or None, blind): blind when no usable scan came
+        for scan_timeout s; None obstacles without obstacle_stop or without a pose to place the scan."""
+        if not self.config.obstacle_stop:
+            return None, False
+        with self.lock:
+            scan = self.last_scan
+        if scan is None or t - scan[0] > self.config.scan_timeout or t < scan[0] - self.config.scan_timeout:
+            return None, True
+        odom = self.odom_pose(scan[7])    # the odometry at the scan's stamp (else the latest)
+        if odom is None:
+            odom = self.odom_pose(rospy.Time(0))
+        with self.lock:
+            pose = self.extrapolator.current(odom)
+        if pose is None:
+            return None, False
+        return scan_points(*scan[1:7], pose), False
 
     def trusted_pose(self, t):
         """The pose now, or None (with a throttled warning while running) when /amcl_pose is stale or its
@@ -274,8 +337,13 @@ class MainNode:
             pose = self.trusted_pose(t)
             if pose is None and self.mission.state == State.RUNNING and self.last_amcl is not None:
                 self.request_nomotion_update(t)
+            obstacles, blind = self.obstacle_view(t)
+            if blind and self.mission.state == State.RUNNING and pose is not None:
+                self.warn(f'no usable scan for {self.config.scan_timeout} s: stopped', 'scan_timeout')
+            elif self.mission.obstacle is not None:
+                self.warn(f'obstacle {self.mission.obstacle:.2f} m ahead on the path: stopped', 'obstacle')
             try:
-                drive = self.mission.tick(t, pose)
+                drive = self.mission.tick(t, pose, obstacles, blind)
             except (ValueError, FloatingPointError) as e:  # a bad pose: stop this tick, keep running
                 self.warn(f'control step failed ({e}): stop', 'control')
                 drive = None
