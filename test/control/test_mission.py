@@ -216,3 +216,23 @@ def test_untrusted_poses_stop_the_car_and_each_stop_is_counted():
     assert mission.tick(0.8, pose).speed > 0.0
     assert mission.tick(0.9, None).speed == 0.0
     assert mission.pose_stops == 2 and mission.result()['pose_stops'] == 2
+
+
+def test_set_config_takes_new_speed_limits_at_the_next_tick_and_keeps_the_place():
+    """A live reconfiguration: a lower v_max caps the next command, the progress along the path goes on."""
+    config = MainConfig(laps=1)
+    mission = LapMission(config, seeded_rng(0))
+    assert mission.plan(RotatedMap.from_occupancy(load_map(COURSE_MAP)))
+    on, ahead = mission.pursuit.point_at(5.0), mission.pursuit.point_at(5.1)
+    pose = np.array([on[0], on[1], np.arctan2(*(ahead - on)[::-1])])
+    fast = [mission.tick(k / 60, pose).speed for k in range(60)][-1]
+    assert fast > 2.0
+    index = mission.pursuit.index
+    mission.set_config(dataclasses.replace(config, v_max=1.5, v_min=0.5, lookahead_max=1.0))
+    assert mission.pursuit.speeds.max() <= 1.5 + 1e-9
+    assert mission.tick(1.0, pose).speed <= 1.5 + 1e-9
+    assert mission.pursuit.index == index and mission.state == State.RUNNING
+    assert mission.pursuit.config.ld_max == 1.0
+    with pytest.raises(ValueError, match='v_min'):
+        mission.set_config(dataclasses.replace(config, v_max=1.0, v_min=2.0))
+    assert mission.config.v_max == 1.5          # a refused config changes nothing

@@ -1,4 +1,6 @@
 """The filter on a synthetic room: tracking from a wrong-but-close pose, global localization, recovery, API rules."""
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -596,3 +598,26 @@ def test_a_lost_filter_reports_a_covariance_that_spans_its_hypotheses(room, scan
     tracking = AmclFilter(room, _config(initial_pose_x=a[0], initial_pose_y=a[1], initial_cov_xx=0.03 ** 2,
                                         initial_cov_yy=0.03 ** 2, initial_cov_aa=0.01 ** 2), rng=seeded_rng(6))
     assert not tracking.lost and np.sqrt(tracking.estimate.cov[0, 0]) < 0.06
+
+
+def test_set_config_keeps_the_cloud_and_the_next_resampling_takes_the_new_limits(room, scan_sim):
+    """A live reconfiguration (dynamic_reconfigure): the particles stay where they are, the next resampling keeps
+    at most the new max_particles (KLD off: min = max), and the filter tracks on."""
+    rng = seeded_rng(11)
+    true = _drive(60)
+    odom = _odometry(true, rng)
+    cfg = _config(initial_pose_x=PATH_START[0], initial_pose_y=PATH_START[1], initial_pose_a=PATH_START[2],
+                  initial_cov_xx=0.05 ** 2, initial_cov_yy=0.05 ** 2, initial_cov_aa=0.05 ** 2)
+    amcl = AmclFilter(room, cfg, rng=seeded_rng(2))
+    _run(amcl, scan_sim, true[:30], odom[:30], rng)
+    before = amcl.particles.copy()
+    smaller = dataclasses.replace(cfg, min_particles=200, max_particles=200, laser_sigma_hit=0.1, odom_alpha3=0.05)
+    amcl.set_config(smaller)
+    assert amcl.config == smaller
+    np.testing.assert_array_equal(amcl.particles, before)    # kept, not re-seeded
+    err = _run(amcl, scan_sim, true[30:], odom[30:], rng)
+    assert amcl.n_particles == 200
+    assert err[:, 0].max() < 0.1 and err[-10:, 0].max() < 0.06
+    with pytest.raises(ValueError, match='max_particles'):
+        amcl.set_config(dataclasses.replace(smaller, max_particles=100))
+    assert amcl.config == smaller                              # a bad config changes nothing

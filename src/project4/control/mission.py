@@ -26,6 +26,15 @@ from project4.planning.smoothing import KAPPA_MAX, PATH_CLEARANCE, SmoothingConf
 from project4.planning.waypoints import WaypointConfig, WaypointError
 
 
+# The parameters a running slam_main takes changes of (dynamic_reconfigure) and their (min, max): the speed
+# profile's limits and pure pursuit's look-ahead (LapMission.set_config).
+RECONFIGURABLE = {
+    'v_max': (0.1, 10.0), 'v_min': (0.1, 10.0), 'a_lat_max': (0.1, 20.0), 'a_accel': (0.1, 20.0),
+    'a_decel': (0.1, 20.0), 'lost_speed': (0.1, 10.0),
+    'lookahead_min': (0.1, 10.0), 'lookahead_gain': (0.0, 5.0), 'lookahead_max': (0.1, 10.0),
+}
+
+
 class State(enum.IntEnum):
     """The course's state numbers."""
 
@@ -257,6 +266,16 @@ class LapMission:
         self._collision = rot.dilated(cfg.margin)
         self.state = State.RUNNING
         return True
+
+    def set_config(self, config):
+        """New parameters from the next tick on (a live reconfiguration): the speed profile and the look-ahead of
+        the path followed (and of a detour) take the new limits; the plan, the place on it and the laps stay.
+        ValueError (nothing changed) for an invalid config."""
+        config = config.validate()
+        for follower in (self.pursuit, self.detour):
+            if follower is not None:
+                follower.set_limits(config.pursuit_config(), config.speed_config())
+        self.config = config
 
     @property
     def total_length(self):

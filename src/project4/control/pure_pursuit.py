@@ -75,19 +75,30 @@ class PurePursuit:
         self.seg = np.hypot(*(nxt - path).T)
         self.s = np.concatenate([[0.0], np.cumsum(self.seg)])[:len(path)]
         self.length = float(self.seg.sum()) if closed else float(self.s[-1])
-        if speeds is None:
-            if closed:
-                kappa, _ = closed_curvature(path)
-            else:
-                kappa, _ = closed_curvature(path)
-                kappa[[0, -1]] = kappa[[1, -2]]
-            speeds = speed_profile(kappa, self.seg, speed_config, closed=closed)
-        self.speeds = np.asarray(speeds, dtype=float)
+        self._profiled = speeds is None     # the speeds come from the path's curvature and speed_config
         self.speed_config = speed_config
+        self.speeds = self._profile() if speeds is None else np.asarray(speeds, dtype=float)
         self.index = 0
         self.laps = 0
         self.offset = 0.0             # [m] added to the progress: a relocation moves the index, not the progress
         self._initialised = False
+
+    def _profile(self):
+        """(M,) speeds [m/s]: the speed profile of the path's curvature under speed_config."""
+        kappa, _ = closed_curvature(self.path)
+        if not self.closed:
+            kappa[[0, -1]] = kappa[[1, -2]]
+        return speed_profile(kappa, self.seg, self.speed_config, closed=self.closed)
+
+    def set_limits(self, config, speed_config):
+        """New controller parameters and speed limits from the next command on (the place on the path kept);
+        the speed profile is computed again when it came from speed_config. ValueError for an invalid config."""
+        config.validate()
+        speed_config.validate()
+        recompute = self._profiled and speed_config != self.speed_config
+        self.config, self.speed_config = config, speed_config
+        if recompute:
+            self.speeds = self._profile()
 
     def _nearest(self, xy):
         n = len(self.path)

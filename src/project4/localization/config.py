@@ -10,6 +10,20 @@ from dataclasses import dataclass, fields
 from project4.localization.hypotheses import HYPOTHESIS_TIE
 
 ODOM_MODEL_TYPES = ('diff', 'omni', 'diff-corrected', 'omni-corrected')
+# The parameters a running amcl takes changes of (dynamic_reconfigure, as ROS amcl's cfg/AMCL.cfg) and their
+# (min, max): AMCL.cfg's ranges, below 0 for update_min_d / update_min_a (negative: update on every scan) and
+# from 1 (validate()'s least) for the particle counts, resample_interval and 2 for laser_max_beams.
+RECONFIGURABLE = {
+    'min_particles': (1, 1000), 'max_particles': (1, 10000), 'kld_err': (0.0, 1.0), 'kld_z': (0.0, 1.0),
+    'update_min_d': (-1.0, 5.0), 'update_min_a': (-1.0, 2.0 * math.pi), 'resample_interval': (1, 20),
+    'transform_tolerance': (0.0, 2.0), 'recovery_alpha_slow': (0.0, 0.5), 'recovery_alpha_fast': (0.0, 1.0),
+    'gui_publish_rate': (-1.0, 100.0), 'save_pose_rate': (-1.0, 10.0),
+    'laser_min_range': (-1.0, 1000.0), 'laser_max_range': (-1.0, 1000.0), 'laser_max_beams': (2, 250),
+    'laser_z_hit': (0.0, 1.0), 'laser_z_short': (0.0, 1.0), 'laser_z_max': (0.0, 1.0), 'laser_z_rand': (0.0, 1.0),
+    'laser_sigma_hit': (0.0, 10.0), 'laser_lambda_short': (0.0, 10.0), 'laser_likelihood_max_dist': (0.0, 20.0),
+    'odom_alpha1': (0.0, 10.0), 'odom_alpha2': (0.0, 10.0), 'odom_alpha3': (0.0, 10.0), 'odom_alpha4': (0.0, 10.0),
+    'odom_alpha5': (0.0, 10.0),
+}
 LASER_MODEL_TYPES = ('likelihood_field', 'beam', 'likelihood_field_prob')
 
 

@@ -154,6 +154,7 @@ class AmclFilter:
         self.free_space_only = bool(free_space_only)
         seed = self.config.random_seed
         self.rng = rng if rng is not None else np.random.default_rng(None if seed < 0 else seed)
+        self._odom_model_override = odom_model
         self.odom_model = odom_model or make_odometry_model(self.config)
         self.laser_model = None
         self._laser_model_override = laser_model
@@ -179,6 +180,30 @@ class AmclFilter:
         self.map, self.laser_model, self.free_space = occupancy_map, laser_model, free_space
         self.recovery = RecoveryAverages(self.config.recovery_alpha_slow, self.config.recovery_alpha_fast)
         self._set_particles(particles)
+
+    def set_config(self, config):
+        """Take a new AmclConfig from the next update on, keeping the particles, their weights, the odometry
+        reference and the recovery averages (a live reconfiguration, as ROS amcl's dynamic_reconfigure, but
+        without re-seeding the cloud). The motion model is rebuilt, and the laser model when a laser_*
+        parameter (or a beam skip one) changed; the recovery averages decay at the new rates; the next resampling keeps the new
+        min_particles / max_particles. ValueError (the filter unchanged) for an invalid config."""
+        config = config.validate()
+        old = self.config
+        odom_model = self._odom_model_override or make_odometry_model(config)
+        laser_model = self.laser_model
+        if self._laser_model_override is None and any(
+                getattr(old, f) != getattr(config, f) for f in config.__dataclass_fields__
+                if f.startswith(('laser_', 'beam_skip_', 'do_beamskip'))):
+            laser_model = make_laser_model(self.map, config)
+        hypotheses = self.hypotheses
+        if (old.global_exit_std_xy, old.global_exit_std_a, old.global_tempering_step) != (
+                config.global_exit_std_xy, config.global_exit_std_a, config.global_tempering_step):
+            hypotheses = HypothesisTracker(config.global_exit_std_xy, config.global_exit_std_a,
+                                           step=config.global_tempering_step if config.global_tempering_step > 0
+                                           else HYPOTHESIS_STEP)
+        self.config, self.odom_model, self.laser_model, self.hypotheses = config, odom_model, laser_model, hypotheses
+        self.recovery.alpha_slow = float(config.recovery_alpha_slow)
+        self.recovery.alpha_fast = float(config.recovery_alpha_fast)
 
     def initialize(self, mean, cov):
         """max_particles drawn from N(mean (3,), cov (3, 3)); the next update takes its odom as reference."""

@@ -24,6 +24,10 @@ whose ~initial_pose_* still hold the saved pose moves it on by the odometry sinc
 (the car drove on while amcl was down); after an initial pose set by anyone else, or on another timeline
 (the scan older than the stamp), it starts from ~initial_pose_* as they are.
 
+Live reconfiguration: a dynamic_reconfigure server (~set_parameters, ~parameter_descriptions,
+~parameter_updates) offers the parameters of ROS amcl's AMCL.cfg (localization.config.RECONFIGURABLE); a change
+applies from the next update on, the particles kept (AmclFilter.set_config).
+
 Bad input never kills the node: NaN-only or empty scans, a changing number of ranges, non-finite angles, a
 missing tf and time going backwards (a bag looping: the tf buffer is cleared and the odometry reference
 reset) each give a throttled warning, and the scan is skipped or used as far as it is valid. "Backwards" is
@@ -51,11 +55,13 @@ from tf2_msgs.msg import TFMessage
 
 from project4.geometry import compose, relative
 from project4.localization import AmclConfig, AmclFilter, scan_problem
+from project4.localization.config import RECONFIGURABLE
 from project4.ros.conversions import (array_to_pose, array_to_transform, covariance_3x3_to_6x6,
                                       covariance_6x6_to_3x3, msg_to_occupancy_map, pose_to_array, upright)
 from project4.ros.fast_messages import NumpyLaserScan, ParticleCloud
 from project4.ros.interface import NodeInterface, Param, Topic, Transform
 from project4.ros.params import load_config_or_exit
+from project4.ros.reconfigure import LiveConfig
 from project4.ros.tf_lookup import TfListener, lookup_mount, lookup_pose
 
 WARN_PERIOD = 5.0       # [s] between repeats of one warning
@@ -106,6 +112,11 @@ INTERFACE = NodeInterface(
                              'scan time + ~transform_tolerance', when='~tf_broadcast'),),
     tf_needs=(Transform('~odom_frame_id', '~base_frame_id', "the odometry at each scan's stamp (waits up to 0.3 s)"),
               Transform('~base_frame_id', 'the scan frame', 'where the laser is mounted')),
+    notes='dynamic_reconfigure (service `~set_parameters`, topics `~parameter_descriptions`, `~parameter_updates`; '
+          '`rosrun dynamic_reconfigure dynparam set /amcl max_particles 1000`): ' + ', '.join(
+              f'`{name}` [{lo}, {hi}]' for name, (lo, hi) in RECONFIGURABLE.items()) + ' (the ranges of ROS amcl\'s '
+          'AMCL.cfg). A change applies from the next update on; the particles are kept, the next resampling takes '
+          'the new particle limits.',
 )
 
 
@@ -170,6 +181,14 @@ class AmclNode:
         self.last_scan_check = None
         self.save_requested = threading.Event()
         threading.Thread(target=self.housekeeping, name='amcl_housekeeping', daemon=True).start()
+        self.live_config = LiveConfig(config, RECONFIGURABLE, self.apply_config)
+
+    def apply_config(self, config):
+        """A reconfigured AmclConfig, in effect from the next update (ValueError: refused, nothing changed)."""
+        with self.lock:
+            if self.filter is not None:
+                self.filter.set_config(config)
+            self.config = config
 
     # -- map --------------------------------------------------------------------------------------
     def request_map(self):

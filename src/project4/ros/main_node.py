@@ -29,7 +29,7 @@ from std_msgs.msg import ColorRGBA, String
 from std_srvs.srv import Empty
 from visualization_msgs.msg import Marker, MarkerArray
 
-from project4.control.mission import LapMission, MainConfig, PoseExtrapolator, State
+from project4.control.mission import RECONFIGURABLE, LapMission, MainConfig, PoseExtrapolator, State
 from project4.control.obstacle_stop import scan_points
 from project4.control.pose_trust import pose_std, pose_trusted
 from project4.localization import scan_problem
@@ -39,6 +39,7 @@ from project4.ros.conversions import array_to_pose, pose_to_array, upright
 from project4.ros.fast_messages import NumpyLaserScan
 from project4.ros.interface import NodeInterface, Topic, Transform
 from project4.ros.params import load_config_or_exit
+from project4.ros.reconfigure import LiveConfig
 from project4.ros.tf_lookup import lookup_mount, lookup_pose
 from project4.ros.throttle import ThrottledLog
 
@@ -67,6 +68,9 @@ INTERFACE = NodeInterface(
                          '~nomotion_update_period s while stopped on an untrusted pose'),),
     tf_needs=(Transform('~odom_frame', '~base_frame', 'the odometry between AMCL poses'),
               Transform('~base_frame', 'the scan frame', 'where the laser is mounted', when='~obstacle_stop')),
+    notes='dynamic_reconfigure (service `~set_parameters`, topics `~parameter_descriptions`, `~parameter_updates`): '
+          + ', '.join(f'`{name}` [{lo}, {hi}]' for name, (lo, hi) in RECONFIGURABLE.items()) + '; a change applies '
+          'from the next control tick on (the speed profile is computed again), the plan and the laps are kept.',
 )
 
 
@@ -151,6 +155,14 @@ class MainNode:
             self.scan_sub = rospy.Subscriber('scan', NumpyLaserScan, self.on_scan, queue_size=1, buff_size=2 ** 22)
         self._published_state = None
         self._result_sent = False
+        self._pending_config = None   # a reconfigured MainConfig for the control loop to take at its next tick
+        self.live_config = LiveConfig(config, RECONFIGURABLE, self.apply_config)
+
+    def apply_config(self, config):
+        """A reconfigured (validated) MainConfig: the control loop takes it at its next tick."""
+        with self.lock:
+            self._pending_config = config
+            self.config = config
 
     def warn(self, text, key):
         """A warning, throttled to one per WARN_PERIOD [s] per key (the kind of message)."""
@@ -333,6 +345,10 @@ class MainNode:
         if not ok:
             self.finish()
         while not rospy.is_shutdown():
+            with self.lock:
+                pending, self._pending_config = self._pending_config, None
+            if pending is not None:
+                self.mission.set_config(pending)
             t = rospy.get_time()
             pose = self.trusted_pose(t)
             if pose is None and self.mission.state == State.RUNNING and self.last_amcl is not None:
