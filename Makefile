@@ -98,8 +98,9 @@ eval: setup
 	@$(RUN) tools/eval_amcl_recovery --seeds 10 --json $(EVAL_DIR)/amcl_recovery.json --result; \
 	  r1=$$?; $(RUN) tools/eval_laps --json $(EVAL_DIR)/laps.json --result; r2=$$?; \
 	  $(RUN) tools/slam_benchmark all --json $(EVAL_DIR)/slam_benchmark.json --result; r3=$$?; \
+	  $(RUN) python tools/fault_drill --report $(EVAL_DIR)/fault_drill.json --result; r4=$$?; \
 	  $(RUN) python tools/render_benchmarks; \
-	  echo "eval: reports in $(EVAL_DIR)"; [ $$r1 -eq 0 ] && [ $$r2 -eq 0 ] && [ $$r3 -eq 0 ]
+	  echo "eval: reports in $(EVAL_DIR)"; [ $$r1 -eq 0 ] && [ $$r2 -eq 0 ] && [ $$r3 -eq 0 ] && [ $$r4 -eq 0 ]
 
 evaluate: setup
 	@$(RUN) python tools/evaluate --map "$(MAP)" --laps "$(LAPS)" --report "$(REPORT)" \

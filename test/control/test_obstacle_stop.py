@@ -179,3 +179,22 @@ def test_a_lap_with_a_box_on_the_path_stops_before_it_and_drives_on_once_it_is_g
     assert mission.obstacle_stops == 1 and mission.scan_stops == 0
     assert min(gaps) > 0.1                      # stopped in front of the box (its near face)
     assert min(speeds[-60:]) < 0.05             # and stood there until it went
+
+
+def test_a_stop_on_a_bend_keeps_steering_along_it():
+    """Braking for no scan (pose known) steers along the path; braking for a lost pose holds the last steering:
+    straight wheels on a bend would take the car into the outer wall."""
+    config = MainConfig(laps=1)
+    mission = LapMission(config, seeded_rng(0))
+    assert mission.plan(RotatedMap.from_occupancy(load_map(COURSE_MAP)))
+    curvature = np.abs(mission.circuit.kappa)
+    k = int(np.argmax(curvature))                              # the sharpest bend
+    s = mission.pursuit.s[k]
+    on, ahead = mission.pursuit.point_at(s), mission.pursuit.point_at(s + 0.1)
+    pose = np.array([on[0], on[1], np.arctan2(*(ahead - on)[::-1])])
+    steer = [mission.tick(j / 60, pose, np.empty((0, 2))).steering for j in range(30)][-1]
+    assert abs(steer) > 0.05
+    blind = mission.tick(0.6, pose, None, blind=True)
+    assert blind.speed == 0.0 and blind.steering == pytest.approx(steer, abs=0.02)
+    lost = mission.tick(0.7, None)
+    assert lost.speed == 0.0 and lost.steering == blind.steering

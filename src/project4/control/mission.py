@@ -242,6 +242,7 @@ class LapMission:
         self._driving = False    # the last tick had a pose
         self._last_pose = None
         self._speed = 0.0
+        self._steering = 0.0     # [rad] the last steering command while driving (a stop keeps it)
         self._ramp = (0.0, 0.0, 0.0, None)   # the car's speed set-point [m/s] as the commands ramp it, the
         #                                      last command's speed [m/s] and acceleration [m/s^2], its time [s]
         self._last_replan = -np.inf
@@ -359,8 +360,9 @@ class LapMission:
                 self.detour = None
             else:
                 cmd, follow = dcmd, self.detour
+        self._steering = cmd.steering
         if self.config.obstacle_stop and self._must_wait(t, follow, cmd.speed, obstacles, blind):
-            return self.stop(t)
+            return self.stop(t)             # braking along the path: the pose is known
         self._speed = cmd.speed
         return Drive(cmd.speed, cmd.steering, self._ramp_limit(t, cmd.speed))
 
@@ -392,9 +394,10 @@ class LapMission:
         return t < self._blocked_until
 
     def stop(self, t):
-        """A stop command at time t [s] while running (no pose, or a failed control step): braking at a_decel,
-        and the model of the car's speed ramp knows the car is stopping."""
-        return Drive(0.0, 0.0, self._ramp_limit(t, 0.0))
+        """A stop command at time t [s] while running (no pose, an obstacle, no scan, or a failed control step):
+        braking at a_decel with the last steering (the car brakes along the arc it was on: on a bend, straight
+        wheels would take it into the outer wall), and the model of the car's speed ramp knows it is stopping."""
+        return Drive(0.0, self._steering, self._ramp_limit(t, 0.0))
 
     def _ramp_limit(self, t, speed):
         """AckermannDrive.acceleration [m/s^2] for a command of `speed` [m/s] at time t [s]. The car ramps its

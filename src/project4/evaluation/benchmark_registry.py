@@ -7,7 +7,7 @@ whose result file is absent. A result that is not listed here is still shown, un
 from dataclasses import dataclass
 
 COMPONENTS = ('Simulator', 'Scan matcher', 'AMCL', 'AMCL on real logs', 'Planning', 'SLAM', 'Ground detection',
-              'Depth camera and ground map', 'Nodes')
+              'Depth camera and ground map', 'Nodes', 'Faults')
 RUN = 'tools/in_workspace '
 
 
@@ -48,6 +48,7 @@ ENTRIES = (
     Entry('bench_depth_camera', 'Depth camera and ground map', RUN + 'python benchmarks/bench_depth_camera.py'),
     Entry('eval_ground_map', 'Depth camera and ground map', RUN + 'python tools/eval_ground_map --result', long=True),
     Entry('bench_nodes', 'Nodes', RUN + 'python benchmarks/bench_nodes.py'),
+    Entry('fault_drill', 'Faults', RUN + 'python tools/fault_drill --result', long=True),
 )
 
 BY_NAME = {e.name: e for e in ENTRIES}

@@ -29,8 +29,8 @@ Live reconfiguration: a dynamic_reconfigure server (~set_parameters, ~parameter_
 applies from the next update on, the particles kept (AmclFilter.set_config).
 
 Bad input never kills the node: NaN-only or empty scans, a changing number of ranges, non-finite angles, a
-missing tf and time going backwards (a bag looping: the tf buffer is cleared and the odometry reference
-reset) each give a throttled warning, and the scan is skipped or used as far as it is valid. "Backwards" is
+missing tf, a scan stamped more than 1 s from now (project4.ros.scan_stamps) and time going backwards (a bag
+looping: the tf buffer is cleared and the odometry reference reset) each give a throttled warning, and the scan is skipped or used as far as it is valid. "Backwards" is
 judged against the latest scan whose odom tf was found, so one scan stamped in the future without tf does
 not reset the filter.
 
@@ -62,6 +62,7 @@ from project4.ros.fast_messages import NumpyLaserScan, ParticleCloud
 from project4.ros.interface import NodeInterface, Param, Topic, Transform
 from project4.ros.params import load_config_or_exit
 from project4.ros.reconfigure import LiveConfig
+from project4.ros.scan_stamps import scan_stamp_problem
 from project4.ros.tf_lookup import TfListener, lookup_mount, lookup_pose
 
 WARN_PERIOD = 5.0       # [s] between repeats of one warning
@@ -378,6 +379,10 @@ class AmclNode:
         c = self.config
         stamp = msg.header.stamp
         t = stamp.to_sec()
+        problem = scan_stamp_problem(t, rospy.get_time())
+        if problem is not None:
+            rospy.logwarn_throttle(WARN_PERIOD, f'amcl: {problem}; scan ignored')
+            return
         if self.last_stamp is not None and t < self.last_stamp - BACKWARDS_SLACK:
             rospy.logwarn(f'amcl: time went backwards ({self.last_stamp:.3f} -> {t:.3f} s); '
                           'clearing the tf buffer and the odometry reference')

@@ -14,6 +14,8 @@ Publishes
 Needs tf ~base_frame -> the scan's frame (static; looked up once, scans wait for it with a throttled warning;
 the node listens to tf only until it has the mount of every scan frame seen).
 Parameters: project4.scan_matching.config.LaserScanMatcherConfig (laser_scan_matcher's names).
+A scan stamped more than 1 s from the ROS time now, or slightly older than the previous one, is skipped with a
+throttled warning (project4.ros.scan_stamps): one stray scan must not reset the odometry.
 """
 import threading
 import time
@@ -33,6 +35,7 @@ from project4.ros.conversions import array_to_pose, array_to_transform, covarian
 from project4.ros.fast_messages import NumpyLaserScan
 from project4.ros.interface import NodeInterface, Topic, Transform
 from project4.ros.params import load_config_or_exit
+from project4.ros.scan_stamps import scan_stamp_problem
 from project4.ros.tf_lookup import TfListener, lookup_mount
 from project4.scan_matching.config import ACCEPTED_WITHOUT_EFFECT, LaserScanMatcherConfig
 from project4.scan_matching.keyframe_odometry import FALLBACK, REINITIALISED, RESET, SKIPPED, KeyframeOdometry
@@ -177,6 +180,10 @@ class ScanMatcherNode:
         if self.odometry is None or not np.allclose(self.odometry.base_to_laser, offset):
             self.odometry = KeyframeOdometry(self.config, offset)
         t = scan.stamp
+        problem = scan_stamp_problem(t, rospy.get_time(), self.last_scan_stamp)
+        if problem is not None:
+            self.warn(f'{problem}: skipped', 'stamp')
+            return
         imu_delta = odom_delta = None
         if self.last_scan_stamp is not None and t > self.last_scan_stamp:
             with self.lock:

@@ -22,7 +22,11 @@ the simulation slows to its slowest consumer instead; it stops waiting after ~sy
 (a warning), and waits only once that topic has delivered its first message.
 
 Subscribes: /vesc/high_level/ackermann_cmd_mux/input/nav_0 (ackermann_msgs/AckermannDriveStamped; the
-arrival time in sim time is the command's age reference), ~teleport (geometry_msgs/Pose2D, map frame).
+arrival time in sim time is the command's age reference; commands beyond the car's limits are clamped; one
+publisher drives at a time, as one input of a command mux: while its last command is younger than
+~cmd_timeout another publisher's commands are dropped, with a throttled warning), ~teleport (geometry_msgs/Pose2D, map frame),
+~lidar_blackout (std_msgs/Float64: the lidar publishes no scan for this many seconds of sim time, a fault to
+test the consumers against; the lockstep does not wait meanwhile).
 Service: ~reset (std_srvs/Empty): back to the start pose at rest.
 Publishes: /clock (see Speed), /scan (sensor_msgs/LaserScan, frame laser; +inf = no return),
 /wheel_encoders (sensor_msgs/JointState rear_left_wheel, rear_right_wheel), /imu (sensor_msgs/Imu, frame
@@ -53,7 +57,7 @@ from geometry_msgs.msg import Point32, Pose2D, PolygonStamped, PoseStamped, Tran
 from nav_msgs.msg import Odometry, Path
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import CameraInfo, Image, Imu, JointState, LaserScan
-from std_msgs.msg import UInt32
+from std_msgs.msg import Float64, UInt32
 from std_srvs.srv import Empty, EmptyResponse
 
 from project4.maps import MapError, load_map
@@ -83,8 +87,11 @@ INTERFACE = NodeInterface(
     config=SimulatorConfig,
     sub_configs=(('camera', DepthCameraConfig),),
     subscribes=(
-        Topic(CMD_TOPIC, 'ackermann_msgs/AckermannDriveStamped', 'drive commands (stale after ~cmd_timeout)'),
+        Topic(CMD_TOPIC, 'ackermann_msgs/AckermannDriveStamped', 'drive commands (stale after ~cmd_timeout; '
+              "clamped to the car's limits; while one publisher's are fresh, another's are dropped)"),
         Topic('~teleport', 'geometry_msgs/Pose2D', 'move the car to this pose (map frame), at rest'),
+        Topic('~lidar_blackout', 'std_msgs/Float64', 'no scan for this many seconds of sim time (a fault to test '
+              'the consumers; the lockstep does not wait meanwhile)'),
         Topic('', 'any', 'lockstep: a stamped topic the slowest consumer publishes per input', when='~sync_topic',
               param='sync_topic'),
     ),
@@ -168,8 +175,11 @@ class SimulatorNode:
         self.sync_stale = False  # the consumer timed out: no waiting until it publishes again
         self.sync_sub = (rospy.Subscriber(config.sync_topic, rospy.AnyMsg, self.on_sync, queue_size=10)
                          if config.sync_topic else None)
+        self.driver = None              # (callerid, sim time [s] of its last command) of the publisher driving
         self.cmd_sub = rospy.Subscriber(CMD_TOPIC, AckermannDriveStamped, self.on_command, queue_size=10)
         self.teleport_sub = rospy.Subscriber('~teleport', Pose2D, self.on_teleport, queue_size=10)
+        self.blackout_until = -np.inf   # [s sim time] no scans before then (~lidar_blackout)
+        self.blackout_sub = rospy.Subscriber('~lidar_blackout', Float64, self.on_lidar_blackout, queue_size=2)
         self.reset_srv = rospy.Service('~reset', Empty, self.on_reset)
         rospy.loginfo(f'simulator: {len(self.sim.walls.rects)} wall rectangles, {self.sim.caster.num_segments} '
                       f'lidar segments; start {tuple(self.sim.start_pose)}; real_time_factor '
@@ -182,8 +192,20 @@ class SimulatorNode:
     # ---- callbacks (any thread)
     def on_command(self, msg):
         d = msg.drive
+        caller = msg._connection_header.get('callerid', '') if hasattr(msg, '_connection_header') else ''
         with self.lock:
-            result = self.sim.command(d.speed, d.steering_angle, d.acceleration, d.steering_angle_velocity)
+            now = self.sim.time
+            if self.driver is not None and caller != self.driver[0] and now - self.driver[1] < self.config.cmd_timeout:
+                other = self.driver[0]
+                result = None
+            else:
+                result = self.sim.command(d.speed, d.steering_angle, d.acceleration, d.steering_angle_velocity)
+                if result.accepted:
+                    self.driver = (caller, now)
+        if result is None:
+            self.warn(f'drive command from {caller} dropped: {other} drives (its last command is younger than '
+                      f'cmd_timeout {self.config.cmd_timeout:g} s)', 'command_other')
+            return
         if result.warning:
             self.warn(result.warning, 'command_clamped' if result.accepted else 'command_dropped')
 
@@ -206,7 +228,8 @@ class SimulatorNode:
         sync_timeout."""
         c = self.config
         with self.sync:
-            if self.sync_stamp is None or self.sync_stale or t_next <= self.sync_stamp + c.sync_lead:
+            if (self.sync_stamp is None or self.sync_stale or t_next <= self.sync_stamp + c.sync_lead
+                    or t_next < self.blackout_until + c.sync_lead):   # no scans: the consumer has nothing to do
                 return
             deadline = time.monotonic() + c.sync_timeout
             while t_next > self.sync_stamp + c.sync_lead and not rospy.is_shutdown():
@@ -217,6 +240,15 @@ class SimulatorNode:
                     self.sync_stale = True  # wait again only once the consumer publishes again
                     return
                 self.sync.wait(min(left, 0.1))
+
+    def on_lidar_blackout(self, msg):
+        duration = float(msg.data)
+        if not (np.isfinite(duration) and duration >= 0.0):
+            self.warn(f'lidar_blackout of {duration!r} s refused: a duration is finite and >= 0', 'blackout')
+            return
+        with self.lock:
+            self.blackout_until = self.sim.time + duration
+        rospy.logwarn(f'simulator: lidar silent for {duration:g} s (lidar_blackout)')
 
     def on_teleport(self, msg):
         with self.lock:
@@ -271,6 +303,8 @@ class SimulatorNode:
         return msg
 
     def publish_scan(self, e: Scan, stamp):
+        if e.stamp < self.blackout_until:
+            return
         msg = self._scan_msg
         msg.header.stamp = stamp
         msg.ranges = e.ranges.tolist()
