@@ -208,3 +208,21 @@ def test_constant_velocity_carries_the_motion_through_a_featureless_corridor():
             assert odo.stats.degenerate > 100
     assert errors[True] < 0.15                           # 0.06 m or less; without: metres
     assert errors[False] > 1.0
+
+
+def test_after_a_gap_the_correction_limit_grows_with_the_scan_periods_spanned(room):
+    """A lidar silent for 0.5 s (20 periods) while the car braked: the constant-velocity prediction is 0.3 m
+    off; refused after one period, the match is taken after the gap."""
+    cfg = dataclasses.replace(CFG, max_linear_correction=0.1)
+    poses = straight([2.0, 3.0, 0.0], 0.025, 10)       # 1 m/s at 40 Hz
+    for gap, status in ((0.025, FALLBACK), (0.5, MATCHED)):
+        odo = KeyframeOdometry(cfg, B2L)
+        for k, p in enumerate(poses):
+            odo.process(base_scan(room, p, B2L), 0.025 * k)
+        t = 0.025 * (len(poses) - 1) + gap
+        moved = 1.0 * gap - 0.3 if gap > 0.1 else 0.025 - 0.3   # 0.3 m short of the prediction
+        after = compose(poses[-1], [moved, 0.0, 0.0])
+        up = odo.process(base_scan(room, after, B2L), t)
+        assert up.status == status, up.reason
+        if status == MATCHED:
+            assert np.hypot(*(up.pose[:2] - relative(poses[0], after)[:2])) < 0.02

@@ -54,15 +54,15 @@ def _speeds(truth):
 
 
 def amcl_errors(truth, amcl, t_from):
-    """(M,) position errors [m] of AMCL's poses stamped at or after t_from against the ground truth at their
-    stamps (the nearest sample within 0.05 s; poses without one are left out)."""
+    """(M,) position errors [m] of AMCL's poses stamped at or after t_from against the ground truth interpolated
+    at their stamps (poses outside the truth's time span are left out)."""
     late = amcl[amcl[:, 0] >= t_from]
     if len(late) == 0 or len(truth) < 2:
         return np.zeros(0)
-    idx = np.clip(np.searchsorted(truth[:, 0], late[:, 0]), 1, len(truth) - 1)
-    idx = np.where(np.abs(truth[idx - 1, 0] - late[:, 0]) < np.abs(truth[idx, 0] - late[:, 0]), idx - 1, idx)
-    near = np.abs(truth[idx, 0] - late[:, 0]) < 0.05
-    return np.hypot(late[near, 1] - truth[idx[near], 1], late[near, 2] - truth[idx[near], 2])
+    late = late[(late[:, 0] >= truth[0, 0]) & (late[:, 0] <= truth[-1, 0])]
+    x = np.interp(late[:, 0], truth[:, 0], truth[:, 1])
+    y = np.interp(late[:, 0], truth[:, 0], truth[:, 2])
+    return np.hypot(late[:, 1] - x, late[:, 2] - y)
 
 
 def score_run(fault, truth, amcl, commands, t_fault, t_clear, result, collisions, alive, laps, reaction_s,

@@ -12,7 +12,9 @@ Per scan (`KeyframeOdometry.process`):
 2. Match the scan against the keyframe by PL-ICP (plicp.match) from the predicted pose.
 3. Refuse an implausible match and use the prediction instead (counted in `stats.fallbacks`): too few
    correspondences, residual above max_residual, or a correction from the prediction larger than
-   max_linear_correction [m] / max_angular_correction_deg [deg]. After a fallback the scan becomes the
+   max_linear_correction [m] / max_angular_correction_deg [deg], limits per scan period: a scan after a gap
+   of k periods (the median interval of the last PERIOD_SCANS scans; scans lost or the lidar silent) accepts
+   k times the correction, as the prediction's error grows with the time it spans. After a fallback the scan becomes the
    keyframe (unless it has fewer than min_correspondences valid readings), so the next match is
    against the newest data.
 4. Make the scan the new keyframe when the base has moved more than kf_dist_linear [m] or turned more
@@ -23,6 +25,7 @@ kept; a blind one, with fewer than min_correspondences valid readings, is a fall
 keyframe); a time stamp earlier than the previous scan's (a bag loop) resets the odometry to the initial
 pose; a stamp equal to the previous one is skipped.
 """
+from collections import deque
 from dataclasses import dataclass, field
 from typing import NamedTuple, Optional
 
@@ -32,6 +35,8 @@ from project4.geometry import compose, inverse, relative
 from project4.scan_matching.config import LaserScanMatcherConfig
 from project4.scan_matching.correspondences import build_reference, scan_points
 from project4.scan_matching.plicp import match
+
+PERIOD_SCANS = 20   # scan intervals whose median is the scan period of the correction limits
 
 # statuses of an OdometryUpdate
 INITIALISED = 'initialised'
@@ -114,6 +119,7 @@ class KeyframeOdometry:
         self._keyframe = None
         self._last_stamp = None
         self._have_velocity = False
+        self._intervals = deque(maxlen=PERIOD_SCANS)   # [s] the last intervals between scans
 
     @property
     def laser_pose(self):
@@ -157,6 +163,8 @@ class KeyframeOdometry:
             return self._update(stamp, INITIALISED, '', True, 0, None)
 
         dt = stamp - self._last_stamp
+        gap = dt / float(np.median(self._intervals)) if self._intervals else 1.0   # scan periods spanned
+        self._intervals.append(dt)
         inc = self.predict_increment(dt, imu_yaw_delta, odom_delta)
         predicted_base = compose(self.pose, inc)
         points, beams_idx = scan_points(scan)
@@ -180,12 +188,14 @@ class KeyframeOdometry:
         reason = result.reason
         if result.ok:
             correction = relative(guess, result.pose)
-            if np.hypot(correction[0], correction[1]) > cfg.max_linear_correction:
+            scale = max(gap, 1.0)
+            span = f' over {gap:.1f} scan periods' if scale > 1.0 else ''
+            if np.hypot(correction[0], correction[1]) > scale * cfg.max_linear_correction:
                 reason = (f'correction {np.hypot(correction[0], correction[1]):.3f} m from the prediction '
-                          f'exceeds max_linear_correction {cfg.max_linear_correction} m')
-            elif abs(correction[2]) > np.radians(cfg.max_angular_correction_deg):
+                          f'exceeds max_linear_correction {cfg.max_linear_correction} m{span}')
+            elif abs(correction[2]) > scale * np.radians(cfg.max_angular_correction_deg):
                 reason = (f'correction {np.degrees(abs(correction[2])):.1f} deg from the prediction '
-                          f'exceeds max_angular_correction_deg {cfg.max_angular_correction_deg} deg')
+                          f'exceeds max_angular_correction_deg {cfg.max_angular_correction_deg} deg{span}')
         if reason:
             return self._fall_back(predicted_base, scan, stamp, dt, points, beams_idx, reason, result)
 
