@@ -226,3 +226,16 @@ def test_after_a_gap_the_correction_limit_grows_with_the_scan_periods_spanned(ro
         assert up.status == status, up.reason
         if status == MATCHED:
             assert np.hypot(*(up.pose[:2] - relative(poses[0], after)[:2])) < 0.02
+
+
+def test_after_a_gap_a_car_that_braked_is_found_along_the_predicted_translation(room):
+    """1 s without scans at 1 m/s while the car braked to 0.3 m of travel: the constant-velocity guess (1 m) is
+    too far for the match; the guesses along it find the car."""
+    poses = straight([1.5, 3.0, 0.0], 0.025, 10)
+    odo = KeyframeOdometry(CFG, B2L)
+    for k, p in enumerate(poses):
+        odo.process(base_scan(room, p, B2L), 0.025 * k)
+    after = compose(poses[-1], [0.3, 0.0, 0.0])
+    up = odo.process(base_scan(room, after, B2L), 0.025 * (len(poses) - 1) + 1.0)
+    assert up.status == MATCHED, up.reason
+    assert np.hypot(*(up.pose[:2] - relative(poses[0], after)[:2])) < 0.02

@@ -14,7 +14,9 @@ Per scan (`KeyframeOdometry.process`):
    correspondences, residual above max_residual, or a correction from the prediction larger than
    max_linear_correction [m] / max_angular_correction_deg [deg], limits per scan period: a scan after a gap
    of k periods (the median interval of the last PERIOD_SCANS scans; scans lost or the lidar silent) accepts
-   k times the correction, as the prediction's error grows with the time it spans. After a fallback the scan becomes the
+   k times the correction, as the prediction's error grows with the time it spans; and after a gap of
+   GAP_SEARCH_PERIODS or more, the speed meanwhile being unknown (the car may have braked), the scan is also
+   matched from GAP_FRACTIONS of the predicted translation and the accepted match of least residual is kept. After a fallback the scan becomes the
    keyframe (unless it has fewer than min_correspondences valid readings), so the next match is
    against the newest data.
 4. Make the scan the new keyframe when the base has moved more than kf_dist_linear [m] or turned more
@@ -37,6 +39,8 @@ from project4.scan_matching.correspondences import build_reference, scan_points
 from project4.scan_matching.plicp import match
 
 PERIOD_SCANS = 20   # scan intervals whose median is the scan period of the correction limits
+GAP_SEARCH_PERIODS = 4.0   # after a gap of this many scan periods the scan is also matched ...
+GAP_FRACTIONS = (0.0, 0.25, 0.5, 0.75)   # ... from these fractions of the predicted translation
 
 # statuses of an OdometryUpdate
 INITIALISED = 'initialised'
@@ -185,17 +189,18 @@ class KeyframeOdometry:
         # the prediction's own uncertainty (for directions the scan cannot fix): 10 % of the step + 5 mm
         guess_std = 0.1 * np.hypot(inc[0], inc[1]) + 0.005
         result = match(kf.reference, points, guess, cfg, guess_std)
-        reason = result.reason
-        if result.ok:
-            correction = relative(guess, result.pose)
-            scale = max(gap, 1.0)
-            span = f' over {gap:.1f} scan periods' if scale > 1.0 else ''
-            if np.hypot(correction[0], correction[1]) > scale * cfg.max_linear_correction:
-                reason = (f'correction {np.hypot(correction[0], correction[1]):.3f} m from the prediction '
-                          f'exceeds max_linear_correction {cfg.max_linear_correction} m{span}')
-            elif abs(correction[2]) > scale * np.radians(cfg.max_angular_correction_deg):
-                reason = (f'correction {np.degrees(abs(correction[2])):.1f} deg from the prediction '
-                          f'exceeds max_angular_correction_deg {cfg.max_angular_correction_deg} deg{span}')
+        reason = self._refusal(result, guess, gap)
+        if gap >= GAP_SEARCH_PERIODS and np.hypot(inc[0], inc[1]) > 0.0:
+            # over a gap the speed is unknown between standing and the last one (the car may have braked):
+            # match again from guesses along the predicted translation, keep the best accepted match
+            for fraction in GAP_FRACTIONS:
+                alt_laser = compose(compose(self.pose, np.array([fraction * inc[0], fraction * inc[1], inc[2]])),
+                                    self.base_to_laser)
+                alt_guess = relative(kf.laser_pose, alt_laser)
+                alt = match(kf.reference, points, alt_guess, cfg, guess_std)
+                if not self._refusal(alt, alt_guess, gap) and (not result.ok or reason or
+                                                                alt.residual < result.residual):
+                    result, reason = alt, ''
         if reason:
             return self._fall_back(predicted_base, scan, stamp, dt, points, beams_idx, reason, result)
 
@@ -214,6 +219,23 @@ class KeyframeOdometry:
         return self._update(stamp, MATCHED, '', new_kf, result.degenerate, result)
 
     # -- helpers -------------------------------------------------------------------------------------
+    def _refusal(self, result, guess, gap):
+        """Why the match `result` from `guess` (laser pose in the keyframe) is refused, '' when accepted; the
+        correction limits grow with the scan periods `gap` spanned."""
+        cfg = self.config
+        if not result.ok:
+            return result.reason
+        correction = relative(guess, result.pose)
+        scale = max(gap, 1.0)
+        span = f' over {gap:.1f} scan periods' if scale > 1.0 else ''
+        if np.hypot(correction[0], correction[1]) > scale * cfg.max_linear_correction:
+            return (f'correction {np.hypot(correction[0], correction[1]):.3f} m from the prediction '
+                    f'exceeds max_linear_correction {cfg.max_linear_correction} m{span}')
+        if abs(correction[2]) > scale * np.radians(cfg.max_angular_correction_deg):
+            return (f'correction {np.degrees(abs(correction[2])):.1f} deg from the prediction '
+                    f'exceeds max_angular_correction_deg {cfg.max_angular_correction_deg} deg{span}')
+        return ''
+
     def _fall_back(self, predicted_base, scan, stamp, dt, points, beams_idx, reason, result):
         """Take the prediction; the scan becomes the keyframe unless it is blind (too few valid readings)."""
         self.stats.fallbacks += 1
