@@ -29,8 +29,9 @@ Live reconfiguration: a dynamic_reconfigure server (~set_parameters, ~parameter_
 applies from the next update on, the particles kept (AmclFilter.set_config).
 
 Bad input never kills the node: NaN-only or empty scans, a changing number of ranges, non-finite angles, a
-missing tf, a scan stamped more than 1 s from now (project4.ros.scan_stamps) and time going backwards (a bag
-looping: the tf buffer is cleared and the odometry reference reset) each give a throttled warning, and the scan is skipped or used as far as it is valid. "Backwards" is
+missing tf, a stray scan (stamped more than 1 s in the future, or before the previous one while the clock did
+not go back: project4.ros.scan_stamps) and time going backwards (a bag looping: the tf buffer is cleared and
+the odometry reference reset) each give a throttled warning, and the scan is skipped or used as far as it is valid. "Backwards" is
 judged against the latest scan whose odom tf was found, so one scan stamped in the future without tf does
 not reset the filter.
 
@@ -379,7 +380,7 @@ class AmclNode:
         c = self.config
         stamp = msg.header.stamp
         t = stamp.to_sec()
-        problem = scan_stamp_problem(t, rospy.get_time())
+        problem = scan_stamp_problem(t, rospy.get_time(), self.last_stamp)
         if problem is not None:
             rospy.logwarn_throttle(WARN_PERIOD, f'amcl: {problem}; scan ignored')
             return

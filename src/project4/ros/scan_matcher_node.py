@@ -14,8 +14,8 @@ Publishes
 Needs tf ~base_frame -> the scan's frame (static; looked up once, scans wait for it with a throttled warning;
 the node listens to tf only until it has the mount of every scan frame seen).
 Parameters: project4.scan_matching.config.LaserScanMatcherConfig (laser_scan_matcher's names).
-A scan stamped more than 1 s from the ROS time now, or slightly older than the previous one, is skipped with a
-throttled warning (project4.ros.scan_stamps): one stray scan must not reset the odometry.
+A stray scan (stamped more than 1 s in the future, or before the previous one while the clock did not go back)
+is skipped with a throttled warning (project4.ros.scan_stamps): one stray scan must not reset the odometry.
 """
 import threading
 import time

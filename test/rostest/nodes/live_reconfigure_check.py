@@ -16,11 +16,12 @@ from geometry_msgs.msg import PoseArray, PoseWithCovarianceStamped
 from nav_msgs.msg import Odometry
 from std_msgs.msg import String, UInt32
 
+from project4.evaluation.fault_drill import amcl_errors
 from project4.ros.conversions import pose_to_array
 
 DRIVE_TOPIC = '/vesc/high_level/ackermann_cmd_mux/input/nav_0'
 CHANGE_AFTER = 8.0      # [m] driven before the change
-AMCL_CHANGE = {'min_particles': 100, 'max_particles': 300, 'laser_sigma_hit': 0.15}
+AMCL_CHANGE = {'min_particles': 200, 'max_particles': 300, 'laser_sigma_hit': 0.15}
 MAIN_CHANGE = {'v_max': 2.5}
 SETTLE = 1.0            # [s ROS time] after the change: an update and a resampling have come
 TRACK_TOL = 0.2         # [m] amcl_pose against ground truth after the change
@@ -87,11 +88,7 @@ class LiveReconfigure(unittest.TestCase):
         self.assertGreater(len(after), 3, 'no particle cloud after the change')
         self.assertGreater(before.max(), AMCL_CHANGE['max_particles'])
         self.assertLessEqual(after.max(), AMCL_CHANGE['max_particles'])
-        late = ps[ps[:, 0] > t_change]
-        idx = np.clip(np.searchsorted(tr[:, 0], late[:, 0]), 1, len(tr) - 1)
-        idx = np.where(np.abs(tr[idx - 1, 0] - late[:, 0]) < np.abs(tr[idx, 0] - late[:, 0]), idx - 1, idx)
-        near = np.abs(tr[idx, 0] - late[:, 0]) < 0.05
-        err = np.hypot(late[near, 1] - tr[idx[near], 1], late[near, 2] - tr[idx[near], 2])
+        err = amcl_errors(tr, ps, t_change)      # against the ground truth interpolated at each pose's stamp
         self.assertGreater(len(err), 100)
         fast_after = cmds[cmds[:, 0] > t_change + SETTLE, 1]
         result = got['result']
