@@ -26,7 +26,7 @@
     <param name="base_frame" value="$(arg frame_prefix)base_link"/>
   </node>
 
-  <node pkg="project4" type="amcl" name="amcl" output="screen">
+  <node pkg="project4" type="amcl" name="amcl" output="screen" respawn="true">
     <rosparam command="load" file="$(find project4)/config/localization.yaml"/>
     <param name="initial_pose_x" value="$(arg initial_pose_x)"/>
     <param name="initial_pose_y" value="$(arg initial_pose_y)"/>

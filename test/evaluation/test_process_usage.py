@@ -1,4 +1,4 @@
-"""Process CPU, memory and the ROS nodes of a session, from /proc."""
+"""Process CPU, memory and the ROS nodes started below a launcher, from /proc."""
 import os
 import subprocess
 import sys
@@ -17,7 +17,7 @@ def test_own_cpu_and_memory_are_read():
 
 
 def test_the_nodes_below_a_launcher_are_found_by_name_and_sampled():
-    # a launcher (as roslaunch) starting a node in a session of its own
+    # a launcher (as roslaunch) starting a node with setsid
     busy = 'import time\nt = time.time()\nwhile time.time() - t < 5: pass\n'
     launcher = ('import subprocess, sys\n'
                 f'p = subprocess.Popen([sys.executable, "-c", {busy!r}, "__name:=busy_node"], start_new_session=True)\n'

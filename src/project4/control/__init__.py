@@ -4,7 +4,8 @@
 - `pure_pursuit`: pure pursuit on a closed or open path with the profile's speeds.
 - `mission`: the slam_main state machine (INIT, PATH_PLANNING, RUNNING, FINISH), laps, replanning, pose
   extrapolation with odometry, `MainConfig` (every parameter of the node).
-- `pose_trust`: whether a pose's covariance is small enough to drive on.
+- `obstacle_stop`: the stopping distance and whether the lidar sees an obstacle in the corridor of the path ahead.
+- `pose_trust`: whether a pose's covariance is within the limits to drive on.
 - `follow_the_gap`, `explorer_config`: the reactive driver that laps a track while SLAM maps it.
 - `lap_metrics`: scoring a run (laps on the ground truth, footprint clearance, localization errors).
 """

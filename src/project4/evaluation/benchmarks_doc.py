@@ -5,6 +5,8 @@ command, then when each long evaluation last ran, then one line per figure that 
 result (benchmark_registry.ENTRIES) without a file gets a "not run yet" row. The text depends on the results
 alone, so a test can check that the committed document is current.
 """
+import textwrap
+
 from project4.evaluation.benchmark_registry import BY_NAME, COMPONENTS, ENTRIES
 from project4.evaluation.results import meets_target
 
@@ -100,13 +102,14 @@ def render(results):
                 lines.append('| ' + ' | '.join(_cell(x) for x in (row['metric'], _target(row), _anchor(row), _now(row),
                                                                     measured(source))) + f' | `{source["command"]}` |')
         lines.append('')
-    lines += ['## Long evaluations', '', 'Outside `make bench`: real nodes, whole logs, many seeds.', '',
-              '| evaluation | last ran | command |', '|---|---|---|']
+    runs = []
     for entry in ENTRIES:
         if entry.long:
-            when = measured(results[entry.name]) if entry.name in results else 'not run yet'
-            command = results[entry.name]['command'] if entry.name in results else entry.command
-            lines.append(f'| {entry.name} | {when} | `{command}` |')
+            when = results[entry.name]['date'][:10] if entry.name in results else 'not run yet'
+            runs.append(f'{entry.name} ({when})')
+    lines += ['## Long evaluations', '', textwrap.fill('Outside `make bench` (real nodes, whole logs, many seeds; their '
+                                                      'commands are in the tables above), last ran: '
+                                                      + ', '.join(runs) + '.', 116)]
     lines += ['', '## Known gaps', '']
     gaps = [(c, s, r) for c in components for s, r in by_component[c] if r is not None and meets_target(r) is False]
     for component, result, row in gaps:

@@ -33,8 +33,8 @@ def resident_bytes(pid):
 
 
 def descendant_nodes(root):
-    """{node name: pid} of the descendants of process root (e.g. a roslaunch; it starts each node in a session
-    of its own) whose command line names a ROS node (`__name:=NAME`)."""
+    """{node name: pid} of the descendants of process root (e.g. a roslaunch; it starts each node with
+    setsid) whose command line names a ROS node (`__name:=NAME`)."""
     children = {}
     for entry in os.listdir('/proc'):
         if entry.isdigit():

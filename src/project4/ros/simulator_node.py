@@ -27,8 +27,11 @@ CLOCK_NOTES below gives the design (docs/nodes/simulator.md shows it).
 
 Topics are relative names (in the node's namespace: a launch file's `<group ns="car1">` gives /car1/scan),
 except /clock. Subscribes: vesc/high_level/ackermann_cmd_mux/input/nav_0 (ackermann_msgs/AckermannDriveStamped;
-the arrival time in sim time is the command's age reference), ~teleport (geometry_msgs/Pose2D, map frame),
-/clock when following it. Service: ~reset (std_srvs/Empty): back to the start pose at rest.
+the arrival time in sim time is the command's age reference; commands beyond the car's limits are clamped; one
+publisher drives at a time, as one input of a command mux: while its last command is younger than ~cmd_timeout
+another publisher's commands are dropped, with a throttled warning), ~teleport (geometry_msgs/Pose2D, map
+frame), ~lidar_blackout (std_msgs/Float64: the lidar publishes no scan for this many seconds of sim time, a
+fault to test the consumers against; the lockstep does not wait meanwhile), /clock when following it. Service: ~reset (std_srvs/Empty): back to the start pose at rest.
 Publishes: /clock (see Speed), scan (sensor_msgs/LaserScan, frame ~laser_frame; +inf = no return),
 wheel_encoders (sensor_msgs/JointState rear_left_wheel, rear_right_wheel), imu (sensor_msgs/Imu, frame
 ~base_frame, no orientation), ground_truth/odom (nav_msgs/Odometry ~map_frame -> ~base_frame, evaluation only),
@@ -58,7 +61,7 @@ from geometry_msgs.msg import Point32, Pose2D, PolygonStamped, PoseStamped, Tran
 from nav_msgs.msg import Odometry, Path
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import CameraInfo, Image, Imu, JointState, LaserScan
-from std_msgs.msg import UInt32
+from std_msgs.msg import Float64, UInt32
 from std_srvs.srv import Empty, EmptyResponse
 
 from project4.maps import MapError, load_map
@@ -97,8 +100,11 @@ INTERFACE = NodeInterface(
     config=SimulatorConfig,
     sub_configs=(('camera', DepthCameraConfig),),
     subscribes=(
-        Topic(CMD_TOPIC, 'ackermann_msgs/AckermannDriveStamped', 'drive commands (stale after ~cmd_timeout)'),
+        Topic(CMD_TOPIC, 'ackermann_msgs/AckermannDriveStamped', 'drive commands (stale after ~cmd_timeout; '
+              "clamped to the car's limits; while one publisher's are fresh, another's are dropped)"),
         Topic('~teleport', 'geometry_msgs/Pose2D', 'move the car to this pose (map frame), at rest'),
+        Topic('~lidar_blackout', 'std_msgs/Float64', 'no scan for this many seconds of sim time (a fault to test '
+              'the consumers; the lockstep does not wait meanwhile)'),
         Topic('', 'any', 'lockstep: stamped topics (separated by spaces) the slowest consumers publish per input',
               when='~sync_topic', param='sync_topic'),
         Topic(CLOCK_TOPIC, 'rosgraph_msgs/Clock', "another simulator's clock, followed step by step",
@@ -189,8 +195,11 @@ class SimulatorNode:
         self.clock_now = None  # [s] the newest /clock read (following another simulator's clock)
         self.clock_sub = (rospy.Subscriber(CLOCK_TOPIC, Clock, self.on_clock, queue_size=10)
                           if not config.publish_clock else None)
+        self.driver = None              # (callerid, sim time [s] of its last command) of the publisher driving
         self.cmd_sub = rospy.Subscriber(CMD_TOPIC, AckermannDriveStamped, self.on_command, queue_size=10)
         self.teleport_sub = rospy.Subscriber('~teleport', Pose2D, self.on_teleport, queue_size=10)
+        self.blackout_until = -np.inf   # [s sim time] no scans before then (~lidar_blackout)
+        self.blackout_sub = rospy.Subscriber('~lidar_blackout', Float64, self.on_lidar_blackout, queue_size=2)
         self.reset_srv = rospy.Service('~reset', Empty, self.on_reset)
         rospy.loginfo(f'simulator: {len(self.sim.walls.rects)} wall rectangles, {self.sim.caster.num_segments} '
                       f'lidar segments; start {tuple(self.sim.start_pose)}; real_time_factor '
@@ -203,8 +212,20 @@ class SimulatorNode:
     # ---- callbacks (any thread)
     def on_command(self, msg):
         d = msg.drive
+        caller = msg._connection_header.get('callerid', '') if hasattr(msg, '_connection_header') else ''
         with self.lock:
-            result = self.sim.command(d.speed, d.steering_angle, d.acceleration, d.steering_angle_velocity)
+            now = self.sim.time
+            if self.driver is not None and caller != self.driver[0] and now - self.driver[1] < self.config.cmd_timeout:
+                other = self.driver[0]
+                result = None
+            else:
+                result = self.sim.command(d.speed, d.steering_angle, d.acceleration, d.steering_angle_velocity)
+                if result.accepted:
+                    self.driver = (caller, now)
+        if result is None:
+            self.warn(f'drive command from {caller} dropped: {other} drives (its last command is younger than '
+                      f'cmd_timeout {self.config.cmd_timeout:g} s)', 'command_other')
+            return
         if result.warning:
             self.warn(result.warning, 'command_clamped' if result.accepted else 'command_dropped')
 
@@ -236,7 +257,8 @@ class SimulatorNode:
             deadline, holding = None, None
             while not rospy.is_shutdown():
                 slowest = self._slowest_consumer()
-                if slowest is None or t_next <= slowest[1] + c.sync_lead:
+                if (slowest is None or t_next <= slowest[1] + c.sync_lead
+                        or t_next < self.blackout_until + c.sync_lead):   # no scans: the consumers have nothing to do
                     return
                 if slowest[0] != holding:
                     deadline, holding = time.monotonic() + c.sync_timeout, slowest[0]
@@ -265,6 +287,15 @@ class SimulatorNode:
             while not rospy.is_shutdown() and (self.clock_now is None or t_next > self.clock_now + 1e-9):
                 self.sync.wait(0.1)
             return self.clock_now
+
+    def on_lidar_blackout(self, msg):
+        duration = float(msg.data)
+        if not (np.isfinite(duration) and duration >= 0.0):
+            self.warn(f'lidar_blackout of {duration!r} s refused: a duration is finite and >= 0', 'blackout')
+            return
+        with self.lock:
+            self.blackout_until = self.sim.time + duration
+        rospy.logwarn(f'simulator: lidar silent for {duration:g} s (lidar_blackout)')
 
     def on_teleport(self, msg):
         with self.lock:
@@ -319,6 +350,8 @@ class SimulatorNode:
         return msg
 
     def publish_scan(self, e: LidarReading, stamp):
+        if e.stamp < self.blackout_until:
+            return
         msg = self._scan_msg
         msg.header.stamp = stamp
         msg.ranges = e.ranges.tolist()

@@ -12,7 +12,11 @@ Per scan (`KeyframeOdometry.process`):
 2. Match the scan against the keyframe by PL-ICP (plicp.match) from the predicted pose.
 3. Refuse an implausible match and use the prediction instead (counted in `stats.fallbacks`): too few
    correspondences, residual above max_residual, or a correction from the prediction larger than
-   max_linear_correction [m] / max_angular_correction_deg [deg]. After a fallback the scan becomes the
+   max_linear_correction [m] / max_angular_correction_deg [deg], limits per scan period: a scan after a gap
+   of k periods (the median interval of the last PERIOD_SCANS scans; scans lost or the lidar silent) accepts
+   k times the correction, as the prediction's error grows with the time it spans; and after a gap of
+   GAP_SEARCH_PERIODS or more, the speed meanwhile being unknown (the car may have braked), the scan is also
+   matched from GAP_FRACTIONS of the predicted translation and the accepted match of least residual is kept. After a fallback the scan becomes the
    keyframe (unless it has fewer than min_correspondences valid readings), so the next match is
    against the newest data.
 4. Make the scan the new keyframe when the base has moved more than kf_dist_linear [m] or turned more
@@ -23,6 +27,7 @@ kept; a blind one, with fewer than min_correspondences valid readings, is a fall
 keyframe); a time stamp earlier than the previous scan's (a bag loop) resets the odometry to the initial
 pose; a stamp equal to the previous one is skipped.
 """
+from collections import deque
 from dataclasses import dataclass, field
 from typing import NamedTuple, Optional
 
@@ -33,6 +38,10 @@ from project4.scan_matching.config import LaserScanMatcherConfig
 from project4.laser_scan import LaserScan
 from project4.scan_matching.correspondences import build_reference, scan_points
 from project4.scan_matching.plicp import match
+
+PERIOD_SCANS = 20   # scan intervals whose median is the scan period of the correction limits
+GAP_SEARCH_PERIODS = 4.0   # after a gap of this many scan periods the scan is also matched ...
+GAP_FRACTIONS = (0.0, 0.25, 0.5, 0.75)   # ... from these fractions of the predicted translation
 
 # statuses of an OdometryUpdate
 INITIALISED = 'initialised'
@@ -115,6 +124,7 @@ class KeyframeOdometry:
         self._keyframe = None
         self._last_stamp = None
         self._have_velocity = False
+        self._intervals = deque(maxlen=PERIOD_SCANS)   # [s] the last intervals between scans
 
     @property
     def laser_pose(self):
@@ -158,6 +168,8 @@ class KeyframeOdometry:
             return self._update(stamp, INITIALISED, '', True, 0, None)
 
         dt = stamp - self._last_stamp
+        gap = dt / float(np.median(self._intervals)) if self._intervals else 1.0   # scan periods spanned
+        self._intervals.append(dt)
         inc = self.predict_increment(dt, imu_yaw_delta, odom_delta)
         predicted_base = compose(self.pose, inc)
         points, beams_idx = scan_points(scan)
@@ -178,15 +190,18 @@ class KeyframeOdometry:
         # the prediction's own uncertainty (for directions the scan cannot fix): 10 % of the step + 5 mm
         guess_std = 0.1 * np.hypot(inc[0], inc[1]) + 0.005
         result = match(kf.reference, points, guess, cfg, guess_std)
-        reason = result.reason
-        if result.ok:
-            correction = relative(guess, result.pose)
-            if np.hypot(correction[0], correction[1]) > cfg.max_linear_correction:
-                reason = (f'correction {np.hypot(correction[0], correction[1]):.3f} m from the prediction '
-                          f'exceeds max_linear_correction {cfg.max_linear_correction} m')
-            elif abs(correction[2]) > np.radians(cfg.max_angular_correction_deg):
-                reason = (f'correction {np.degrees(abs(correction[2])):.1f} deg from the prediction '
-                          f'exceeds max_angular_correction_deg {cfg.max_angular_correction_deg} deg')
+        reason = self._refusal(result, guess, gap)
+        if gap >= GAP_SEARCH_PERIODS and np.hypot(inc[0], inc[1]) > 0.0:
+            # over a gap the speed is unknown between standing and the last one (the car may have braked):
+            # match again from guesses along the predicted translation, keep the best accepted match
+            for fraction in GAP_FRACTIONS:
+                alt_laser = compose(compose(self.pose, np.array([fraction * inc[0], fraction * inc[1], inc[2]])),
+                                    self.base_to_laser)
+                alt_guess = relative(kf.laser_pose, alt_laser)
+                alt = match(kf.reference, points, alt_guess, cfg, guess_std)
+                if not self._refusal(alt, alt_guess, gap) and (not result.ok or reason or
+                                                                alt.residual < result.residual):
+                    result, reason = alt, ''
         if reason:
             return self._fall_back(predicted_base, scan, stamp, dt, points, beams_idx, reason, result)
 
@@ -205,6 +220,23 @@ class KeyframeOdometry:
         return self._update(stamp, MATCHED, '', new_kf, result.degenerate, result)
 
     # -- helpers -------------------------------------------------------------------------------------
+    def _refusal(self, result, guess, gap):
+        """Why the match `result` from `guess` (laser pose in the keyframe) is refused, '' when accepted; the
+        correction limits grow with the scan periods `gap` spanned."""
+        cfg = self.config
+        if not result.ok:
+            return result.reason
+        correction = relative(guess, result.pose)
+        scale = max(gap, 1.0)
+        span = f' over {gap:.1f} scan periods' if scale > 1.0 else ''
+        if np.hypot(correction[0], correction[1]) > scale * cfg.max_linear_correction:
+            return (f'correction {np.hypot(correction[0], correction[1]):.3f} m from the prediction '
+                    f'exceeds max_linear_correction {cfg.max_linear_correction} m{span}')
+        if abs(correction[2]) > scale * np.radians(cfg.max_angular_correction_deg):
+            return (f'correction {np.degrees(abs(correction[2])):.1f} deg from the prediction '
+                    f'exceeds max_angular_correction_deg {cfg.max_angular_correction_deg} deg{span}')
+        return ''
+
     def _fall_back(self, predicted_base, scan, stamp, dt, points, beams_idx, reason, result):
         """Take the prediction; the scan becomes the keyframe unless it is blind (too few valid readings)."""
         self.stats.fallbacks += 1
