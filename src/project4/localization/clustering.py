@@ -37,30 +37,37 @@ def cluster_labels(poses, bin_size=BIN_SIZE):
     keys = bin_keys(poses, bin_size)
     if keys.shape[0] == 0:
         return np.zeros(0, dtype=np.int64), 0
-    lo = keys.min(axis=0)
-    span = keys.max(axis=0) - lo + 1
+    cols = keys.T.copy()                      # (3, N): the reductions run along contiguous rows
+    lo = cols.min(axis=1)
+    span = cols.max(axis=1) - lo + 1
     if int(np.prod(span)) + span[0] * span[1] <= _DENSE_LIMIT:
-        return _labels_dense(keys - lo, span, n_angle_bins(bin_size))
+        cols -= lo[:, None]
+        return _labels_dense(cols, span, n_angle_bins(bin_size))
     return _labels_graph(keys, bin_size)
 
 
 def _labels_dense(k, span, na):
-    """Connected components on a dense grid of the bins' bounding box; yaw bins wrap when they span all."""
+    """Connected components on a dense grid of the bins' bounding box (k: (3, N) bin indices from its corner);
+    yaw bins wrap when they span all."""
     wrap = span[2] == na
-    grid = np.zeros((span[0], span[1], span[2] + (1 if wrap else 0)), dtype=bool)
-    grid[k[:, 0], k[:, 1], k[:, 2]] = True
+    sx, sy, sz = int(span[0]), int(span[1]), int(span[2]) + (1 if wrap else 0)
+    flat = (k[0] * sy + k[1]) * sz + k[2]      # each pose's bin in the grid, C order
+    grid = np.zeros(sx * sy * sz, dtype=bool)
+    grid[flat] = True
+    grid = grid.reshape(sx, sy, sz)
     if wrap:
         grid[:, :, -1] = grid[:, :, 0]        # bin 0 again after the last bin: wrap-around neighbours
     lab, n = ndimage.label(grid, structure=_STRUCTURE)
-    if wrap:
-        a, b = lab[:, :, -1].ravel(), lab[:, :, 0].ravel()
-        pairs = (a > 0) & (a != b)
-        if pairs.any():
-            g = coo_matrix((np.ones(int(pairs.sum())), (a[pairs], b[pairs])), shape=(n + 1, n + 1))
-            _, comp = connected_components(g, directed=False)
-            lab = comp[lab]
-    per = lab[k[:, 0], k[:, 1], k[:, 2]]
-    uniq, labels = np.unique(per, return_inverse=True)
+    if not wrap:
+        # every component holds a pose's bin: the labels 1..n are all taken, in the order np.unique gives
+        return lab.ravel()[flat].astype(np.int64) - 1, int(n)
+    a, b = lab[:, :, -1].ravel(), lab[:, :, 0].ravel()
+    pairs = (a > 0) & (a != b)
+    if pairs.any():
+        g = coo_matrix((np.ones(int(pairs.sum())), (a[pairs], b[pairs])), shape=(n + 1, n + 1))
+        _, comp = connected_components(g, directed=False)
+        lab = comp[lab]
+    uniq, labels = np.unique(lab.ravel()[flat], return_inverse=True)
     return labels.ravel(), int(uniq.size)
 
 
@@ -99,22 +106,35 @@ def cluster_stats(poses, weights, labels, n_clusters):
     p = np.asarray(poses, dtype=np.float64)
     w = np.asarray(weights, dtype=np.float64)
     w = w / w.sum()
-    def acc(v):
-        return np.bincount(labels, weights=v, minlength=n_clusters)
-    sw = acc(w)
-    count = np.bincount(labels, minlength=n_clusters)
+    # per pose: w, w x, w y, w cos, w sin, w x^2, w x y, w y^2; summed per cluster
+    q = np.empty((8, p.shape[0]))
+    q[0] = w
+    np.multiply(w, p[:, 0], out=q[1])
+    np.multiply(w, p[:, 1], out=q[2])
+    np.multiply(w, np.cos(p[:, 2]), out=q[3])
+    np.multiply(w, np.sin(p[:, 2]), out=q[4])
+    np.multiply(q[1], p[:, 0], out=q[5])
+    np.multiply(q[1], p[:, 1], out=q[6])
+    np.multiply(q[2], p[:, 1], out=q[7])
+    if n_clusters == 1:
+        sums = q.sum(axis=1)[:, None]
+        count = np.array([p.shape[0]])
+    else:
+        sums = np.stack([np.bincount(labels, weights=row, minlength=n_clusters) for row in q])
+        count = np.bincount(labels, minlength=n_clusters)
+    sw = sums[0]
     safe = np.where(sw > 0, sw, 1.0)
-    mx, my = acc(w * p[:, 0]) / safe, acc(w * p[:, 1]) / safe
-    mc, ms = acc(w * np.cos(p[:, 2])) / safe, acc(w * np.sin(p[:, 2])) / safe
-    cxx = acc(w * p[:, 0] ** 2) / safe - mx * mx
-    cxy = acc(w * p[:, 0] * p[:, 1]) / safe - mx * my
-    cyy = acc(w * p[:, 1] ** 2) / safe - my * my
+    mx, my, mc, ms, sxx, sxy, syy = sums[1:] / safe
+    cxx = sxx - mx * mx
+    cxy = sxy - mx * my
+    cyy = syy - my * my
     r = np.clip(np.hypot(mc, ms), 1e-300, 1.0)
     caa = -2.0 * np.log(r)
+    yaw = np.arctan2(ms, mc)
     out = []
     for c in range(n_clusters):
         cov = np.array([[max(cxx[c], 0.0), cxy[c], 0.0], [cxy[c], max(cyy[c], 0.0), 0.0], [0.0, 0.0, caa[c]]])
-        out.append(Cluster(float(sw[c]), np.array([mx[c], my[c], np.arctan2(ms[c], mc[c])]), cov, int(count[c])))
+        out.append(Cluster(float(sw[c]), np.array([mx[c], my[c], yaw[c]]), cov, int(count[c])))
     return out
 
 

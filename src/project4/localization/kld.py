@@ -11,6 +11,8 @@ with z the upper 1 - delta quantile of the standard normal (amcl's kld_z is used
 Samples are drawn one at a time and drawing stops as soon as the count exceeds the bound for the bins
 occupied so far (amcl's pf_update_resample); `adaptive_count` does that for a whole batch at once.
 """
+import functools
+
 import numpy as np
 
 from project4.geometry import wrap_angle
@@ -70,20 +72,37 @@ def occupied_bins(poses, bin_size=BIN_SIZE):
     return int(np.unique(pack_keys(bin_keys(poses, bin_size))).size)
 
 
-def adaptive_count(poses, err, z, min_particles, max_particles, bin_size=BIN_SIZE):
+@functools.lru_cache(maxsize=16)
+def _limit_table(size, err, z, min_particles, max_particles):
+    """resample_limit(k) for k = 0 .. size - 1 (read-only)."""
+    t = resample_limit(np.arange(size), err, z, min_particles, max_particles)
+    t.setflags(write=False)
+    return t
+
+
+def adaptive_count(poses, err, z, min_particles, max_particles, bin_size=BIN_SIZE, order=None):
     """How many of poses (M, 3), taken in order, amcl's KLD loop keeps: the first c with c > limit(k_c).
 
-    k_c is the number of bins occupied by the first c poses; M if the bound is never exceeded.
+    k_c is the number of bins occupied by the first c poses; M if the bound is never exceeded. order (M,)
+    int: the poses are poses[order] (gathered only as far as the loop goes). The bound never stops the loop
+    before min_particles, and k_c depends only on the first c poses: the loop is run on a prefix first (a
+    little over min_particles poses) and on all of them only if it does not stop there.
     """
-    packed = pack_keys(bin_keys(poses, bin_size))
-    m = packed.size
+    m = len(poses) if order is None else len(order)
     if m == 0:
         return 0
-    _, first = np.unique(packed, return_index=True)
-    new = np.zeros(m, dtype=np.int64)
-    new[first] = 1
-    k = np.cumsum(new)
-    limit = resample_limit(k, err, z, min_particles, max_particles)
-    c = np.arange(1, m + 1)
-    over = np.flatnonzero(c > limit)
-    return int(over[0] + 1) if over.size else m
+    prefix = min(m, max(2 * int(min_particles), 64))
+    while True:
+        head = poses[:prefix] if order is None else poses[order[:prefix]]
+        packed = pack_keys(bin_keys(head, bin_size))
+        _, first = np.unique(packed, return_index=True)
+        new = np.zeros(prefix, dtype=np.int64)
+        new[first] = 1
+        k = np.cumsum(new)
+        limit = _limit_table(int(k[-1]) + 1, float(err), float(z), int(min_particles), int(max_particles))[k]
+        over = np.flatnonzero(np.arange(1, prefix + 1) > limit)
+        if over.size:
+            return int(over[0] + 1)
+        if prefix == m:
+            return m
+        prefix = min(m, 4 * prefix)

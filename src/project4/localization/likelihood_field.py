@@ -106,46 +106,62 @@ class LikelihoodFieldModel:
         return self._hit + self.z_rand / float(range_max)
 
     def _table(self, range_max):
-        key = float(range_max)
+        """Flat (padded) per-cell pz^3 table (a view of the pair table)."""
+        return self._pair_table(range_max).real
+
+    def _log_table(self, range_max):
+        """Flat (padded) per-cell log pz table (a view of the pair table)."""
+        return self._pair_table(range_max).imag
+
+    def _pair_table(self, range_max):
+        """The flat tables of pz^3 (real part) and log pz (imaginary part) side by side as one complex64
+        array, so that one gather reads both."""
+        key = ('pair', float(range_max))
         t = self._tables.get(key)
         if t is None:
             if len(self._tables) > 8:
                 self._tables.clear()
-            t = self._make_table(key)
+            pz = self.pz_table(range_max).ravel()
+            t = np.empty(pz.size, dtype=np.complex64)
+            t.real = pz ** 3
+            t.imag = np.log(pz)
             self._tables[key] = t
         return t
 
-    def _make_table(self, range_max):
-        return (self.pz_table(range_max) ** 3).astype(np.float32).ravel()
-
     def endpoint_coords(self, particles, ranges, bearings, laser_pose):
-        """(u, v) (N, B) float32 endpoint coordinates in cells of the padded table (cell (i, j) spans [i, i+1))."""
+        """(u, v) (N, B) float32 endpoint coordinates in cells of the padded table (cell (i, j) spans [i, i+1)).
+
+        One float32 matrix product for both: [u; v] = [[cos th, -sin th, u0]; [sin th, cos th, v0]] @
+        [r cos b; r sin b; 1], th the laser's heading and (u0, v0) its origin per particle (float32 is ample:
+        < 1e-4 cell at 2000 cells from the origin).
+        """
         p = np.asarray(particles, dtype=np.float64)
         if self._grid_pose is not None:
             p = compose(inverse(self._grid_pose), p)
             origin = np.zeros(2)
         else:
             origin = self._origin
-        lp = np.asarray(laser_pose, dtype=np.float64)
+        lx, ly, la = (float(x) for x in np.asarray(laser_pose, dtype=np.float64))
+        n = p.shape[0]
         c, s = np.cos(p[:, 2]), np.sin(p[:, 2])
         k = self._inv_res
-        # laser origin of every particle in padded cell units (float32 is ample: < 1e-4 cell)
-        u0 = ((p[:, 0] - origin[0] + c * lp[0] - s * lp[1]) * k + 1.0).astype(np.float32)
-        v0 = ((p[:, 1] - origin[1] + s * lp[0] + c * lp[1]) * k + 1.0).astype(np.float32)
-        th = p[:, 2] + lp[2]
-        ct = np.cos(th).astype(np.float32)[:, None]
-        st = np.sin(th).astype(np.float32)[:, None]
+        a = np.empty((2 * n, 3), dtype=np.float32)
+        th = p[:, 2] + la
+        ct, st = np.cos(th), np.sin(th)
+        a[:n, 0] = ct
+        a[:n, 1] = -st
+        a[:n, 2] = (p[:, 0] - origin[0] + c * lx - s * ly) * k + 1.0   # laser origin in padded cells
+        a[n:, 0] = st
+        a[n:, 1] = ct
+        a[n:, 2] = (p[:, 1] - origin[1] + s * lx + c * ly) * k + 1.0
         r = np.asarray(ranges, dtype=np.float64) * k
         b = np.asarray(bearings, dtype=np.float64)
-        rc = (r * np.cos(b)).astype(np.float32)[None, :]
-        rs = (r * np.sin(b)).astype(np.float32)[None, :]
-        u = ct * rc
-        u -= st * rs
-        u += u0[:, None]
-        v = st * rc
-        v += ct * rs
-        v += v0[:, None]
-        return u, v
+        m = np.empty((3, r.size), dtype=np.float32)
+        m[0] = r * np.cos(b)
+        m[1] = r * np.sin(b)
+        m[2] = 1.0
+        uv = a @ m
+        return uv[:n], uv[n:]
 
     def cells(self, u, v):
         """Flat indices into the padded table of the cells holding (u, v); outside points hit the padding."""
@@ -212,9 +228,11 @@ class LikelihoodFieldModel:
                 mean_log = self.lookup(self._log_table(beams.range_max), u, v).mean(axis=1, dtype=np.float64)
             return np.log1p(total), mean_log
         idx = self.cells(u, v)   # nearest cell: one index computation serves both tables
-        total = self._table(beams.range_max)[idx].sum(axis=1, dtype=np.float64)
-        mean_log = self._log_table(beams.range_max)[idx].mean(axis=1, dtype=np.float64) if fit else None
-        return np.log1p(total), mean_log
+        if not fit:
+            return np.log1p(self._table(beams.range_max)[idx].sum(axis=1, dtype=np.float64)), None
+        # pz^3 and log pz side by side (complex64): one gather and one row sum give both
+        both = np.take(self._pair_table(beams.range_max), idx).sum(axis=1, dtype=np.complex128)
+        return np.log1p(both.real), both.imag / idx.shape[1]
 
     def mean_log_likelihood(self, particles, beams, laser_pose):
         """(N,) the fit alone (mean over the used beams of log pz_k; zeros with no usable beam)."""
@@ -224,16 +242,6 @@ class LikelihoodFieldModel:
             return np.zeros(n)
         u, v = self.endpoint_coords(particles, beams.ranges[used], beams.bearings[used], laser_pose)
         return self.lookup(self._log_table(beams.range_max), u, v).mean(axis=1, dtype=np.float64)
-
-    def _log_table(self, range_max):
-        key = ('log', float(range_max))
-        t = self._tables.get(key)
-        if t is None:
-            if len(self._tables) > 8:
-                self._tables.clear()
-            t = np.log(self.pz_table(float(range_max))).astype(np.float32).ravel()
-            self._tables[key] = t
-        return t
 
 
 class LikelihoodFieldProbModel(LikelihoodFieldModel):
@@ -261,8 +269,18 @@ class LikelihoodFieldProbModel(LikelihoodFieldModel):
                    config.laser_likelihood_max_dist, config.do_beamskip, config.beam_skip_distance,
                    config.beam_skip_threshold, config.beam_skip_error_threshold, **options)
 
-    def _make_table(self, range_max):
-        return np.log(self.pz_table(range_max)).astype(np.float32).ravel()
+    def _table(self, range_max):
+        """Flat (padded) per-cell log pz table."""
+        key = float(range_max)
+        t = self._tables.get(key)
+        if t is None:
+            if len(self._tables) > 8:
+                self._tables.clear()
+            t = np.log(self.pz_table(key)).astype(np.float32).ravel()
+            self._tables[key] = t
+        return t
+
+    _log_table = _table
 
     def log_likelihood(self, particles, beams, laser_pose, converged=False):
         """(N,) sum_k log pz_k, over the beams kept by beam skipping when it applies."""

@@ -11,6 +11,8 @@ given as two odometry poses (x, y, theta) in the odom frame; particles are (N, 3
 The diff models treat backward motion like forward motion for the noise (rotations near pi count as
 near 0), as amcl does.
 """
+import math
+
 import numpy as np
 
 from project4.geometry import wrap_angle
@@ -47,16 +49,23 @@ def _increment(odom_old, odom_new):
     return old, delta
 
 
+def _wrap(a):
+    """wrap_angle of one float, on Python floats (same formula)."""
+    return (a + math.pi) % (2.0 * math.pi) - math.pi
+
+
 def _diff_terms(odom_old, odom_new):
     """(rot1, trans, rot2, rot1_noise, rot2_noise) of the rotate-translate-rotate decomposition."""
-    old, d = _increment(odom_old, odom_new)
-    trans = float(np.hypot(d[0], d[1]))
+    ox, oy, oa = (float(v) for v in odom_old)
+    nx, ny, na = (float(v) for v in odom_new)
+    dx, dy, da = nx - ox, ny - oy, _wrap(na - oa)
+    trans = math.hypot(dx, dy)
     # in-place rotation: no bearing from two (almost) equal positions
-    rot1 = 0.0 if trans < 0.01 else float(wrap_angle(np.arctan2(d[1], d[0]) - old[2]))
-    rot2 = float(wrap_angle(d[2] - rot1))
+    rot1 = 0.0 if trans < 0.01 else _wrap(math.atan2(dy, dx) - oa)
+    rot2 = _wrap(da - rot1)
     # backward motion gets the noise of forward motion
-    rot1_noise = min(abs(rot1), abs(wrap_angle(rot1 - np.pi)))
-    rot2_noise = min(abs(rot2), abs(wrap_angle(rot2 - np.pi)))
+    rot1_noise = min(abs(rot1), abs(_wrap(rot1 - math.pi)))
+    rot2_noise = min(abs(rot2), abs(_wrap(rot2 - math.pi)))
     return rot1, trans, rot2, rot1_noise, rot2_noise
 
 
@@ -68,8 +77,11 @@ class DiffModel(OdometryModel):
 
     def stddevs(self, odom_old, odom_new):
         """(sigma_rot1, sigma_trans, sigma_rot2) [rad, m, rad]."""
-        a1, a2, a3, a4, _ = self.alphas
         _, trans, _, r1n, r2n = _diff_terms(odom_old, odom_new)
+        return self._stddevs(trans, r1n, r2n)
+
+    def _stddevs(self, trans, r1n, r2n):
+        a1, a2, a3, a4, _ = self.alphas
         v_rot1 = a1 * r1n ** 2 + a2 * trans ** 2
         v_trans = a3 * trans ** 2 + a4 * r1n ** 2 + a4 * r2n ** 2
         v_rot2 = a1 * r2n ** 2 + a2 * trans ** 2
@@ -78,8 +90,8 @@ class DiffModel(OdometryModel):
 
     def sample(self, particles, odom_old, odom_new, rng):
         p = np.asarray(particles, dtype=float)
-        rot1, trans, rot2, _, _ = _diff_terms(odom_old, odom_new)
-        s = self.stddevs(odom_old, odom_new)
+        rot1, trans, rot2, r1n, r2n = _diff_terms(odom_old, odom_new)
+        s = self._stddevs(trans, r1n, r2n)
         n = p.shape[0]
         noise = rng.standard_normal((3, n)) * s[:, None]
         rot1_hat = rot1 - noise[0]

@@ -452,13 +452,24 @@ class AmclFilter:
         m = max(c.max_particles, self._lost_particles) if self.lost else c.max_particles
         idx = systematic_resample(self.weights, m, self.rng)
         idx = idx[self.rng.permutation(m)]
-        cand = self.particles[idx]
-        cand_fit = fit[idx]
         w_diff = self.recovery.random_fraction
         # lost: a floor keeps the place's rivals populated until the scans tell them apart
         inject = max(w_diff, c.lost_injection_floor) if self.lost else w_diff
         rand = None
         self._lost_injection = False
+        if not self.lost and inject <= 0.0:
+            # tracking without injection (the common case): KLD-sampling reads the draws' bins only as far as
+            # its loop goes, and the kept set is one systematic draw of that size
+            keep = adaptive_count(self.particles, c.kld_err, c.kld_z, c.min_particles, c.max_particles,
+                                  order=idx)
+            self._injected = None
+            if keep < m:
+                idx = systematic_resample(self.weights, keep, self.rng)
+            else:
+                idx = idx[:keep]
+            return self._resampled(self.particles[idx], fit[idx], beams, laser_pose)
+        cand = self.particles[idx]
+        cand_fit = fit[idx]
         if inject > 0.0:
             rand = self.rng.random(m) < inject
             k = int(np.count_nonzero(rand))
@@ -496,6 +507,12 @@ class AmclFilter:
             cand = fresh
         else:
             cand, cand_fit = cand[:keep], cand_fit[:keep]
+        return self._resampled(cand, cand_fit, beams, laser_pose)
+
+    def _resampled(self, cand, cand_fit, beams, laser_pose):
+        """The resampling's end: roughen the new set cand (K, 3) (fit (K,) of each pose's original) while lost
+        or standing, make it the particles with equal weights, and update `converged`. Returns True."""
+        c = self.config
         if self.lost and (c.global_roughening_xy > 0.0 or c.global_roughening_a > 0.0):
             # roughening (Gordon et al. 1993): the duplicates of a resampled pose spread out again
             moved = cand + self.rng.standard_normal(cand.shape) * np.array(
@@ -515,6 +532,7 @@ class AmclFilter:
                 [c.standstill_roughening_xy, c.standstill_roughening_xy, c.standstill_roughening_a])
             cand[:, 2] = wrap_angle(cand[:, 2])
         self.particles = np.ascontiguousarray(cand)
+        keep = len(cand)
         self.weights = np.full(keep, 1.0 / keep)
         was_converged = self.converged
         self.converged = self._is_converged()
@@ -582,14 +600,17 @@ class AmclFilter:
             if near:
                 best = cl[min(near, key=lambda k: np.hypot(cl[k].mean[0] - q[0], cl[k].mean[1] - q[1]))]
         self._clusters = cl
-        return Estimate(best.mean, self._hypotheses_cov(), best.weight, len(cl), best.cov)
+        return Estimate(best.mean, self._hypotheses_cov(cl), best.weight, len(cl), best.cov)
 
-    def _hypotheses_cov(self):
+    def _hypotheses_cov(self, cl=None):
         """(3, 3) covariance of the weighted set (while tracking without the poses the last resampling drew at
         random; while lost with them): one hypothesis gives its own spread, several give a spread that spans them
         all (as ROS amcl reports the set's covariance), so an ambiguous or lost filter never reports a confident
-        pose."""
-        keep = np.ones(self.n_particles, dtype=bool) if self._injected is None or self.lost else ~self._injected
+        pose. cl: the clusters of all the particles, if known (one cluster of them all is the set)."""
+        every = self._injected is None or self.lost
+        if every and cl is not None and len(cl) == 1:
+            return cl[0].cov.copy()
+        keep = np.ones(self.n_particles, dtype=bool) if every else ~self._injected
         if not keep.any() or not self.weights[keep].sum() > 0.0:
             keep = np.ones(self.n_particles, dtype=bool)
         return cluster_stats(self.particles[keep], self.weights[keep], np.zeros(int(keep.sum()), dtype=np.int64),
