@@ -1,15 +1,19 @@
 """The array fast paths of project4.ros.fast_messages give exactly what rospy / genpy give for the same message."""
 import io
 
+import genpy
 import numpy as np
 import pytest
 import rospy
-from geometry_msgs.msg import PoseArray
+from geometry_msgs.msg import PoseArray, PoseWithCovarianceStamped
 from rospy.msg import serialize_message
 from sensor_msgs.msg import LaserScan
+from tf2_msgs.msg import TFMessage
 
-from project4.ros.conversions import array_to_pose
-from project4.ros.fast_messages import NumpyLaserScan, ParticleCloud, poses_wire_bytes
+from project4.ros.conversions import (array_to_pose, array_to_transform, covariance_3x3_to_6x6, covariance_6x6_to_3x3,
+                                      pose_to_array)
+from project4.ros.fast_messages import (LazyTFMessage, NumpyLaserScan, ParticleCloud, PlanarPoseWithCovariance,
+                                        PlanarTransforms, poses_wire_bytes)
 from project4.testing import seeded_rng
 
 
@@ -86,3 +90,54 @@ def test_numpy_laser_scan_reads_the_same_arrays_as_genpy(n):
     if n >= 4:
         assert np.isnan(fast.ranges[0]) and fast.ranges[1] == np.inf and fast.ranges[2] == -np.inf
     assert NumpyLaserScan._md5sum == LaserScan._md5sum and NumpyLaserScan._type == LaserScan._type
+
+
+def _planar_cov(rng):
+    a = rng.normal(size=(3, 3))
+    return a @ a.T
+
+
+@pytest.mark.parametrize('seed', [0, 1, 2])
+def test_planar_pose_with_covariance_bytes_equal_rospys(seed):
+    rng = seeded_rng(200 + seed)
+    pose = np.array([rng.uniform(-50, 50), rng.uniform(-50, 50), rng.uniform(-np.pi, np.pi)])
+    if seed == 0:
+        pose[2] = np.pi                      # the quaternion's sign at the wrap
+    cov = _planar_cov(rng)
+    stamp = rospy.Time(99, 123456789)
+    slow = PoseWithCovarianceStamped()
+    slow.header.stamp, slow.header.frame_id = stamp, 'map'
+    slow.pose.pose = array_to_pose(pose)
+    slow.pose.covariance = covariance_3x3_to_6x6(cov)
+    fast = PlanarPoseWithCovariance(pose, cov, 'map', stamp)
+    assert _wire(fast, 5) == _wire(slow, 5)
+    back = PoseWithCovarianceStamped()
+    back.deserialize(_wire(fast, 5)[4:])
+    np.testing.assert_array_equal(covariance_6x6_to_3x3(back.pose.covariance), cov)
+    np.testing.assert_allclose(pose_to_array(back.pose.pose), pose, atol=1e-12)
+
+
+def test_planar_transforms_bytes_equal_rospys():
+    rng = seeded_rng(300)
+    items = [(np.array([rng.uniform(-9, 9), rng.uniform(-9, 9), rng.uniform(-np.pi, np.pi)]), parent, child,
+              rospy.Time(7, 800 + k)) for k, (parent, child) in enumerate([('map', 'odom'), ('odom', 'base_link'),
+                                                                           ('base_link', 'laser\u00e9')])]
+    for n in (0, 1, 3):
+        slow = TFMessage([array_to_transform(*item) for item in items[:n]])
+        assert _wire(PlanarTransforms(items[:n])) == _wire(slow)
+
+
+def test_lazy_tf_message_reads_what_genpy_reads_and_only_when_asked():
+    msg = TFMessage([array_to_transform(np.array([1.0, -2.0, 0.5]), 'odom', 'base_link', rospy.Time(3, 4)),
+                     array_to_transform(np.array([0.2, 0.0, 0.0]), 'base_link', 'laser', rospy.Time(3, 5))])
+    data = _wire(msg)[4:]
+    lazy = LazyTFMessage().deserialize(data)
+    assert lazy.transforms == []               # not parsed yet
+    assert lazy.unpack() is lazy
+    slow = TFMessage()
+    slow.deserialize(data)
+    assert lazy.transforms == slow.transforms and len(lazy.transforms) == 2
+    assert lazy.unpack().transforms == slow.transforms     # once
+    with pytest.raises(genpy.DeserializationError):
+        LazyTFMessage().deserialize(data[:30]).unpack()
+    assert LazyTFMessage._md5sum == TFMessage._md5sum and LazyTFMessage._type == TFMessage._type

@@ -6,6 +6,7 @@
 - Every `step`-th beam is used, step = (n - 1) // (max_beams - 1) (at least 1), starting at beam 0,
   so 1081 beams with laser_max_beams 60 use 61 beams (amcl's integer arithmetic).
 """
+import math
 from typing import NamedTuple
 
 import numpy as np
@@ -68,7 +69,7 @@ def scan_problem(n_ranges, angle_min, angle_max, angle_increment):
     """
     if n_ranges == 0:
         return 'empty scan'
-    if not np.all(np.isfinite([angle_min, angle_max, angle_increment])):
+    if not all(math.isfinite(a) for a in (angle_min, angle_max, angle_increment)):
         return (f'scan angles not finite (angle_min {angle_min}, angle_max {angle_max}, '
                 f'angle_increment {angle_increment})')
     if angle_increment != 0.0:

@@ -177,6 +177,8 @@ class AmclFilter:
         free_space = FreeSpaceSampler(occupancy_map)
         laser_model = self._laser_model_override or make_laser_model(occupancy_map, self.config)
         self.map, self.laser_model, self.free_space = occupancy_map, laser_model, free_space
+        # the free cells with a border of non-free cells, flat: one gather answers in_free_space
+        self._free_padded = np.pad(occupancy_map.free, 1, constant_values=False).ravel()
         self.recovery = RecoveryAverages(self.config.recovery_alpha_slow, self.config.recovery_alpha_fast)
         self._set_particles(particles)
 
@@ -369,10 +371,14 @@ class AmclFilter:
     def in_free_space(self, particles):
         """(N,) bool: which poses (N, 3) lie on the map's free cells."""
         i, j = self.map.world_to_cell(particles[:, 0], particles[:, 1])
-        inside = self.map.contains(i, j)
-        free = np.zeros(len(particles), dtype=bool)
-        free[inside] = self.map.free[j[inside], i[inside]]
-        return free
+        w, h = self.map.width + 2, self.map.height + 2
+        i += 1          # cells outside the map land on the border
+        j += 1
+        np.clip(i, 0, w - 1, out=i)
+        np.clip(j, 0, h - 1, out=j)
+        j *= w
+        j += i
+        return self._free_padded[j]
 
     def _score(self, particles, beams, laser_pose, converged, lost):
         """(log weight factor (N,), fit (N,)) of particles (N, 3) for one scan.

@@ -44,9 +44,8 @@ from tf2_msgs.msg import TFMessage
 
 from project4.geometry import compose, relative
 from project4.localization import AmclConfig, AmclFilter, scan_problem
-from project4.ros.conversions import (array_to_pose, array_to_transform, covariance_3x3_to_6x6,
-                                      covariance_6x6_to_3x3, msg_to_occupancy_map, pose_to_array, upright)
-from project4.ros.fast_messages import NumpyLaserScan, ParticleCloud
+from project4.ros.conversions import covariance_6x6_to_3x3, msg_to_occupancy_map, pose_to_array, upright
+from project4.ros.fast_messages import NumpyLaserScan, ParticleCloud, PlanarPoseWithCovariance, PlanarTransforms
 from project4.ros.interface import NodeInterface, Topic, Transform
 from project4.ros.params import load_config_or_exit
 from project4.ros.tf_lookup import TfListener, lookup_mount, lookup_pose
@@ -58,6 +57,7 @@ TF_TIMEOUT = 0.3        # [s] (ROS time) wait for the odom tf at a scan's stamp:
 BACKWARDS_SLACK = 0.5   # [s] a scan this much older than the previous one means time went backwards
 SCAN_CHECK_PERIOD = 15.0  # [s] of ROS time without a scan before the warning (as ROS amcl)
 HOUSEKEEPING_WAKE = 1.0   # [s wall] between the housekeeping thread's checks
+SCAN_READ_SIZE = 2 ** 16  # [bytes] per socket read of the scan topic
 TRACE_FIELDS = ('wall', 'stamp', 'ros_now', 'update_ms', 'particles', 'lost', 'global_lost', 'random_fraction',
                 'lost_travel', 'resampled', 'x', 'y', 'a', 'cluster_weight', 'clusters')
 
@@ -113,6 +113,7 @@ class AmclNode:
         self.last_cloud_time = None
         self.last_scan_wall = None
         self.map_received = False
+        self.tf_tolerance = rospy.Duration(config.transform_tolerance)
         self.trace = None
         trace = os.environ.get('P4_AMCL_TRACE')
         if trace:
@@ -123,7 +124,7 @@ class AmclNode:
                 rospy.logwarn(f'amcl: cannot write P4_AMCL_TRACE {trace!r}: {e}')
                 self.trace = None
         self.tf_buffer = tf2_ros.Buffer(cache_time=rospy.Duration(30.0))
-        self.tf_listener = TfListener(self.tf_buffer)
+        self.tf_listener = TfListener(self.tf_buffer, ignore_own=True)   # its map -> odom is never looked up
         # synchronous publishing (queue_size None): publish() writes to each subscriber's socket itself, where
         # a queued publisher hands the bytes to a writer thread per connection (a thread wake-up per message
         # and subscriber); a subscriber that stops reading would then delay the scans, not lose poses
@@ -147,8 +148,9 @@ class AmclNode:
             self.request_map()
         # ranges as a float32 array (np.frombuffer), not a tuple of Python floats
         # a few scans of queue (ROS amcl's filter holds 100) so that a busy moment delays scans instead of
-        # dropping them; buff_size holds far more than that (1081 beams: 4.4 kB)
-        rospy.Subscriber('scan', NumpyLaserScan, self.on_scan, queue_size=5, buff_size=2 ** 22)
+        # dropping them; buff_size is the size of each socket read (rospy allocates it for every read; a
+        # longer message takes more reads): 64 kB holds several 1081-beam scans (4.4 kB each)
+        rospy.Subscriber('scan', NumpyLaserScan, self.on_scan, queue_size=5, buff_size=SCAN_READ_SIZE)
         # saving the pose to the parameter server (ROS amcl does it from its laser callback, every
         # 1 / save_pose_rate s of ROS time) and the no-scan check run on a thread of their own that waits in
         # wall time: a rospy.Timer's thread wakes with every /clock message under simulated time
@@ -364,9 +366,9 @@ class AmclNode:
             self.publish_pose(result.estimate, stamp)
             self.latest_map_to_odom = self.filter.map_to_odom(odom)
         if c.tf_broadcast and self.latest_map_to_odom is not None:
-            tf_stamp = stamp + rospy.Duration(c.transform_tolerance)
-            self.tf_pub.publish(TFMessage([array_to_transform(self.latest_map_to_odom, c.global_frame_id,
-                                                              c.odom_frame_id, tf_stamp)]))
+            tf_stamp = stamp + self.tf_tolerance
+            self.tf_pub.publish(PlanarTransforms([(self.latest_map_to_odom, c.global_frame_id, c.odom_frame_id,
+                                                   tf_stamp)]))
         if self.trace is not None and result.updated:   # after publishing: diagnostics never delay the pose
             self.write_trace(t, update_ms, result)
         if c.save_pose_rate > 0 and self.latest_map_to_odom is not None and (
@@ -388,17 +390,10 @@ class AmclNode:
             self.trace = None
 
     def publish_pose(self, estimate, stamp):
-        msg = PoseWithCovarianceStamped()
-        msg.header.stamp = stamp
-        msg.header.frame_id = self.config.global_frame_id
-        msg.pose.pose = array_to_pose(estimate.pose)
-        msg.pose.covariance = covariance_3x3_to_6x6(estimate.cov)
-        self.pose_pub.publish(msg)
+        frame = self.config.global_frame_id
+        self.pose_pub.publish(PlanarPoseWithCovariance(estimate.pose, estimate.cov, frame, stamp))
         clusters = self.filter.clusters
-        hyp = PoseArray()
-        hyp.header = msg.header
-        hyp.poses = [array_to_pose(c.mean) for c in clusters]
-        self.hypotheses_pub.publish(hyp)
+        self.hypotheses_pub.publish(ParticleCloud([c.mean for c in clusters], frame, stamp))
         self.hypothesis_weights_pub.publish(Float32MultiArray(data=[float(c.weight) for c in clusters]))
 
     def publish_cloud(self, stamp):

@@ -1,11 +1,11 @@
 """Conversions between ROS messages and the library's numpy types (poses (x, y, theta), OccupancyMap, scans)."""
+import math
 from typing import NamedTuple
 
 import numpy as np
 from geometry_msgs.msg import Pose, Quaternion, TransformStamped
 from nav_msgs.msg import MapMetaData, OccupancyGrid
 
-from project4.geometry import yaw_from_quaternion
 from project4.maps import OccupancyMap
 
 
@@ -25,8 +25,9 @@ def yaw_to_quaternion(yaw):
 
 
 def quaternion_to_yaw(q):
-    """geometry_msgs/Quaternion -> yaw [rad] (rotation about z)."""
-    return float(yaw_from_quaternion(q.x, q.y, q.z, q.w))
+    """geometry_msgs/Quaternion -> yaw [rad] (rotation about z): geometry.yaw_from_quaternion on floats."""
+    x, y, z, w = q.x, q.y, q.z, q.w
+    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
 
 
 def pose_to_array(pose):

@@ -7,13 +7,23 @@
   cos(theta/2))). rospy publishes it like any PoseArray (same type, md5sum and connection header).
 - `NumpyLaserScan`: sensor_msgs/LaserScan deserialized by rospy.numpy_msg: ranges and intensities are
   float32 arrays read with np.frombuffer instead of tuples of Python floats.
+- `PlanarPoseWithCovariance`: a geometry_msgs/PoseWithCovarianceStamped from a planar pose (3,) and its
+  (x, y, yaw) covariance (3, 3), serialized as PoseWithCovarianceStamped.serialize writes the message that
+  conversions.array_to_pose and covariance_3x3_to_6x6 build.
+- `PlanarTransforms`: a tf2_msgs/TFMessage of planar transforms (x, y, yaw), serialized as TFMessage.serialize
+  writes the conversions.array_to_transform messages.
+- `LazyTFMessage`: a tf2_msgs/TFMessage whose deserialization waits until `transforms` is read, so that a
+  listener can drop the messages it does not want (its own broadcasts) unread.
 """
 import struct
 
+import genpy
 import numpy as np
-from geometry_msgs.msg import PoseArray
+from geometry_msgs.msg import PoseArray, PoseWithCovarianceStamped
 from rospy.numpy_msg import numpy_msg
 from sensor_msgs.msg import LaserScan
+from std_msgs.msg import Header
+from tf2_msgs.msg import TFMessage
 
 NumpyLaserScan = numpy_msg(LaserScan)
 
@@ -42,10 +52,9 @@ class ParticleCloud(PoseArray):
     __slots__ = ('particles',)
 
     def __init__(self, particles=None, frame_id='', stamp=None):
-        super().__init__()
-        self.header.frame_id = frame_id
-        if stamp is not None:
-            self.header.stamp = stamp
+        # (no genpy default construction: the header is built from its fields, `poses` is unused)
+        self.header = _header(frame_id, stamp)
+        self.poses = []
         self.particles = np.zeros((0, 3)) if particles is None else np.array(particles, dtype=np.float64)
 
     def serialize(self, buff):
@@ -56,3 +65,90 @@ class ParticleCloud(PoseArray):
         buff.write(frame)
         buff.write(_UINT32.pack(len(self.particles)))
         buff.write(poses_wire_bytes(self.particles))
+
+
+def _header(frame_id, stamp):
+    """std_msgs/Header(seq 0, stamp (zero if None), frame_id), from its fields (cheaper than a default one)."""
+    return Header(0, genpy.Time() if stamp is None else stamp, frame_id)
+
+
+def _write_header(buff, seq, stamp, frame_id):
+    buff.write(_HEADER.pack(seq, stamp.secs, stamp.nsecs))
+    frame = frame_id.encode('utf-8')
+    buff.write(_UINT32.pack(len(frame)))
+    buff.write(frame)
+
+
+def _planar_pose_values(xyt):
+    """The 7 float64 of a geometry_msgs/Pose of (x, y, yaw), as conversions.array_to_pose sets them."""
+    half = float(xyt[2]) / 2.0
+    return (float(xyt[0]), float(xyt[1]), 0.0, 0.0, 0.0, float(np.sin(half)), float(np.cos(half)))
+
+
+_POSE7 = struct.Struct('<7d')
+
+
+class PlanarPoseWithCovariance(PoseWithCovarianceStamped):
+    """geometry_msgs/PoseWithCovarianceStamped of a planar pose: `PlanarPoseWithCovariance(pose (3,) [m, m, rad],
+    cov (3, 3) of (x, y, yaw), frame_id, stamp)`, for publishing (its `pose` field stays the default)."""
+    __slots__ = ('planar_pose', 'planar_cov')
+
+    def __init__(self, pose=(0.0, 0.0, 0.0), cov=None, frame_id='', stamp=None):
+        # (no genpy default construction: `pose` is unused)
+        self.header = _header(frame_id, stamp)
+        self.pose = None
+        self.planar_pose = tuple(float(v) for v in pose)
+        full = np.zeros(36)
+        if cov is not None:
+            full[_PLANAR_FLAT] = np.asarray(cov, dtype=np.float64).ravel()   # as conversions.covariance_3x3_to_6x6
+        self.planar_cov = full
+
+    def serialize(self, buff):
+        h = self.header
+        _write_header(buff, h.seq, h.stamp, h.frame_id)
+        buff.write(_POSE7.pack(*_planar_pose_values(self.planar_pose)))
+        buff.write(self.planar_cov.astype('<f8').tobytes())
+
+
+# the (x, y, yaw) rows and columns (0, 1, 5) of a row-major 6x6 covariance
+_PLANAR_FLAT = np.array([6 * i + j for i in (0, 1, 5) for j in (0, 1, 5)])
+
+
+class PlanarTransforms(TFMessage):
+    """tf2_msgs/TFMessage of planar transforms: `PlanarTransforms([(xyt (3,), parent, child, stamp), ...])`, each
+    the child frame's pose (x [m], y [m], yaw [rad]) in the parent frame at stamp; for publishing."""
+    __slots__ = ('planar',)
+
+    def __init__(self, transforms=()):
+        self.transforms = []       # (unused: serialize() writes `planar`)
+        self.planar = [(tuple(float(v) for v in xyt), parent, child, stamp) for xyt, parent, child, stamp in transforms]
+
+    def serialize(self, buff):
+        buff.write(_UINT32.pack(len(self.planar)))
+        for xyt, parent, child, stamp in self.planar:
+            _write_header(buff, 0, stamp, parent)
+            name = child.encode('utf-8')
+            buff.write(_UINT32.pack(len(name)))
+            buff.write(name)
+            buff.write(_POSE7.pack(*_planar_pose_values(xyt)))
+
+
+class LazyTFMessage(TFMessage):
+    """tf2_msgs/TFMessage (same type and md5sum) whose bytes are parsed only by unpack(): subscribe with it to
+    drop unwanted messages (a node's own broadcasts) unread. `transforms` is empty until unpack()."""
+    __slots__ = ('_raw',)
+
+    def __init__(self, *args, **kwds):
+        super().__init__(*args, **kwds)
+        self._raw = None
+
+    def deserialize(self, str):   # noqa: A002 (genpy's argument name)
+        self._raw = str
+        return self
+
+    def unpack(self):
+        """Parse the bytes (once); returns self. Raises genpy.DeserializationError for broken bytes."""
+        raw, self._raw = self._raw, None
+        if raw is not None:
+            TFMessage.deserialize(self, raw)
+        return self

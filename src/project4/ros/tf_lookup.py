@@ -3,12 +3,13 @@ None with the reason; and a tf listener whose waits wake on arriving transforms.
 import threading
 import time
 
+import genpy
 import rospy
 import tf2_ros
-from tf2_msgs.msg import TFMessage
 
 from project4.ros.camera_conversions import transform_to_matrix
 from project4.ros.conversions import is_upside_down, transform_to_array
+from project4.ros.fast_messages import LazyTFMessage
 
 WAIT_SLICE = 0.05     # [s wall] longest wait between checks of the ROS-time deadline
 WALL_GRACE = 5.0      # [s wall] past the timeout: the most a wait lasts when ROS time stands still
@@ -46,15 +47,19 @@ class TfListener:
     """tf2_ros.TransformListener's work (/tf and /tf_static into `buffer`, the buffer cleared when ROS time
     jumps back), and `wait_pose`, a lookup that waits for its transform on a condition notified by every
     arriving /tf message, where tf2_ros.Buffer.lookup_transform polls with rospy.sleep (a wake-up per /clock
-    message under simulated time)."""
+    message under simulated time).
 
-    def __init__(self, buffer):
+    ignore_own: drop, unparsed, the /tf messages this node publishes itself (a node that broadcasts map ->
+    odom and never looks it up would otherwise parse and store every one of its own broadcasts)."""
+
+    def __init__(self, buffer, ignore_own=False):
         self.buffer = buffer
         self.changed = threading.Condition()
         self.last_update = rospy.Time.now()
         self.reset_lock = threading.Lock()
-        self.subs = [rospy.Subscriber('/tf', TFMessage, self._on_tf, callback_args=False),
-                     rospy.Subscriber('/tf_static', TFMessage, self._on_tf, callback_args=True)]
+        self.own_id = rospy.get_caller_id() if ignore_own else None
+        self.subs = [rospy.Subscriber('/tf', LazyTFMessage, self._on_tf, callback_args=False),
+                     rospy.Subscriber('/tf_static', LazyTFMessage, self._on_tf, callback_args=True)]
 
     def unregister(self):
         """Stop listening (the buffer keeps what it has)."""
@@ -63,6 +68,14 @@ class TfListener:
         self.subs = []
 
     def _on_tf(self, msg, static):
+        who = msg._connection_header.get('callerid', 'default_authority')
+        if who == self.own_id:
+            return
+        try:
+            msg.unpack()
+        except genpy.DeserializationError as e:
+            rospy.logwarn_throttle(5.0, f'tf: dropping a broken TFMessage from {who}: {e}')
+            return
         with self.reset_lock:      # as tf2_ros.TransformListener.check_for_reset
             now = rospy.Time.now()
             if now < self.last_update:
@@ -70,7 +83,6 @@ class TfListener:
                               'Clearing TF buffer.')
                 self.buffer.clear()
             self.last_update = now
-        who = msg._connection_header.get('callerid', 'default_authority')
         store = self.buffer.set_transform_static if static else self.buffer.set_transform
         for t in msg.transforms:
             store(t, who)
