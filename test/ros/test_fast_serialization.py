@@ -5,15 +5,17 @@ import genpy
 import numpy as np
 import pytest
 import rospy
-from geometry_msgs.msg import PoseArray, PoseWithCovarianceStamped
+from geometry_msgs.msg import PoseArray, PoseStamped, PoseWithCovarianceStamped
+from nav_msgs.msg import Path
 from rospy.msg import serialize_message
 from sensor_msgs.msg import LaserScan
 from tf2_msgs.msg import TFMessage
 
+from project4.maps import OccupancyMap
 from project4.ros.conversions import (array_to_pose, array_to_transform, covariance_3x3_to_6x6, covariance_6x6_to_3x3,
-                                      pose_to_array)
-from project4.ros.fast_messages import (LazyTFMessage, NumpyLaserScan, ParticleCloud, PlanarPoseWithCovariance,
-                                        PlanarTransforms, poses_wire_bytes)
+                                      occupancy_map_to_msg, pose_to_array)
+from project4.ros.fast_messages import (GridMessage, LazyTFMessage, NumpyLaserScan, ParticleCloud, PlanarPath,
+                                        PlanarPoseWithCovariance, PlanarTransforms, poses_wire_bytes)
 from project4.testing import seeded_rng
 
 
@@ -141,3 +143,29 @@ def test_lazy_tf_message_reads_what_genpy_reads_and_only_when_asked():
     with pytest.raises(genpy.DeserializationError):
         LazyTFMessage().deserialize(data[:30]).unpack()
     assert LazyTFMessage._md5sum == TFMessage._md5sum and LazyTFMessage._type == TFMessage._type
+
+
+def test_grid_message_bytes_equal_rospys_occupancy_grid():
+    rng = seeded_rng(400)
+    occ = OccupancyMap(rng.choice(np.array([-1, 0, 100, 37], dtype=np.int8), size=(23, 41)), 0.05, (-3.0, 2.5, 0.0))
+    slow = occupancy_map_to_msg(occ, 'map', rospy.Time(11, 12))
+    fast = GridMessage(slow.header, slow.info, occ.data)
+    assert _wire(fast, 3) == _wire(slow, 3)
+    assert fast.data == slow.data
+
+
+@pytest.mark.parametrize('n', [0, 1, 300])
+def test_planar_path_bytes_equal_rospys_path(n):
+    rng = seeded_rng(500 + n)
+    stamps = np.sort(rng.uniform(0.0, 2e5, n))
+    if n:
+        stamps[0] = 12.999999999            # a stamp just below a whole second
+    poses = np.column_stack([rng.uniform(-30, 30, (n, 2)), rng.uniform(-np.pi, np.pi, n)])
+    slow = Path()
+    slow.header.frame_id, slow.header.stamp = 'map', rospy.Time(100, 5)
+    for t, p in zip(stamps, poses):
+        ps = PoseStamped()
+        ps.header.frame_id, ps.header.stamp = 'map', rospy.Time.from_sec(t)
+        ps.pose = array_to_pose(p)
+        slow.poses.append(ps)
+    assert _wire(PlanarPath('map', rospy.Time(100, 5), stamps, poses), 9) == _wire(slow, 9)

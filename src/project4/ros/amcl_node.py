@@ -58,6 +58,7 @@ BACKWARDS_SLACK = 0.5   # [s] a scan this much older than the previous one means
 SCAN_CHECK_PERIOD = 15.0  # [s] of ROS time without a scan before the warning (as ROS amcl)
 HOUSEKEEPING_WAKE = 1.0   # [s wall] between the housekeeping thread's checks
 SCAN_READ_SIZE = 2 ** 16  # [bytes] per socket read of the scan topic
+SCAN_QUEUE = 20           # scans kept when the node falls behind (0.5 s at 40 Hz; older ones are dropped)
 TRACE_FIELDS = ('wall', 'stamp', 'ros_now', 'update_ms', 'particles', 'lost', 'global_lost', 'random_fraction',
                 'lost_travel', 'resampled', 'x', 'y', 'a', 'cluster_weight', 'clusters')
 
@@ -147,10 +148,10 @@ class AmclNode:
         else:
             self.request_map()
         # ranges as a float32 array (np.frombuffer), not a tuple of Python floats
-        # a few scans of queue (ROS amcl's filter holds 100) so that a busy moment delays scans instead of
+        # a queue of scans (ROS amcl's filter holds 100) so that a busy moment delays scans instead of
         # dropping them; buff_size is the size of each socket read (rospy allocates it for every read; a
         # longer message takes more reads): 64 kB holds several 1081-beam scans (4.4 kB each)
-        rospy.Subscriber('scan', NumpyLaserScan, self.on_scan, queue_size=5, buff_size=SCAN_READ_SIZE)
+        rospy.Subscriber('scan', NumpyLaserScan, self.on_scan, queue_size=SCAN_QUEUE, buff_size=SCAN_READ_SIZE)
         # saving the pose to the parameter server (ROS amcl does it from its laser callback, every
         # 1 / save_pose_rate s of ROS time) and the no-scan check run on a thread of their own that waits in
         # wall time: a rospy.Timer's thread wakes with every /clock message under simulated time

@@ -12,14 +12,20 @@
   conversions.array_to_pose and covariance_3x3_to_6x6 build.
 - `PlanarTransforms`: a tf2_msgs/TFMessage of planar transforms (x, y, yaw), serialized as TFMessage.serialize
   writes the conversions.array_to_transform messages.
+- `GridMessage`: a nav_msgs/OccupancyGrid whose cells are an int8 array, written with one tobytes() instead of
+  genpy's struct.pack of a list (a 1000 x 1000 map is a million Python ints).
+- `PlanarPath`: a nav_msgs/Path of planar poses (K, 3) and their stamps (K,) [s], serialized as Path.serialize
+  writes the PoseStamped list built with rospy.Time.from_sec and conversions.array_to_pose.
 - `LazyTFMessage`: a tf2_msgs/TFMessage whose deserialization waits until `transforms` is read, so that a
   listener can drop the messages it does not want (its own broadcasts) unread.
 """
+import io
 import struct
 
 import genpy
 import numpy as np
 from geometry_msgs.msg import PoseArray, PoseWithCovarianceStamped
+from nav_msgs.msg import OccupancyGrid, Path
 from rospy.numpy_msg import numpy_msg
 from sensor_msgs.msg import LaserScan
 from std_msgs.msg import Header
@@ -152,3 +158,60 @@ class LazyTFMessage(TFMessage):
         if raw is not None:
             TFMessage.deserialize(self, raw)
         return self
+
+
+class GridMessage(OccupancyGrid):
+    """nav_msgs/OccupancyGrid with `cells`, an int8 array (rows from the map's bottom, as `data`), instead of the
+    `data` list: `GridMessage(header, info, cells)`. serialize() writes what OccupancyGrid.serialize writes for
+    data = cells.ravel().tolist(); `data` reads as that list (built on use)."""
+    __slots__ = ('cells',)
+
+    def __init__(self, header, info, cells):
+        self.header, self.info = header, info
+        self.cells = np.ascontiguousarray(cells, dtype=np.int8).ravel()
+
+    @property
+    def data(self):
+        return self.cells.tolist()
+
+    def serialize(self, buff):
+        head = OccupancyGrid(self.header, self.info, [])
+        b = io.BytesIO()
+        head.serialize(b)
+        buff.write(b.getbuffer()[:-4])                 # everything but the empty data's length
+        buff.write(_UINT32.pack(self.cells.size))
+        buff.write(self.cells.tobytes())
+
+
+class PlanarPath(Path):
+    """nav_msgs/Path of planar poses: `PlanarPath(frame_id, stamp, stamps (K,) [s], poses (K, 3) [m, m, rad])`,
+    every PoseStamped in frame_id (seq 0) at its stamp; for publishing (`poses` stays empty)."""
+    __slots__ = ('stamps', 'planar')
+
+    def __init__(self, frame_id='', stamp=None, stamps=(), poses=()):
+        self.header = _header(frame_id, stamp)
+        self.poses = []
+        self.stamps = np.asarray(stamps, dtype=np.float64).ravel()
+        self.planar = np.asarray(poses, dtype=np.float64).reshape(-1, 3)
+        if len(self.stamps) != len(self.planar):
+            raise ValueError(f'{len(self.stamps)} stamps for {len(self.planar)} poses')
+
+    def serialize(self, buff):
+        h = self.header
+        _write_header(buff, h.seq, h.stamp, h.frame_id)
+        k = len(self.planar)
+        buff.write(_UINT32.pack(k))
+        if k == 0:
+            return
+        frame = h.frame_id.encode('utf-8')
+        rec = np.zeros(k, dtype=np.dtype([('seq', '<u4'), ('secs', '<u4'), ('nsecs', '<u4'), ('len', '<u4'),
+                                          ('frame', f'V{len(frame)}'), ('pose', _POSE_DTYPE)]))
+        # rospy.Time.from_sec: secs = int(t), nsecs = int((t - secs) * 1e9)
+        secs = np.trunc(self.stamps)
+        rec['secs'] = secs.astype(np.int64)
+        rec['nsecs'] = ((self.stamps - secs) * 1000000000).astype(np.int64)
+        rec['len'] = len(frame)
+        if frame:
+            rec['frame'] = np.frombuffer(frame, dtype=f'V{len(frame)}')[0]
+        rec['pose'] = np.frombuffer(poses_wire_bytes(self.planar), dtype=_POSE_DTYPE)
+        buff.write(rec.tobytes())

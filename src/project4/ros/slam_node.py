@@ -23,23 +23,25 @@ import threading
 import numpy as np
 import rospy
 import tf2_ros
-from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import MapMetaData, OccupancyGrid, Path
 from nav_msgs.srv import GetMap, GetMapResponse
+from std_msgs.msg import Header
 
 from project4.geometry import compose
 from project4.maps import save_map
 from project4.mapping.slam import ParticleSlam, SlamInputError, SlamOdomJump, SlamTimeJump
 from project4.mapping.slam_config import SLAM_PARAM_ALIASES, SlamConfig
-from project4.ros.conversions import array_to_pose, array_to_transform, map_metadata, occupancy_map_to_msg, \
-    scan_to_data, upright_scan
-from project4.ros.fast_messages import NumpyLaserScan
+from project4.ros.conversions import array_to_transform, map_metadata, occupancy_map_to_msg, scan_to_data, \
+    upright_scan
+from project4.ros.fast_messages import GridMessage, NumpyLaserScan, PlanarPath
 from project4.ros.interface import NodeInterface, Topic, Transform
 from project4.ros.params import load_config_or_exit
 from project4.ros.tf_lookup import TfListener, lookup_mount
 
 WARN_PERIOD = 5.0   # [s] between repeats of one warning
 TF_TIMEOUT = 1.0    # [s] to wait for odom -> base at a scan's time (the odometry may lag under load)
+SCAN_QUEUE = 20     # scans kept when the node falls behind (0.5 s at 40 Hz; older ones are dropped)
+SCAN_READ_SIZE = 2 ** 16   # [bytes] per socket read of the scan topic
 
 
 INTERFACE = NodeInterface(
@@ -81,15 +83,17 @@ class SlamNode:
         self.map_to_odom = np.zeros(3)
         self.last_tf_stamp = None
         self.tf_buffer = tf2_ros.Buffer(cache_time=rospy.Duration(30.0))
-        self.tf_listener = TfListener(self.tf_buffer)
+        self.tf_listener = TfListener(self.tf_buffer, ignore_own=True)   # its map -> odom is never looked up
         self.tf_broadcaster = tf2_ros.TransformBroadcaster()
         self.map_pub = rospy.Publisher('map', OccupancyGrid, queue_size=1, latch=True)
         self.meta_pub = rospy.Publisher('map_metadata', MapMetaData, queue_size=1, latch=True)
         self.path_pub = rospy.Publisher('~trajectory', Path, queue_size=1, latch=True)
         self.service = rospy.Service('dynamic_map', GetMap, self.on_get_map)
-        # ranges as a float32 array (np.frombuffer), not a tuple of Python floats; a few scans of queue (as
-        # slam_gmapping's tf message filter, 5) so that a slow update delays the next scans instead of dropping them
-        self.scan_sub = rospy.Subscriber('scan', NumpyLaserScan, self.on_scan, queue_size=5, buff_size=2 ** 22)
+        # ranges as a float32 array (np.frombuffer), not a tuple of Python floats; a queue of scans (slam_gmapping's
+        # tf message filter holds 5) so that a slow update delays the next scans instead of dropping them;
+        # buff_size: bytes per socket read (allocated for every read)
+        self.scan_sub = rospy.Subscriber('scan', NumpyLaserScan, self.on_scan, queue_size=SCAN_QUEUE,
+                                         buff_size=SCAN_READ_SIZE)
         self.tf_timer = (rospy.Timer(rospy.Duration(config.transform_publish_period), self.publish_tf)
                          if config.transform_publish_period > 0 else None)
 
@@ -155,20 +159,14 @@ class SlamNode:
         with self.lock:
             occupancy = self.slam.occupancy_map()
             stamps, poses = self.slam.trajectory()
-        msg = occupancy_map_to_msg(occupancy, self.config.map_frame, stamp)
-        self.map_msg = msg
-        self.map_pub.publish(msg)
-        self.meta_pub.publish(map_metadata(occupancy, stamp))
-        path = Path()
-        path.header.frame_id = self.config.map_frame
-        path.header.stamp = stamp
-        for t, p in zip(stamps, poses):
-            ps = PoseStamped()
-            ps.header.frame_id = self.config.map_frame
-            ps.header.stamp = rospy.Time.from_sec(t)
-            ps.pose = array_to_pose(p)
-            path.poses.append(ps)
-        self.path_pub.publish(path)
+        # the cells and the trajectory written from their arrays (byte for byte rospy's messages), not as a
+        # Python int per cell and a PoseStamped per pose
+        info = map_metadata(occupancy, stamp)
+        header = Header(0, stamp, self.config.map_frame)
+        self.map_msg = GridMessage(header, info, occupancy.data)
+        self.map_pub.publish(self.map_msg)
+        self.meta_pub.publish(info)
+        self.path_pub.publish(PlanarPath(self.config.map_frame, stamp, stamps, poses))
 
     def publish_tf(self, _event=None):
         if self.slam is None:
