@@ -91,7 +91,7 @@ def adaptive_count(poses, err, z, min_particles, max_particles, bin_size=BIN_SIZ
     m = len(poses) if order is None else len(order)
     if m == 0:
         return 0
-    prefix = min(m, max(2 * int(min_particles), 64))
+    prefix = min(m, int(min_particles) + max(64, int(min_particles) // 4))
     while True:
         head = poses[:prefix] if order is None else poses[order[:prefix]]
         packed = pack_keys(bin_keys(head, bin_size))

@@ -432,12 +432,15 @@ class AmclFilter:
         # recovery signal: log w_avg = log sum_i w_i exp(fit_i) (prior weights), the per-beam geometric
         # mean likelihood, over the particles that were not just drawn at random: counting those would
         # lower w_avg, inject more, and spiral into randomness
-        fit = np.where(np.isnan(fit), -np.inf, fit)
-        tracked = np.ones(self.n_particles, dtype=bool) if self._injected is None else ~self._injected
-        if tracked.any():
-            f = fit[tracked]
+        rec = self.recovery
+        tracked = None if self._injected is None else ~self._injected
+        if rec.alpha_slow <= 0.0 or rec.alpha_fast <= 0.0:
+            pass    # recovery off: random_fraction is 0 whatever the averages
+        elif tracked is None or tracked.any():
+            fit = np.where(np.isnan(fit), -np.inf, fit)
+            f = fit if tracked is None else fit[tracked]
             fm = f.max()
-            prior = self.weights[tracked]
+            prior = self.weights if tracked is None else self.weights[tracked]
             if np.isfinite(fm):
                 self.recovery.update(fm + np.log(np.dot(prior, np.exp(f - fm)) / prior.sum()))
             else:
@@ -588,8 +591,12 @@ class AmclFilter:
                     and np.sqrt(max(cov[2, 2], 0.0)) <= self.config.global_exit_std_a)
 
     def _is_converged(self):
-        mean = self.particles[:, :2].mean(axis=0)
-        return bool(np.all(np.abs(self.particles[:, :2] - mean) <= CONVERGED_DISTANCE))
+        # every |p - mean| <= d, checked at the extremes (rounding is monotonic, so this is the same test)
+        for col in (self.particles[:, 0], self.particles[:, 1]):
+            mean = col.mean()
+            if not (col.max() - mean <= CONVERGED_DISTANCE and mean - col.min() <= CONVERGED_DISTANCE):
+                return False
+        return True
 
     def _compute_estimate(self):
         cl = clusters(self.particles, self.weights)
