@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import rospy
 from geometry_msgs.msg import PoseArray, PoseStamped, PoseWithCovarianceStamped
-from nav_msgs.msg import Path
+from nav_msgs.msg import Odometry, Path
 from rospy.msg import serialize_message
 from sensor_msgs.msg import LaserScan
 from tf2_msgs.msg import TFMessage
@@ -14,8 +14,8 @@ from tf2_msgs.msg import TFMessage
 from project4.maps import OccupancyMap
 from project4.ros.conversions import (array_to_pose, array_to_transform, covariance_3x3_to_6x6, covariance_6x6_to_3x3,
                                       occupancy_map_to_msg, pose_to_array)
-from project4.ros.fast_messages import (GridMessage, LazyTFMessage, NumpyLaserScan, ParticleCloud, PlanarPath,
-                                        PlanarPoseWithCovariance, PlanarTransforms, poses_wire_bytes)
+from project4.ros.fast_messages import (GridMessage, LazyTFMessage, NumpyLaserScan, ParticleCloud, PlanarOdometry,
+                                        PlanarPath, PlanarPoseWithCovariance, PlanarTransforms, poses_wire_bytes)
 from project4.testing import seeded_rng
 
 
@@ -169,3 +169,18 @@ def test_planar_path_bytes_equal_rospys_path(n):
         ps.pose = array_to_pose(p)
         slow.poses.append(ps)
     assert _wire(PlanarPath('map', rospy.Time(100, 5), stamps, poses), 9) == _wire(slow, 9)
+
+
+def test_planar_odometry_bytes_equal_rospys_odometry():
+    rng = seeded_rng(600)
+    pose, twist = rng.normal(size=3), rng.normal(size=3)
+    pose_cov, twist_cov = covariance_3x3_to_6x6(_planar_cov(rng), 1e6), covariance_3x3_to_6x6(_planar_cov(rng), 1e6)
+    stamp = rospy.Time(41, 999)
+    slow = Odometry()
+    slow.header.stamp, slow.header.frame_id, slow.child_frame_id = stamp, 'odom', 'base_link'
+    slow.pose.pose, slow.pose.covariance = array_to_pose(pose), pose_cov
+    slow.twist.twist.linear.x, slow.twist.twist.linear.y = float(twist[0]), float(twist[1])
+    slow.twist.twist.angular.z = float(twist[2])
+    slow.twist.covariance = twist_cov
+    fast = PlanarOdometry('odom', 'base_link', stamp, pose, pose_cov, twist, twist_cov)
+    assert _wire(fast, 2) == _wire(slow, 2)

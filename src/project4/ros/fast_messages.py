@@ -12,6 +12,8 @@
   conversions.array_to_pose and covariance_3x3_to_6x6 build.
 - `PlanarTransforms`: a tf2_msgs/TFMessage of planar transforms (x, y, yaw), serialized as TFMessage.serialize
   writes the conversions.array_to_transform messages.
+- `PlanarOdometry`: a nav_msgs/Odometry of a planar pose and twist with their 36-value covariances, serialized as
+  Odometry.serialize writes the message built with conversions.array_to_pose.
 - `GridMessage`: a nav_msgs/OccupancyGrid whose cells are an int8 array, written with one tobytes() instead of
   genpy's struct.pack of a list (a 1000 x 1000 map is a million Python ints).
 - `PlanarPath`: a nav_msgs/Path of planar poses (K, 3) and their stamps (K,) [s], serialized as Path.serialize
@@ -25,7 +27,7 @@ import struct
 import genpy
 import numpy as np
 from geometry_msgs.msg import PoseArray, PoseWithCovarianceStamped
-from nav_msgs.msg import OccupancyGrid, Path
+from nav_msgs.msg import OccupancyGrid, Odometry, Path
 from rospy.numpy_msg import numpy_msg
 from sensor_msgs.msg import LaserScan
 from std_msgs.msg import Header
@@ -215,3 +217,35 @@ class PlanarPath(Path):
             rec['frame'] = np.frombuffer(frame, dtype=f'V{len(frame)}')[0]
         rec['pose'] = np.frombuffer(poses_wire_bytes(self.planar), dtype=_POSE_DTYPE)
         buff.write(rec.tobytes())
+
+
+_COV36 = struct.Struct('<36d')
+_TWIST6 = struct.Struct('<6d')
+
+
+class PlanarOdometry(Odometry):
+    """nav_msgs/Odometry of a planar pose: `PlanarOdometry(frame_id, child_frame_id, stamp, pose (3,) [m, m, rad],
+    pose_cov36 (36 values), twist (3,) (vx [m/s], vy [m/s], wz [rad/s]), twist_cov36 (36 values))`; for
+    publishing (`pose` and `twist` stay unset)."""
+    __slots__ = ('planar_pose', 'pose_cov36', 'planar_twist', 'twist_cov36')
+
+    def __init__(self, frame_id, child_frame_id, stamp, pose, pose_cov36, twist, twist_cov36):
+        self.header = _header(frame_id, stamp)
+        self.child_frame_id = child_frame_id
+        self.pose = self.twist = None
+        self.planar_pose = tuple(float(v) for v in pose)
+        self.pose_cov36 = [float(v) for v in pose_cov36]
+        self.planar_twist = tuple(float(v) for v in twist)
+        self.twist_cov36 = [float(v) for v in twist_cov36]
+
+    def serialize(self, buff):
+        h = self.header
+        _write_header(buff, h.seq, h.stamp, h.frame_id)
+        child = self.child_frame_id.encode('utf-8')
+        buff.write(_UINT32.pack(len(child)))
+        buff.write(child)
+        buff.write(_POSE7.pack(*_planar_pose_values(self.planar_pose)))
+        buff.write(_COV36.pack(*self.pose_cov36))
+        vx, vy, wz = self.planar_twist
+        buff.write(_TWIST6.pack(vx, vy, 0.0, 0.0, 0.0, wz))
+        buff.write(_COV36.pack(*self.twist_cov36))

@@ -28,9 +28,9 @@ from sensor_msgs.msg import Imu
 from std_msgs.msg import String
 from tf2_msgs.msg import TFMessage
 
-from project4.ros.conversions import array_to_pose, array_to_transform, covariance_3x3_to_6x6, pose_to_array, \
+from project4.ros.conversions import array_to_pose, covariance_3x3_to_6x6, pose_to_array, \
     scan_to_data, upright_scan
-from project4.ros.fast_messages import NumpyLaserScan
+from project4.ros.fast_messages import NumpyLaserScan, PlanarOdometry, PlanarTransforms
 from project4.ros.interface import NodeInterface, Topic, Transform
 from project4.ros.params import load_config_or_exit
 from project4.ros.tf_lookup import TfListener, lookup_mount
@@ -85,6 +85,7 @@ class ScanMatcherNode:
         self.config = config
         self._warned = {}                        # warning key -> wall time it was last logged
         self.odometry = None                     # built at the first scan, when the laser offset is known
+        self.odometry_mount = None               # the laser offset it was built with
         self.laser_offsets = {}                  # scan frame -> ((3,) laser pose in base_frame, upside down)
         self.last_scan_stamp = None
         self.predictions = {'imu': 0, 'odom': 0}  # scans whose prediction used the IMU / wheel odometry
@@ -113,7 +114,8 @@ class ScanMatcherNode:
         self.odom_sub = (rospy.Subscriber(config.odom_topic, Odometry, self.on_wheel_odom, queue_size=100)
                          if config.use_odom else None)
         # ranges as a float32 array (np.frombuffer), not a tuple of Python floats
-        self.scan_sub = rospy.Subscriber('scan', NumpyLaserScan, self.on_scan, queue_size=5, buff_size=2 ** 22)
+        # (buff_size: bytes per socket read, allocated for every read)
+        self.scan_sub = rospy.Subscriber('scan', NumpyLaserScan, self.on_scan, queue_size=5, buff_size=2 ** 16)
         # on a wall-clock thread: a rospy.Timer's thread wakes with every /clock message under simulated time
         self.diag_thread = threading.Thread(target=self.diagnostics_loop, name='lsm_diagnostics', daemon=True)
         self.diag_thread.start()
@@ -174,8 +176,10 @@ class ScanMatcherNode:
         offset, flipped = mount
         if flipped:
             scan = upright_scan(scan)
-        if self.odometry is None or not np.allclose(self.odometry.base_to_laser, offset):
+        if self.odometry is None or not (offset is self.odometry_mount   # (the cached mount: same object)
+                                         or np.allclose(self.odometry.base_to_laser, offset)):
             self.odometry = KeyframeOdometry(self.config, offset)
+            self.odometry_mount = offset
         t = scan.stamp
         imu_delta = odom_delta = None
         if self.last_scan_stamp is not None and t > self.last_scan_stamp:
@@ -208,7 +212,7 @@ class ScanMatcherNode:
         cfg = self.config
         pose = update.pose
         if self.tf_pub is not None:
-            self.tf_pub.publish(TFMessage([array_to_transform(pose, cfg.fixed_frame, cfg.base_frame, stamp)]))
+            self.tf_pub.publish(PlanarTransforms([(pose, cfg.fixed_frame, cfg.base_frame, stamp)]))
         if self.pose_pub is not None:
             self.pose_pub.publish(Pose2D(float(pose[0]), float(pose[1]), float(pose[2])))
         if self.pose_stamped_pub is not None:
@@ -225,17 +229,10 @@ class ScanMatcherNode:
             msg.pose = PoseWithCovariance(array_to_pose(pose), cov36)
             self.pose_cov_stamped_pub.publish(msg)
         if self.odom_pub is not None:
-            odom = Odometry()
-            odom.header.stamp, odom.header.frame_id = stamp, cfg.fixed_frame
-            odom.child_frame_id = cfg.base_frame
-            odom.pose.pose = array_to_pose(pose)
-            odom.pose.covariance = cov36
-            v = update.velocity
-            odom.twist.twist.linear.x, odom.twist.twist.linear.y = float(v[0]), float(v[1])
-            odom.twist.twist.angular.z = float(v[2])
-            odom.twist.covariance = covariance_3x3_to_6x6(np.minimum(update.twist_covariance, NOT_ESTIMATED),
-                                                          unobserved=NOT_ESTIMATED)
-            self.odom_pub.publish(odom)
+            twist_cov36 = covariance_3x3_to_6x6(np.minimum(update.twist_covariance, NOT_ESTIMATED),
+                                                unobserved=NOT_ESTIMATED)
+            self.odom_pub.publish(PlanarOdometry(cfg.fixed_frame, cfg.base_frame, stamp, pose, cov36, update.velocity,
+                                                 twist_cov36))
 
     def diagnostics_loop(self):
         """publish_diagnostics every DIAGNOSTICS_PERIOD [s] of wall time until shutdown."""
