@@ -58,7 +58,8 @@ BACKWARDS_SLACK = 0.5   # [s] a scan this much older than the previous one means
 SCAN_CHECK_PERIOD = 15.0  # [s] of ROS time without a scan before the warning (as ROS amcl)
 HOUSEKEEPING_WAKE = 1.0   # [s wall] between the housekeeping thread's checks
 SCAN_READ_SIZE = 2 ** 16  # [bytes] per socket read of the scan topic
-SCAN_QUEUE = 20           # scans kept when the node falls behind (0.5 s at 40 Hz; older ones are dropped)
+SCAN_QUEUE = 5            # scans kept when the node falls behind (125 ms at 40 Hz; older ones are dropped: while
+#                           lost, an update can take longer than a scan period, and a longer queue only adds lag)
 TRACE_FIELDS = ('wall', 'stamp', 'ros_now', 'update_ms', 'particles', 'lost', 'global_lost', 'random_fraction',
                 'lost_travel', 'resampled', 'x', 'y', 'a', 'cluster_weight', 'clusters')
 
