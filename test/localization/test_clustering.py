@@ -62,3 +62,37 @@ def test_dense_and_graph_labelling_agree():
     # same partition: a bijection between the label sets
     pairs = set(zip(la.tolist(), lb.tolist()))
     assert len(pairs) == na
+
+
+def _union_find_partition(poses):
+    """Cluster id per pose by union-find over the occupied bins (26 neighbours, yaw bins cyclic)."""
+    from project4.localization.kld import bin_keys, n_angle_bins
+    keys = [tuple(k) for k in bin_keys(poses)]
+    na = n_angle_bins()
+    parent = {k: k for k in keys}
+
+    def find(k):
+        while parent[k] != k:
+            parent[k] = parent[parent[k]]
+            k = parent[k]
+        return k
+    for k in set(keys):
+        for dx in (-1, 0, 1):
+            for dy in (-1, 0, 1):
+                for dz in (-1, 0, 1):
+                    nb = (k[0] + dx, k[1] + dy, (k[2] + dz) % na)
+                    if nb in parent:
+                        parent[find(k)] = find(nb)
+    return [find(k) for k in keys]
+
+
+@pytest.mark.parametrize('yaw_std', [0.05, 0.3, 1.0, 3.0])
+def test_labels_across_yaw_pi_are_the_bins_connected_components(yaw_std):
+    rng = seeded_rng(70)
+    for _ in range(20):
+        n = int(rng.integers(2, 300))
+        poses = np.column_stack([rng.normal(0.0, 1.0, (n, 2)), wrap_angle(np.pi + rng.normal(0.0, yaw_std, n))])
+        labels, count = cluster_labels(poses)
+        ref = _union_find_partition(poses)
+        assert count == len(set(ref))
+        assert len(set(zip(labels.tolist(), ref))) == count      # one reference component per label

@@ -38,11 +38,21 @@ def cluster_labels(poses, bin_size=BIN_SIZE):
     if keys.shape[0] == 0:
         return np.zeros(0, dtype=np.int64), 0
     cols = keys.T.copy()                      # (3, N): the reductions run along contiguous rows
+    na = n_angle_bins(bin_size)
+    yaw_bins = np.zeros(na, dtype=bool)
+    yaw_bins[cols[2]] = True
+    if yaw_bins[0] and yaw_bins[-1] and not yaw_bins.all():
+        # the poses straddle yaw +-pi but leave a yaw bin empty: renumber the yaw bins cyclically so that the
+        # empty one is last; no two occupied bins are neighbours across it, so the components are the same
+        # and the grid needs no wrap-around
+        gap = int(np.flatnonzero(~yaw_bins)[0])
+        cols[2] -= gap + 1
+        cols[2] %= na
     lo = cols.min(axis=1)
     span = cols.max(axis=1) - lo + 1
     if int(np.prod(span)) + span[0] * span[1] <= _DENSE_LIMIT:
         cols -= lo[:, None]
-        return _labels_dense(cols, span, n_angle_bins(bin_size))
+        return _labels_dense(cols, span, na)
     return _labels_graph(keys, bin_size)
 
 
