@@ -16,7 +16,12 @@ import os
 import sys
 import time
 
-import numpy as np
+# BLAS on one thread, as in the nodes (project4/ros/__init__.py): an idle OpenBLAS worker spins between the
+# filter's small matrix products and its CPU time would be counted as the filter's
+os.environ.setdefault('OMP_NUM_THREADS', '1')
+os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
+
+import numpy as np  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(ROOT, 'src'))
