@@ -57,7 +57,9 @@ TF_TIMEOUT = 0.3        # [s] (ROS time) wait for the odom tf at a scan's stamp:
 BACKWARDS_SLACK = 0.5   # [s] a scan this much older than the previous one means time went backwards
 SCAN_CHECK_PERIOD = 15.0  # [s] of ROS time without a scan before the warning (as ROS amcl)
 HOUSEKEEPING_WAKE = 1.0   # [s wall] between the housekeeping thread's checks
-SCAN_READ_SIZE = 2 ** 16  # [bytes] per socket read of the scan topic
+SCAN_READ_SIZE = 2 ** 22  # [bytes] per socket read of the scan topic: every waiting scan in one read, so that
+#                           the queue keeps the newest (a shorter read takes the oldest waiting ones first, and a
+#                           slow update while lost falls further behind)
 SCAN_QUEUE = 5            # scans kept when the node falls behind (125 ms at 40 Hz; older ones are dropped: while
 #                           lost, an update can take longer than a scan period, and a longer queue only adds lag)
 TRACE_FIELDS = ('wall', 'stamp', 'ros_now', 'update_ms', 'particles', 'lost', 'global_lost', 'random_fraction',
@@ -126,7 +128,7 @@ class AmclNode:
                 rospy.logwarn(f'amcl: cannot write P4_AMCL_TRACE {trace!r}: {e}')
                 self.trace = None
         self.tf_buffer = tf2_ros.Buffer(cache_time=rospy.Duration(30.0))
-        self.tf_listener = TfListener(self.tf_buffer, ignore_own=True)   # its map -> odom is never looked up
+        self.tf_listener = TfListener(self.tf_buffer)
         # synchronous publishing (queue_size None): publish() writes to each subscriber's socket itself, where
         # a queued publisher hands the bytes to a writer thread per connection (a thread wake-up per message
         # and subscriber); a subscriber that stops reading would then delay the scans, not lose poses
@@ -150,8 +152,7 @@ class AmclNode:
             self.request_map()
         # ranges as a float32 array (np.frombuffer), not a tuple of Python floats
         # a queue of scans (ROS amcl's filter holds 100) so that a busy moment delays scans instead of
-        # dropping them; buff_size is the size of each socket read (rospy allocates it for every read; a
-        # longer message takes more reads): 64 kB holds several 1081-beam scans (4.4 kB each)
+        # dropping them
         rospy.Subscriber('scan', NumpyLaserScan, self.on_scan, queue_size=SCAN_QUEUE, buff_size=SCAN_READ_SIZE)
         # saving the pose to the parameter server (ROS amcl does it from its laser callback, every
         # 1 / save_pose_rate s of ROS time) and the no-scan check run on a thread of their own that waits in
