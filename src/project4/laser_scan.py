@@ -6,6 +6,7 @@ not evenly spaced keep their bearings explicitly (`LaserScan.from_angles`). Read
 consumer decides what a reading outside [range_min, range_max) means (ROS amcl: a max-range reading; the scan
 matcher and SLAM: no return).
 """
+import math
 from dataclasses import dataclass, field
 from typing import Optional
 
@@ -114,7 +115,7 @@ def scan_problem(n_ranges, angle_min, angle_max, angle_increment):
     """
     if n_ranges == 0:
         return 'empty scan'
-    if not np.all(np.isfinite([angle_min, angle_max, angle_increment])):
+    if not all(math.isfinite(a) for a in (angle_min, angle_max, angle_increment)):
         return (f'scan angles not finite (angle_min {angle_min}, angle_max {angle_max}, '
                 f'angle_increment {angle_increment})')
     if angle_increment != 0.0:

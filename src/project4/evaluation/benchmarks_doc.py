@@ -13,16 +13,12 @@ from project4.evaluation.results import meets_target
 INTRO = """\
 # Benchmarks
 
-What project4's components achieve, against the issues' targets and, where one exists, the figure of the ROS
-package the component stands in for (the anchor: ROS amcl, ROS laser_scan_matcher (CSM), slam_gmapping), measured
-on the same kind of run. Every figure is generated: `make bench` runs benchmarks/bench_*.py and the longer
-evaluations run with `--result` (commands below); each writes benchmarks/results/<name>.json with the figures,
-the command, the commit, the date, the CPU model and the load average (project4.evaluation.results).
-`tools/render_benchmarks` writes this file from them and test/test_benchmarks_doc.py checks that it is current.
-Earlier figures are in the git history of benchmarks/results/.
-
-Speeds are process CPU time on one core unless the metric says wall time. The machine is a shared 2-core one:
-the load average in "measured" tells how busy it was, and wall-time figures fall with it.
+What project4's components achieve, against the issues' targets and the figure of the ROS package each stands in
+for where one exists (the anchor: ROS amcl, CSM's laser_scan_matcher, slam_gmapping) on the same kind of run.
+Every figure is generated: `make bench` and the `--result` evaluations (commands below) write
+benchmarks/results/<name>.json (figures, command, commit, date, CPU, load average), `tools/render_benchmarks`
+writes this file from them, and test/test_benchmarks_doc.py checks it is current; history is in git. Speeds are
+process CPU time on one core unless a metric says wall time; "measured" gives the shared 2-core machine's load.
 """
 
 

@@ -179,6 +179,8 @@ class AmclFilter:
         laser_model = require(self._laser_model_override or make_laser_model(occupancy_map, self.config),
                               LaserModel, 'laser model')
         self.map, self.laser_model, self.free_space = occupancy_map, laser_model, free_space
+        # the free cells with a border of non-free cells, flat: one gather answers in_free_space
+        self._free_padded = np.pad(occupancy_map.free, 1, constant_values=False).ravel()
         self.recovery = RecoveryAverages(self.config.recovery_alpha_slow, self.config.recovery_alpha_fast)
         self._set_particles(particles)
 
@@ -393,10 +395,14 @@ class AmclFilter:
     def in_free_space(self, particles):
         """(N,) bool: which poses (N, 3) lie on the map's free cells."""
         i, j = self.map.world_to_cell(particles[:, 0], particles[:, 1])
-        inside = self.map.contains(i, j)
-        free = np.zeros(len(particles), dtype=bool)
-        free[inside] = self.map.free[j[inside], i[inside]]
-        return free
+        w, h = self.map.width + 2, self.map.height + 2
+        i += 1          # cells outside the map land on the border
+        j += 1
+        np.clip(i, 0, w - 1, out=i)
+        np.clip(j, 0, h - 1, out=j)
+        j *= w
+        j += i
+        return self._free_padded[j]
 
     def _score(self, particles, beams, laser_pose, converged, lost):
         """(log weight factor (N,), fit (N,)) of particles (N, 3) for one scan.
@@ -445,12 +451,15 @@ class AmclFilter:
         # recovery signal: log w_avg = log sum_i w_i exp(fit_i) (prior weights), the per-beam geometric
         # mean likelihood, over the particles that were not just drawn at random: counting those would
         # lower w_avg, inject more, and spiral into randomness
-        fit = np.where(np.isnan(fit), -np.inf, fit)
-        tracked = np.ones(self.n_particles, dtype=bool) if self._injected is None else ~self._injected
-        if tracked.any():
-            f = fit[tracked]
+        rec = self.recovery
+        tracked = None if self._injected is None else ~self._injected
+        if rec.alpha_slow <= 0.0 or rec.alpha_fast <= 0.0:
+            pass    # recovery off: random_fraction is 0 whatever the averages
+        elif tracked is None or tracked.any():
+            fit = np.where(np.isnan(fit), -np.inf, fit)
+            f = fit if tracked is None else fit[tracked]
             fm = f.max()
-            prior = self.weights[tracked]
+            prior = self.weights if tracked is None else self.weights[tracked]
             if np.isfinite(fm):
                 self.recovery.update(fm + np.log(np.dot(prior, np.exp(f - fm)) / prior.sum()))
             else:
@@ -471,13 +480,24 @@ class AmclFilter:
         m = max(c.max_particles, self._lost_particles) if self.lost else c.max_particles
         idx = systematic_resample(self.weights, m, self.rng)
         idx = idx[self.rng.permutation(m)]
-        cand = self.particles[idx]
-        cand_fit = fit[idx]
         w_diff = self.recovery.random_fraction
         # lost: a floor keeps the place's rivals populated until the scans tell them apart
         inject = max(w_diff, c.lost_injection_floor) if self.lost else w_diff
         rand = None
         self._lost_injection = False
+        if not self.lost and inject <= 0.0:
+            # tracking without injection (the common case): KLD-sampling reads the draws' bins only as far as
+            # its loop goes, and the kept set is one systematic draw of that size
+            keep = adaptive_count(self.particles, c.kld_err, c.kld_z, c.min_particles, c.max_particles,
+                                  order=idx)
+            self._injected = None
+            if keep < m:
+                idx = systematic_resample(self.weights, keep, self.rng)
+            else:
+                idx = idx[:keep]
+            return self._resampled(self.particles[idx], fit[idx], beams, laser_pose)
+        cand = self.particles[idx]
+        cand_fit = fit[idx]
         if inject > 0.0:
             rand = self.rng.random(m) < inject
             k = int(np.count_nonzero(rand))
@@ -515,6 +535,12 @@ class AmclFilter:
             cand = fresh
         else:
             cand, cand_fit = cand[:keep], cand_fit[:keep]
+        return self._resampled(cand, cand_fit, beams, laser_pose)
+
+    def _resampled(self, cand, cand_fit, beams, laser_pose):
+        """The resampling's end: roughen the new set cand (K, 3) (fit (K,) of each pose's original) while lost
+        or standing, make it the particles with equal weights, and update `converged`. Returns True."""
+        c = self.config
         if self.lost and (c.global_roughening_xy > 0.0 or c.global_roughening_a > 0.0):
             # roughening (Gordon et al. 1993): the duplicates of a resampled pose spread out again
             moved = cand + self.rng.standard_normal(cand.shape) * np.array(
@@ -534,6 +560,7 @@ class AmclFilter:
                 [c.standstill_roughening_xy, c.standstill_roughening_xy, c.standstill_roughening_a])
             cand[:, 2] = wrap_angle(cand[:, 2])
         self.particles = np.ascontiguousarray(cand)
+        keep = len(cand)
         self.weights = np.full(keep, 1.0 / keep)
         was_converged = self.converged
         self.converged = self._is_converged()
@@ -583,8 +610,12 @@ class AmclFilter:
                     and np.sqrt(max(cov[2, 2], 0.0)) <= self.config.global_exit_std_a)
 
     def _is_converged(self):
-        mean = self.particles[:, :2].mean(axis=0)
-        return bool(np.all(np.abs(self.particles[:, :2] - mean) <= CONVERGED_DISTANCE))
+        # every |p - mean| <= d, checked at the extremes (rounding is monotonic, so this is the same test)
+        for col in (self.particles[:, 0], self.particles[:, 1]):
+            mean = col.mean()
+            if not (col.max() - mean <= CONVERGED_DISTANCE and mean - col.min() <= CONVERGED_DISTANCE):
+                return False
+        return True
 
     def _compute_estimate(self):
         cl = clusters(self.particles, self.weights)
@@ -601,14 +632,17 @@ class AmclFilter:
             if near:
                 best = cl[min(near, key=lambda k: np.hypot(cl[k].mean[0] - q[0], cl[k].mean[1] - q[1]))]
         self._clusters = cl
-        return Estimate(best.mean, self._hypotheses_cov(), best.weight, len(cl), best.cov)
+        return Estimate(best.mean, self._hypotheses_cov(cl), best.weight, len(cl), best.cov)
 
-    def _hypotheses_cov(self):
+    def _hypotheses_cov(self, cl=None):
         """(3, 3) covariance of the weighted set (while tracking without the poses the last resampling drew at
         random; while lost with them): one hypothesis gives its own spread, several give a spread that spans them
         all (as ROS amcl reports the set's covariance), so an ambiguous or lost filter never reports a confident
-        pose."""
-        keep = np.ones(self.n_particles, dtype=bool) if self._injected is None or self.lost else ~self._injected
+        pose. cl: the clusters of all the particles, if known (one cluster of them all is the set)."""
+        every = self._injected is None or self.lost
+        if every and cl is not None and len(cl) == 1:
+            return cl[0].cov.copy()
+        keep = np.ones(self.n_particles, dtype=bool) if every else ~self._injected
         if not keep.any() or not self.weights[keep].sum() > 0.0:
             keep = np.ones(self.n_particles, dtype=bool)
         return cluster_stats(self.particles[keep], self.weights[keep], np.zeros(int(keep.sum()), dtype=np.int64),
