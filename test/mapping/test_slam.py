@@ -202,7 +202,7 @@ def test_an_odometry_jump_is_skipped_and_mapping_goes_on_from_the_new_origin(lap
 @pytest.mark.parametrize('field,value', [('particles', 0), ('delta', 0.0), ('resampleThreshold', 1.5),
                                          ('str_', -0.1), ('occ_thresh', 1.0), ('xmax', -20.0),
                                          ('minimumScore', 50.0), ('max_odom_step', 0.0),
-                                         ('max_odom_step', 0.4)])    # not above wide_trigger_distance 0.5
+                                         ('max_odom_step', 0.05)])   # not above linearUpdate 0.1
 def test_config_validate_names_the_parameter(field, value):
     name = SlamConfig.param_name(field)
     with pytest.raises(ValueError, match=name):

@@ -8,10 +8,11 @@ Each update (after linearUpdate / angularUpdate of odometry travel, or temporalU
    map, times the motion prior around its odometry prediction, from its sampled pose
    (scan_correlation.hill_climb, GMapping's ScanMatcher::optimize and its improved proposal) with
    coarse steps (lstep, astep, `iterations` halvings: about a cell);
-   (a step turning more than wide_trigger_angle or longer than wide_trigger_distance, as between the
-   scans of a log recorded at 1 m / 78 deg steps with odometry 14 deg off, is first corrected by an
-   exhaustive coarse-to-fine search over +-wide_angle, +-wide_translation around the best particle's
-   prediction: scan_correlation.correlative_search; the corrected step is then the odometry step);
+   (before it, the odometry step is corrected by an exhaustive coarse-to-fine search over +-wide_angle,
+   +-wide_translation around the best particle's prediction, scan_correlation.correlative_search, and the
+   corrected step is then the odometry step: the motion prior around a grossly wrong step, such as one
+   logged forward while the robot backs out of a door, or 1 m / 78 deg steps with odometry 14 deg off,
+   would otherwise hold the climb on the wrong pose);
    the found correction of each particle is kept only where the scan constrains it
    (degeneracy_min_eigenvalue: scan_correlation.match_information, keep_constrained): along a corridor
    whose only features are its side walls the match's likelihood is flat but not level (the map ahead
@@ -61,7 +62,7 @@ from project4.geometry import compose, inverse, relative, wrap_angle
 from project4.localization.resampling import effective_sample_size, systematic_resample
 from project4.mapping.log_odds_grid import LogOddsGrid
 from project4.mapping.loop_closure import LoopCloser
-from project4.mapping.scan_correlation import (DistanceField, correlative_search, endpoints_in_world, gauss_newton,
+from project4.mapping.scan_correlation import (DistanceField, correlative_search, correlative_steps, endpoints_in_world, gauss_newton,
                                                hill_climb, keep_constrained, log_likelihood, log_motion_prior,
                                                match_information, normal_space_sample, scan_normals, score)
 from project4.mapping.slam_config import SlamConfig
@@ -98,10 +99,11 @@ def motion_std(delta, config):
     return np.maximum(np.array([sigma_t, sigma_t, sigma_r]), MIN_STD)
 
 
-def sample_odometry_motion(particles, delta, config, rng):
-    """Particles (N, 3) moved by the odometry increment delta (3,) (in the robot frame), with noise."""
+def sample_odometry_motion(particles, delta, config, rng, std=None):
+    """Particles (N, 3) moved by the odometry increment delta (3,) (in the robot frame), with noise of std (3,)
+    [m, m, rad] (default motion_std(delta, config))."""
     n = particles.shape[0]
-    sigma_t, _, sigma_r = motion_std(delta, config)
+    sigma_t, _, sigma_r = motion_std(delta, config) if std is None else std
     noisy = np.empty((n, 3))
     noisy[:, 0] = delta[0] + rng.normal(0.0, 1.0, n) * sigma_t
     noisy[:, 1] = delta[1] + rng.normal(0.0, 1.0, n) * sigma_t
@@ -214,12 +216,15 @@ class ParticleSlam:
 
     # ---- the filter ----------------------------------------------------------------------------------
     def scan_points(self, ranges, angles, range_min, range_max):
-        """A scan -> endpoints (B, 2) in base_link and hit (B,) bool for the map; match points (M, 2), normals (M, 2).
+        """A scan -> endpoints (B, 2) in base_link and hit (B,) bool for the map; match points (M, 2), normals (M, 2);
+        refinement points (F, 2), normals (F, 2); all near hits (D, 2), normals (D, 2) (loop closure's match).
 
-        The match points are one in (lskip + 1) of the hits closer than maxUrange - MATCH_RANGE_MARGIN
-        (the map reaches that far ahead, so no endpoint falls just past its frontier), chosen evenly over
-        surface directions (scan_correlation.normal_space_sample), with the scan's surface normals there
-        (scan_correlation.scan_normals, NaN at corners).
+        The near hits are the hits closer than maxUrange - MATCH_RANGE_MARGIN (the map reaches that far
+        ahead, so no endpoint falls just past its frontier). The match points are one in (lskip + 1) of them,
+        chosen evenly over surface directions (scan_correlation.normal_space_sample), the refinement points
+        one in (refine_skip + 1) in beam order, each with the scan's surface normals there
+        (scan_correlation.scan_normals, NaN at corners). Loop closure matches all near hits: its thresholds
+        count correspondences, which one in (lskip + 1) of a 180-beam scan could never reach.
 
         Readings that are NaN or below range_min are dropped; inf, >= range_max (or >= maxRange) are
         "no return" and clear up to maxUrange, but not past that no-return range (nothing was seen beyond it);
@@ -255,7 +260,7 @@ class ParticleSlam:
         match = hit_pts[pick]
         match_normals = normals[pick]
         fine = near[::c.refine_skip + 1]
-        return pts, hit_v, match, match_normals, hit_pts[fine], normals[fine]
+        return pts, hit_v, match, match_normals, hit_pts[fine], normals[fine], hit_pts[near], normals[near]
 
     def _add_scan(self, pose, pts, hit):
         """Trace the scan's beams (endpoints pts (B, 2) in base_link) from pose into the grid; the changed window."""
@@ -278,7 +283,7 @@ class ParticleSlam:
         info = match_information(self.field, matched, points, self.field.cap, c.degeneracy_length)
         return keep_constrained(matched, predicted, info, c.degeneracy_min_eigenvalue, c.degeneracy_length)
 
-    def _keyframe(self, stamp, pts, hit, match, normals, fine, delta):
+    def _keyframe(self, stamp, pts, hit, match, normals, fine, step_std):
         """Loop closure (config.loop_closure): the update's best pose becomes a keyframe; on a closure the
         particles follow the latest keyframe's correction and the keyframes that moved are moved in the map."""
         c = self.config
@@ -287,7 +292,7 @@ class ParticleSlam:
             info = match_information(self.field, pose[None, :], fine, self.field.cap, c.degeneracy_length)[0]
         else:
             info = np.zeros((3, 3))
-        self.loop.add_keyframe(pose, stamp, pts, hit, match, normals, info, motion_std(delta, c))
+        self.loop.add_keyframe(pose, stamp, pts, hit, match, normals, info, step_std)
         self._traced.append(pose.copy())            # _integrate traced this scan from this very pose
         closure = self.loop.try_close()
         if closure is None:
@@ -374,7 +379,8 @@ class ParticleSlam:
         if self.last_scan_stamp is not None and stamp < self.last_scan_stamp:
             error = SlamTimeJump if stamp < self.last_scan_stamp - TIME_JUMP_BACK else SlamInputError
             raise error(f'time went backwards: scan at {stamp:.3f} s after one at {self.last_scan_stamp:.3f} s')
-        pts, hit, match, normals, fine, fine_normals = self.scan_points(ranges, angles, range_min, range_max)
+        pts, hit, match, normals, fine, fine_normals, dense, dense_normals = self.scan_points(ranges, angles, range_min,
+                                                                                     range_max)
         self.last_scan_stamp = stamp
 
         if not self.initialized:
@@ -385,7 +391,7 @@ class ParticleSlam:
             self._integrate(self.particles[0], pts, hit)
             self._record(stamp)
             if self.loop is not None:
-                self._keyframe(stamp, pts, hit, match, normals, fine, np.zeros(3))
+                self._keyframe(stamp, pts, hit, dense, dense_normals, fine, motion_std(np.zeros(3), c))
             self.updates = 1
             return True
 
@@ -399,18 +405,27 @@ class ParticleSlam:
         if not (moved or timed):
             return False
 
-        if (c.wide_angle > 0 and match.shape[0] > 0
-                and (abs(delta[2]) >= c.wide_trigger_angle or np.hypot(delta[0], delta[1]) >= c.wide_trigger_distance)):
-            # a step beyond hill climbing's reach: correct the odometry increment by an exhaustive search first
+        step_std = motion_std(delta, c)
+        if c.wide_angle > 0 and match.shape[0] > 0:
+            # the odometry step may be grossly wrong: correct it by an exhaustive search around the prediction first
             start = self.particles[self.best]
             guess = compose(start, delta)
-            found = correlative_search(self.field, guess, match, c.sigma, c.wide_angle, c.wide_translation, normals)
-            self.wide_searches += int(not np.allclose(found, guess))
-            delta = relative(start, found)
+            points, point_normals = (fine, fine_normals) if fine.shape[0] > match.shape[0] else (match, normals)
+            found = correlative_search(self.field, guess, points, c.sigma, c.wide_angle, c.wide_translation,
+                                       point_normals)
+            found = self._constrain(found[None, :], guess[None, :], fine)[0]   # not along what the scan leaves free
+            offset = relative(guess, found)
+            t_step, a_step = correlative_steps(self.field, points)
+            if np.hypot(offset[0], offset[1]) > t_step or abs(offset[2]) > a_step:
+                # off by more than the search's first step: a gross odometry error. The corrected step replaces
+                # the odometry's, its noise at least the search's last step (the climb refines from there)
+                self.wide_searches += 1
+                delta = relative(start, found)
+                step_std = np.maximum(step_std, np.array([t_step, t_step, a_step]) / 4)
         predicted = compose(self.particles, delta)
-        sampled = sample_odometry_motion(self.particles, delta, c, self.rng)
+        sampled = sample_odometry_motion(self.particles, delta, c, self.rng, step_std)
         if match.shape[0] > 0:
-            std = np.tile(motion_std(delta, c), (c.particles, 1))
+            std = np.tile(step_std, (c.particles, 1))
             matched, objective = hill_climb(self.field, sampled, match, c.sigma, c.lstep, c.astep, c.iterations,
                                             predicted, std, normals)
             if c.refine_iterations > 0 and c.refine_all:
@@ -436,7 +451,7 @@ class ParticleSlam:
         self._integrate(self.particles[self.best], pts, hit)
         self._record(stamp)
         if self.loop is not None:
-            self._keyframe(stamp, pts, hit, match, normals, fine, delta)
+            self._keyframe(stamp, pts, hit, dense, dense_normals, fine, step_std)
         self.last_odom = odom_pose
         self.last_stamp = stamp
         self.updates += 1

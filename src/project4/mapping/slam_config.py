@@ -48,16 +48,17 @@ class SlamConfig:
     refine_all: bool = False             # refine every particle (False: the best one only, 2x faster)
     refine_map_normals: bool = True      # point-to-line along the map's wall normals (else the scan's)
     # degenerate matches (not in gmapping): along a direction the scan does not pin, keep the odometry
-    degeneracy_min_eigenvalue: float = 0.0   # [correspondences] worth of the odometry against the match (0: off);
+    degeneracy_min_eigenvalue: float = 10.0  # [correspondences] worth of the odometry against the match (0: off);
     #                                      counted in the points the match is checked with, one hit in
-    #                                      (refine_skip + 1) within maxUrange - 1 m: with refine_skip 3 (slam.launch's
-    #                                      10.0) it weighs the odometry like 40 of the full scan's hits
+    #                                      (refine_skip + 1) within maxUrange - 1 m: with refine_skip 3 it weighs the
+    #                                      odometry like 40 of the full scan's hits (gmapping: no such test)
     degeneracy_length: float = 1.0       # [m] scales yaw against translation in the information matrix
-    # large odometry steps (not in gmapping): an exhaustive coarse-to-fine search before the hill climbing
-    wide_angle: float = 0.0              # [rad] half-window of its yaw search (0: off)
+    # the odometry step's search (not in gmapping): an exhaustive coarse-to-fine search of the scan against the map
+    # around the best particle's odometry prediction corrects the step before the hill climbing, so a gross
+    # odometry error (a step logged forward while the robot backs out of a door, a turn under-reported by a
+    # slipping wheel) is found where the motion prior would hold the climb at the wrong pose
+    wide_angle: float = 0.2              # [rad] half-window of its yaw search (0: off)
     wide_translation: float = 0.3        # [m] half-window of its x, y search
-    wide_trigger_angle: float = 0.35     # [rad] searched when the odometry step turns at least this much ...
-    wide_trigger_distance: float = 0.5   # [m] ... or moves at least this far
     max_odom_step: float = 5.0           # [m] (not in gmapping) a longer odometry step between two updates is a
     #                                      jump (the odometry restarted): skipped, not applied as motion
     # loop closure (not in gmapping; Karto / Cartographer style, project4.mapping.loop_closure): a pose graph of
@@ -139,8 +140,7 @@ class SlamConfig:
     def validate(self):
         """Raise ValueError naming the first parameter out of range."""
         positive = ('maxUrange', 'max_odom_step', 'sigma', 'lstep', 'astep', 'lsigma', 'ogain', 'delta', 'refine_sigma',
-                    'refine_huber', 'degeneracy_length', 'wide_translation',
-                    'wide_trigger_angle', 'wide_trigger_distance', 'loop_search_radius', 'loop_check_distance',
+                    'refine_huber', 'degeneracy_length', 'wide_translation', 'loop_search_radius', 'loop_check_distance',
                     'loop_submap_travel', 'loop_search_window', 'loop_search_angle', 'loop_max_angle',
                     'loop_max_window',
                     'loop_coarse_cap', 'loop_inlier_distance', 'loop_point_sigma', 'loop_huber',
@@ -174,9 +174,9 @@ class SlamConfig:
                              f'({self.loop_min_travel}), got {self.loop_max_graph_travel!r}: no candidate could pass')
         if self.loop_map_update not in LOOP_MAP_UPDATES:
             raise ValueError(f'loop_map_update must be one of {LOOP_MAP_UPDATES}, got {self.loop_map_update!r}')
-        if not self.max_odom_step > max(self.linearUpdate, self.wide_trigger_distance):
-            raise ValueError(f'max_odom_step ({self.max_odom_step!r}) must exceed linearUpdate ({self.linearUpdate!r}) '
-                             f'and wide_trigger_distance ({self.wide_trigger_distance!r}): every update would be a jump')
+        if not self.max_odom_step > self.linearUpdate:
+            raise ValueError(f'max_odom_step ({self.max_odom_step!r}) must exceed linearUpdate ({self.linearUpdate!r}): '
+                             f'every update would be a jump')
         if not 0.0 <= self.minimumScore <= 1.0:
             raise ValueError(f'minimumScore must be in [0, 1] (a mean score per beam; gmapping\'s is a sum over '
                              f'the beams, on another scale), got {self.minimumScore!r}')
