@@ -207,3 +207,50 @@ def test_config_validate_names_the_parameter(field, value):
     name = SlamConfig.param_name(field)
     with pytest.raises(ValueError, match=name):
         SlamConfig(**{field: value}).validate()
+
+
+def _reversed_odometry(log, truth, start, count):
+    """The log's odometry with the steps of scans start .. start + count logged forward by as much as the robot
+    really moved back: each of those steps' true motion mirrored (x -> -x in the robot frame)."""
+    from project4.geometry import relative
+    steps = relative(log.odom_poses[:-1], log.odom_poses[1:])
+    steps[start:start + count, 0] *= -1.0
+    odom = [log.odom_poses[0]]
+    for d in steps:
+        odom.append(compose(odom[-1], d))
+    return np.array(odom)
+
+
+def test_a_step_logged_the_wrong_way_is_found_by_the_search_around_the_prediction(lap):
+    # a few scans' odometry with the sign of the motion flipped (a raw log's robot backing out of a door shows
+    # forward travel): the motion prior alone holds the climb near the wrong prediction; the search of the step
+    # finds the true one
+    log, truth = lap
+    odom = _reversed_odometry(log, truth, 60, 24)
+    errors = {}
+    for wide in (SlamConfig().wide_angle, 0.0):
+        slam = ParticleSlam(SlamConfig(particles=5, wide_angle=wide), log.laser_pose, seeded_rng(0),
+                            initial_pose=truth[0])
+        for k in range(110):
+            slam.process_scan(odom[k], log.ranges[k], log.angles, log.range_min, log.range_max, log.times[k])
+        stamps, poses = slam.trajectory()
+        idx = np.searchsorted(log.times, stamps)
+        errors[wide] = np.hypot(*(poses[:, :2] - truth[idx, :2]).T)[-5:].mean()
+        if wide:
+            assert slam.wide_searches >= 1
+    assert errors[SlamConfig().wide_angle] < 0.05 < errors[0.0]
+
+
+def test_gauss_newton_never_ends_above_its_start_cost():
+    # from poses off by up to 20 cm and 10 deg, where the nearest walls are partly the wrong ones, each refined pose
+    # scores at least as well as its start on the robust objective it descends
+    g, pts = _room_grid()
+    f = sc.DistanceField(g, 0.15)
+    rng = seeded_rng(5)
+    start = np.column_stack([rng.uniform(-0.2, 0.2, 40), rng.uniform(-0.2, 0.2, 40), rng.uniform(-0.17, 0.17, 40)])
+    scan = pts[::6]
+    refined = sc.gauss_newton(f, start, scan, 0.01, huber=0.03, iterations=8, map_normals=True)
+    before = sc._refine_system(f, start, scan, 0.01, None, None, None, 0.03, True)[0]
+    after = sc._refine_system(f, refined, scan, 0.01, None, None, None, 0.03, True)[0]
+    assert np.all(after <= before + 1e-9)
+    assert np.median(np.hypot(refined[:, 0], refined[:, 1])) < np.median(np.hypot(start[:, 0], start[:, 1]))

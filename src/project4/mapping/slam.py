@@ -416,9 +416,11 @@ class ParticleSlam:
             found = self._constrain(found[None, :], guess[None, :], fine)[0]   # not along what the scan leaves free
             offset = relative(guess, found)
             t_step, a_step = correlative_steps(self.field, points)
-            if np.hypot(offset[0], offset[1]) > t_step or abs(offset[2]) > a_step:
-                # off by more than the search's first step: a gross odometry error. The corrected step replaces
-                # the odometry's, its noise at least the search's last step (the climb refines from there)
+            if np.hypot(offset[0], offset[1]) > t_step:
+                # off by more than the search's first step in translation: a gross odometry error. The corrected
+                # step replaces the odometry's, its noise at least the search's last step (the climb refines from
+                # there). Yaw alone does not count: in a cluttered room turning on the spot the search finds yaw
+                # aliases that the climb under the motion prior does not
                 self.wide_searches += 1
                 delta = relative(start, found)
                 step_std = np.maximum(step_std, np.array([t_step, t_step, a_step]) / 4)
