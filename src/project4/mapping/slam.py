@@ -406,6 +406,7 @@ class ParticleSlam:
             return False
 
         step_std = motion_std(delta, c)
+        odom_delta = delta
         if c.wide_angle > 0 and match.shape[0] > 0:
             # the odometry step may be grossly wrong: correct it by an exhaustive search around the prediction first
             start = self.particles[self.best]
@@ -425,6 +426,8 @@ class ParticleSlam:
                 delta = relative(start, found)
                 step_std = np.maximum(step_std, np.array([t_step, t_step, a_step]) / 4)
         predicted = compose(self.particles, delta)
+        # the degeneracy test keeps the odometry (not the searched step) where the scan does not pin the pose
+        odometry = predicted if delta is odom_delta else compose(self.particles, odom_delta)
         sampled = sample_odometry_motion(self.particles, delta, c, self.rng, step_std)
         if match.shape[0] > 0:
             std = np.tile(step_std, (c.particles, 1))
@@ -433,7 +436,7 @@ class ParticleSlam:
             if c.refine_iterations > 0 and c.refine_all:
                 matched = gauss_newton(self.field, matched, fine, c.refine_sigma, fine_normals, predicted, std,
                                        c.refine_iterations, c.refine_huber, map_normals=c.refine_map_normals)
-            matched = self._constrain(matched, predicted, fine)
+            matched = self._constrain(matched, odometry, fine)
             good = score(self.field, matched, match, c.sigma, normals) >= c.minimumScore
             self.particles = np.where(good[:, None], matched, sampled)
             self.particles[:, 2] = wrap_angle(self.particles[:, 2])
@@ -449,7 +452,7 @@ class ParticleSlam:
             self.particles[b] = gauss_newton(self.field, self.particles[b:b + 1], fine, c.refine_sigma, fine_normals,
                                              predicted[b:b + 1], std[b:b + 1], c.refine_iterations, c.refine_huber,
                                              map_normals=c.refine_map_normals)[0]
-            self.particles[b] = self._constrain(self.particles[b:b + 1], predicted[b:b + 1], fine)[0]
+            self.particles[b] = self._constrain(self.particles[b:b + 1], odometry[b:b + 1], fine)[0]
         self._integrate(self.particles[self.best], pts, hit)
         self._record(stamp)
         if self.loop is not None:
