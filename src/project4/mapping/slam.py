@@ -62,9 +62,10 @@ from project4.geometry import compose, inverse, relative, wrap_angle
 from project4.localization.resampling import effective_sample_size, systematic_resample
 from project4.mapping.log_odds_grid import LogOddsGrid
 from project4.mapping.loop_closure import LoopCloser
-from project4.mapping.scan_correlation import (DistanceField, correlative_search, correlative_steps, endpoints_in_world, gauss_newton,
-                                               hill_climb, keep_constrained, log_likelihood, log_motion_prior,
-                                               match_information, normal_space_sample, scan_normals, score)
+from project4.mapping.scan_correlation import (DistanceField, correlative_search, correlative_steps, endpoints_in_world,
+                                               gauss_newton, hill_climb, keep_constrained, log_likelihood,
+                                               log_motion_prior, match_information, normal_space_sample, scan_normals,
+                                               score)
 from project4.mapping.slam_config import SlamConfig
 
 

@@ -140,7 +140,8 @@ class SlamConfig:
     def validate(self):
         """Raise ValueError naming the first parameter out of range."""
         positive = ('maxUrange', 'max_odom_step', 'sigma', 'lstep', 'astep', 'lsigma', 'ogain', 'delta', 'refine_sigma',
-                    'refine_huber', 'degeneracy_length', 'wide_translation', 'loop_search_radius', 'loop_check_distance',
+                    'refine_huber', 'degeneracy_length', 'wide_translation', 'loop_search_radius',
+                    'loop_check_distance',
                     'loop_submap_travel', 'loop_search_window', 'loop_search_angle', 'loop_max_angle',
                     'loop_max_window',
                     'loop_coarse_cap', 'loop_inlier_distance', 'loop_point_sigma', 'loop_huber',
@@ -175,8 +176,8 @@ class SlamConfig:
         if self.loop_map_update not in LOOP_MAP_UPDATES:
             raise ValueError(f'loop_map_update must be one of {LOOP_MAP_UPDATES}, got {self.loop_map_update!r}')
         if not self.max_odom_step > self.linearUpdate:
-            raise ValueError(f'max_odom_step ({self.max_odom_step!r}) must exceed linearUpdate ({self.linearUpdate!r}): '
-                             f'every update would be a jump')
+            raise ValueError(f'max_odom_step ({self.max_odom_step!r}) must exceed linearUpdate '
+                             f'({self.linearUpdate!r}): every update would be a jump')
         if not 0.0 <= self.minimumScore <= 1.0:
             raise ValueError(f'minimumScore must be in [0, 1] (a mean score per beam; gmapping\'s is a sum over '
                              f'the beams, on another scale), got {self.minimumScore!r}')
