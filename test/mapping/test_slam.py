@@ -228,7 +228,7 @@ def test_a_step_logged_the_wrong_way_is_found_by_the_search_around_the_predictio
     log, truth = lap
     odom = _reversed_odometry(log, truth, 60, 24)
     errors = {}
-    for wide in (SlamConfig().wide_angle, 0.0):
+    for wide in (0.05, 0.0):
         slam = ParticleSlam(SlamConfig(particles=5, wide_angle=wide), log.laser_pose, seeded_rng(0),
                             initial_pose=truth[0])
         for k in range(110):
@@ -238,7 +238,7 @@ def test_a_step_logged_the_wrong_way_is_found_by_the_search_around_the_predictio
         errors[wide] = np.hypot(*(poses[:, :2] - truth[idx, :2]).T)[-5:].mean()
         if wide:
             assert slam.wide_searches >= 1
-    assert errors[SlamConfig().wide_angle] < 0.05 < errors[0.0]
+    assert errors[0.05] < 0.05 < errors[0.0]
 
 
 def test_gauss_newton_never_ends_above_its_start_cost():

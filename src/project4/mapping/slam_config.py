@@ -48,7 +48,7 @@ class SlamConfig:
     refine_all: bool = False             # refine every particle (False: the best one only, 2x faster)
     refine_map_normals: bool = True      # point-to-line along the map's wall normals (else the scan's)
     # degenerate matches (not in gmapping): along a direction the scan does not pin, keep the odometry
-    degeneracy_min_eigenvalue: float = 10.0  # [correspondences] worth of the odometry against the match (0: off);
+    degeneracy_min_eigenvalue: float = 0.0   # [correspondences] worth of the odometry against the match (0: off);
     #                                      counted in the points the match is checked with, one hit in
     #                                      (refine_skip + 1) within maxUrange - 1 m: with refine_skip 3 it weighs the
     #                                      odometry like 40 of the full scan's hits (gmapping: no such test)
@@ -57,7 +57,8 @@ class SlamConfig:
     # around the best particle's odometry prediction corrects the step before the hill climbing, so a gross
     # odometry error (a step logged forward while the robot backs out of a door, a turn under-reported by a
     # slipping wheel) is found where the motion prior would hold the climb at the wrong pose
-    wide_angle: float = 0.05             # [rad] half-window of its yaw search (0: off)
+    wide_angle: float = 0.0              # [rad] half-window of its yaw search (0: off; 0.05 with the
+    #                                      degeneracy test fixes fr079's reversals but breaks intel)
     wide_translation: float = 0.3        # [m] half-window of its x, y search
     max_odom_step: float = 5.0           # [m] (not in gmapping) a longer odometry step between two updates is a
     #                                      jump (the odometry restarted): skipped, not applied as motion
