@@ -57,8 +57,7 @@ class SlamConfig:
     # around the best particle's odometry prediction corrects the step before the hill climbing, so a gross
     # odometry error (a step logged forward while the robot backs out of a door, a turn under-reported by a
     # slipping wheel) is found where the motion prior would hold the climb at the wrong pose
-    wide_angle: float = 0.0              # [rad] half-window of its yaw search (0: off; 0.05 with the
-    #                                      degeneracy test fixes fr079's reversals but breaks intel)
+    wide_angle: float = 0.0              # [rad] half-window of its yaw search (0: off)
     wide_translation: float = 0.3        # [m] half-window of its x, y search
     max_odom_step: float = 5.0           # [m] (not in gmapping) a longer odometry step between two updates is a
     #                                      jump (the odometry restarted): skipped, not applied as motion
