@@ -240,17 +240,3 @@ def test_a_step_logged_the_wrong_way_is_found_by_the_search_around_the_predictio
             assert slam.wide_searches >= 1
     assert errors[0.05] < 0.05 < errors[0.0]
 
-
-def test_gauss_newton_never_ends_above_its_start_cost():
-    # from poses off by up to 20 cm and 10 deg, where the nearest walls are partly the wrong ones, each refined pose
-    # scores at least as well as its start on the robust objective it descends
-    g, pts = _room_grid()
-    f = sc.DistanceField(g, 0.15)
-    rng = seeded_rng(5)
-    start = np.column_stack([rng.uniform(-0.2, 0.2, 40), rng.uniform(-0.2, 0.2, 40), rng.uniform(-0.17, 0.17, 40)])
-    scan = pts[::6]
-    refined = sc.gauss_newton(f, start, scan, 0.01, huber=0.03, iterations=8, map_normals=True)
-    before = sc._refine_system(f, start, scan, 0.01, None, None, None, 0.03, True)[0]
-    after = sc._refine_system(f, refined, scan, 0.01, None, None, None, 0.03, True)[0]
-    assert np.all(after <= before + 1e-9)
-    assert np.median(np.hypot(refined[:, 0], refined[:, 1])) < np.median(np.hypot(start[:, 0], start[:, 1]))

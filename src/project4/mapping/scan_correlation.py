@@ -354,111 +354,69 @@ def hill_climb(field, poses, points, sigma, lstep, astep, iterations, predicted=
     return cur, best
 
 
-def _refine_system(field, cur, points, sigma, nw_base, predicted, std, huber, map_normals):
-    """(cost (N,), hessian (N, 3, 3), gradient (N, 3)) of gauss_newton's robust objective at poses cur (N, 3)."""
-    wp = endpoints_in_world(cur, points)                      # (N, B, 2)
-    m, found = field.nearest_points(wp)
-    diff = wp - m
-    dist = np.hypot(diff[..., 0], diff[..., 1])
-    radial = diff / np.maximum(dist, 1e-9)[..., None]
-    if nw_base is not None:
-        nw = rotate_normals(cur, nw_base)
-        nw = np.where(np.isnan(nw), radial, nw)
-    else:
-        nw = radial
-    if map_normals:
-        mn, mp = field.nearest_normals(wp)
-        line = ~np.isnan(mn[..., 0])
-        nw = np.where(line[..., None], mn, nw)
-        diff = np.where(line[..., None], wp - mp, diff)
-    r = (nw * diff).sum(axis=-1)
-    inside = found & (dist < field.cap)
-    inlier = inside.astype(float)
-    # robust cost per endpoint: Huber on r inside the cap, the cap's cost outside (an endpoint leaving the
-    # cap must not lower the cost)
-    h = np.inf if huber is None else float(huber)
-    a = np.where(inside, np.abs(r), field.cap)
-    rho = np.where(a <= h, a * a, 2.0 * h * a - h * h) if np.isfinite(h) else a * a
-    cost = rho.sum(axis=1) / sigma ** 2
-    if huber is not None:
-        inlier = inlier * np.minimum(1.0, huber / np.maximum(np.abs(r), 1e-12))
-    ox = wp[..., 0] - cur[:, 0:1]
-    oy = wp[..., 1] - cur[:, 1:2]
-    jac = np.stack([nw[..., 0], nw[..., 1], -nw[..., 0] * oy + nw[..., 1] * ox], axis=-1)
-    wjac = jac * inlier[..., None]
-    hess = np.einsum('nbi,nbj->nij', wjac, jac) / sigma ** 2
-    grad = np.einsum('nbi,nb->ni', wjac, r) / sigma ** 2
-    if predicted is not None:
-        c = np.cos(predicted[:, 2])
-        s = np.sin(predicted[:, 2])
-        dx = cur[:, 0] - predicted[:, 0]
-        dy = cur[:, 1] - predicted[:, 1]
-        e = np.stack([c * dx + s * dy, -s * dx + c * dy,
-                      (cur[:, 2] - predicted[:, 2] + np.pi) % (2 * np.pi) - np.pi], axis=1)
-        jp = np.zeros((cur.shape[0], 3, 3))
-        jp[:, 0, 0], jp[:, 0, 1], jp[:, 1, 0], jp[:, 1, 1], jp[:, 2, 2] = c, s, -s, c, 1.0
-        wgt = 1.0 / std ** 2
-        hess = hess + np.einsum('nki,nk,nkj->nij', jp, wgt, jp)
-        grad = grad + np.einsum('nki,nk,nk->ni', jp, wgt, e)
-        cost = cost + (wgt * e * e).sum(axis=1)
-    return cost, hess + 1e-9 * np.eye(3), grad
-
-
-REFINE_HALVINGS = 4   # a Gauss-Newton step that raises the cost is halved at most this many times, then the pose stops
-
-
 def gauss_newton(field, poses, points, sigma, normals=None, predicted=None, std=None, iterations=2, huber=None,
                  tol=1e-4, map_normals=False):
     """Refine poses (N, 3) by Gauss-Newton steps on the point-to-line residuals (plus the motion prior).
 
     Residual of endpoint b: r_b = n_b . (p_b - m_b), n_b the scan normal in the map frame (or the unit
     vector from m_b to p_b where the scan has none), m_b the nearest wall's mean hit point; endpoints
-    farther than the cap from any wall are left out of the step (and cost the cap's residual). With
-    `predicted` and `std`, the prior residuals (forward, lateral, theta offsets from the prediction,
-    divided by std) join the system. One 3 x 3 solve per pose and step, all poses at once. huber [m]:
-    residuals beyond it are down-weighted by huber / |r| (iteratively reweighted least squares, so a few
-    endpoints on unmapped or moved surfaces do not drag a pose fitted with a small sigma). map_normals: use
-    the map's wall normals (DistanceField.nearest_normals, averaged over many scans) where the wall is
-    straight, before the scan's. Each step is checked on the robust cost (Huber on the residuals, the
-    prior's squared error) with the correspondences found again at the new pose: a step that raises it is
-    halved (backtracking, at most REFINE_HALVINGS times, then the pose keeps its best), so a scan whose
-    nearest walls are the wrong ones cannot run the pose away (Nocedal and Wright, Numerical Optimization,
-    ch. 3). At most `iterations` steps; a pose stops once its step moves less than tol (translation [m],
-    rotation [rad]). Returns the refined poses (N, 3), each the lowest-cost pose visited.
+    farther than the cap from any wall are left out. With `predicted` and `std`, the prior residuals
+    (forward, lateral, theta offsets from the prediction, divided by std) join the system. One 3 x 3
+    solve per pose and step, all poses at once. huber [m]: residuals beyond it are down-weighted by
+    huber / |r| (iteratively reweighted least squares, so a few endpoints on unmapped or moved surfaces
+    do not drag a pose fitted with a small sigma). map_normals: use the map's wall normals
+    (DistanceField.nearest_normals, averaged over many scans) where the wall is straight, before the scan's. The steps stop early once no pose moves more than
+    tol (translation [m], rotation [rad]). Returns the refined poses (N, 3).
     """
-    best = np.array(poses, dtype=float).reshape(-1, 3)
-    n = best.shape[0]
-    if points.shape[0] == 0 or iterations <= 0:
-        return best
-    cost, hess, grad = _refine_system(field, best, points, sigma, normals, predicted, std, huber, map_normals)
-    direction = -np.linalg.solve(hess, grad[..., None])[..., 0]
-    alpha = np.ones(n)
-    steps = np.zeros(n, dtype=np.int64)
-    halvings = np.zeros(n, dtype=np.int64)
-    active = np.abs(direction).max(axis=1) >= tol
-    for _ in range(iterations * (REFINE_HALVINGS + 1)):
-        idx = np.flatnonzero(active)
-        if idx.size == 0:
+    cur = np.array(poses, dtype=float).reshape(-1, 3)
+    if points.shape[0] == 0:
+        return cur
+    nw_base = normals
+    for _ in range(iterations):
+        wp = endpoints_in_world(cur, points)                      # (N, B, 2)
+        m, found = field.nearest_points(wp)
+        diff = wp - m
+        dist = np.hypot(diff[..., 0], diff[..., 1])
+        radial = diff / np.maximum(dist, 1e-9)[..., None]
+        if nw_base is not None:
+            nw = rotate_normals(cur, nw_base)
+            nw = np.where(np.isnan(nw), radial, nw)
+        else:
+            nw = radial
+        if map_normals:
+            mn, mp = field.nearest_normals(wp)
+            line = ~np.isnan(mn[..., 0])
+            nw = np.where(line[..., None], mn, nw)
+            diff = np.where(line[..., None], wp - mp, diff)
+        r = (nw * diff).sum(axis=-1)
+        inlier = (found & (dist < field.cap)).astype(float)
+        if huber is not None:
+            inlier = inlier * np.minimum(1.0, huber / np.maximum(np.abs(r), 1e-12))
+        ox = wp[..., 0] - cur[:, 0:1]
+        oy = wp[..., 1] - cur[:, 1:2]
+        jac = np.stack([nw[..., 0], nw[..., 1], -nw[..., 0] * oy + nw[..., 1] * ox], axis=-1)
+        wjac = jac * inlier[..., None]
+        hess = np.einsum('nbi,nbj->nij', wjac, jac) / sigma ** 2
+        grad = np.einsum('nbi,nb->ni', wjac, r) / sigma ** 2
+        if predicted is not None:
+            c = np.cos(predicted[:, 2])
+            s = np.sin(predicted[:, 2])
+            dx = cur[:, 0] - predicted[:, 0]
+            dy = cur[:, 1] - predicted[:, 1]
+            e = np.stack([c * dx + s * dy, -s * dx + c * dy,
+                          (cur[:, 2] - predicted[:, 2] + np.pi) % (2 * np.pi) - np.pi], axis=1)
+            jp = np.zeros((cur.shape[0], 3, 3))
+            jp[:, 0, 0], jp[:, 0, 1], jp[:, 1, 0], jp[:, 1, 1], jp[:, 2, 2] = c, s, -s, c, 1.0
+            wgt = 1.0 / std ** 2
+            hess = hess + np.einsum('nki,nk,nkj->nij', jp, wgt, jp)
+            grad = grad + np.einsum('nki,nk,nk->ni', jp, wgt, e)
+        hess = hess + 1e-9 * np.eye(3)
+        step = -np.linalg.solve(hess, grad[..., None])[..., 0]
+        cur = cur + step
+        if np.abs(step).max() < tol:
             break
-        trial = best[idx] + alpha[idx, None] * direction[idx]
-        t_cost, t_hess, t_grad = _refine_system(field, trial, points, sigma, normals,
-                                                None if predicted is None else predicted[idx],
-                                                None if std is None else std[idx], huber, map_normals)
-        better = t_cost <= cost[idx]
-        acc, rej = idx[better], idx[~better]
-        moved = np.abs(alpha[acc, None] * direction[acc]).max(axis=1)
-        best[acc] = trial[better]
-        cost[acc] = t_cost[better]
-        direction[acc] = -np.linalg.solve(t_hess[better], t_grad[better][..., None])[..., 0]
-        alpha[acc] = 1.0
-        halvings[acc] = 0
-        steps[acc] += 1
-        active[acc[(moved < tol) | (steps[acc] >= iterations)]] = False
-        alpha[rej] *= 0.5
-        halvings[rej] += 1
-        active[rej[halvings[rej] > REFINE_HALVINGS]] = False
-    best[:, 2] = (best[:, 2] + np.pi) % (2 * np.pi) - np.pi
-    return best
+    cur[:, 2] = (cur[:, 2] + np.pi) % (2 * np.pi) - np.pi
+    return cur
 
 
 CORNER_RANGE = 4.0   # [m] endpoints closer than this count point to point where their wall fits no line
