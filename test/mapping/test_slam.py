@@ -204,8 +204,41 @@ def test_an_odometry_jump_is_skipped_and_mapping_goes_on_from_the_new_origin(lap
 @pytest.mark.parametrize('field,value', [('particles', 0), ('delta', 0.0), ('resampleThreshold', 1.5),
                                          ('str_', -0.1), ('occ_thresh', 1.0), ('xmax', -20.0),
                                          ('minimumScore', 50.0), ('max_odom_step', 0.0),
-                                         ('max_odom_step', 0.4)])    # not above wide_trigger_distance 0.5
+                                         ('max_odom_step', 0.05)])   # not above linearUpdate 0.1
 def test_config_validate_names_the_parameter(field, value):
     name = SlamConfig.param_name(field)
     with pytest.raises(ValueError, match=name):
         SlamConfig(**{field: value}).validate()
+
+
+def _reversed_odometry(log, truth, start, count):
+    """The log's odometry with the steps of scans start .. start + count logged forward by as much as the robot
+    really moved back: each of those steps' true motion mirrored (x -> -x in the robot frame)."""
+    from project4.geometry import relative
+    steps = relative(log.odom_poses[:-1], log.odom_poses[1:])
+    steps[start:start + count, 0] *= -1.0
+    odom = [log.odom_poses[0]]
+    for d in steps:
+        odom.append(compose(odom[-1], d))
+    return np.array(odom)
+
+
+def test_a_step_logged_the_wrong_way_is_found_by_the_search_around_the_prediction(lap):
+    # a few scans' odometry with the sign of the motion flipped (a raw log's robot backing out of a door shows
+    # forward travel): the motion prior alone holds the climb near the wrong prediction; the search of the step
+    # finds the true one
+    log, truth = lap
+    odom = _reversed_odometry(log, truth, 60, 24)
+    errors = {}
+    for wide in (0.05, 0.0):
+        slam = ParticleSlam(SlamConfig(particles=5, wide_angle=wide), log.laser_pose, seeded_rng(0),
+                            initial_pose=truth[0])
+        for k in range(110):
+            slam.process_scan(odom[k], LaserScan.of_log(log, k))
+        stamps, poses = slam.trajectory()
+        idx = np.searchsorted(log.times, stamps)
+        errors[wide] = np.hypot(*(poses[:, :2] - truth[idx, :2]).T)[-5:].mean()
+        if wide:
+            assert slam.wide_searches >= 1
+    assert errors[0.05] < 0.05 < errors[0.0]
+

@@ -494,6 +494,13 @@ def _grid(half, step):
     return np.arange(-n, n + 1) * step
 
 
+def correlative_steps(field, points):
+    """(translation step [m], yaw step [rad]) of correlative_search's first level for endpoints (B, 2) [m]: half
+    the distance cap, and the yaw that moves the median endpoint by as much."""
+    reach = max(float(np.median(np.hypot(points[:, 0], points[:, 1]))), 0.5) if points.shape[0] else 0.5
+    return 0.5 * field.cap, 0.5 * field.cap / reach
+
+
 def correlative_search(field, pose, points, sigma, angle_window, translation_window, normals=None, levels=2,
                        angle_step=None, translation_step=None):
     """Coarse-to-fine exhaustive search for the pose (3,) [m, m, rad] best matching endpoints (B, 2) near pose (3,).
@@ -509,9 +516,9 @@ def correlative_search(field, pose, points, sigma, angle_window, translation_win
     pose = np.asarray(pose, dtype=float).reshape(3)
     if points.shape[0] == 0:
         return pose
-    reach = max(float(np.median(np.hypot(points[:, 0], points[:, 1]))), 0.5)
-    ts = translation_step or 0.5 * field.cap
-    ast = angle_step or 0.5 * field.cap / reach
+    first_t, first_a = correlative_steps(field, points)
+    ts = translation_step or first_t
+    ast = angle_step or first_a
     best = np.zeros(3)
     aw, tw = float(angle_window), float(translation_window)
     limit = np.array([tw, tw, aw])
