@@ -39,6 +39,7 @@ import time
 import numpy as np
 import yaml
 
+from project4.evaluation.process_usage import cpu_seconds
 from project4.evaluation.results import command_line, cpu_model, current_commit, metric, write_result
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -170,13 +171,6 @@ for _ in range(5):
 
 
 # ---- processes ---------------------------------------------------------------------------------------
-def cpu_seconds(pid):
-    """utime + stime + cutime + cstime [s] of process pid (itself and its reaped children)."""
-    with open(f'/proc/{pid}/stat') as f:
-        fields = f.read().rsplit(')', 1)[1].split()
-    return sum(int(v) for v in fields[11:15]) / TICKS
-
-
 def thread_cpu(pid):
     """{native thread id: utime + stime [s]} of the threads of process pid (since they started)."""
     out = {}
