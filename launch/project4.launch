@@ -21,6 +21,7 @@
   <arg name="publish_clock" default="true" doc="the simulator publishes /clock (false: it follows another stack's /clock)"/>
   <arg name="frame_prefix" default="" doc="prefix of every tf frame of the stack (map, odom, base_link, laser, camera), e.g. car1/"/>
   <arg name="localization" default="amcl" doc="amcl | fake (test stand-in from ground truth)"/>
+  <arg name="amcl_respawn_delay" default="0.0" doc="[s] wait before amcl is started again when it died"/>
   <arg name="ground" default="false" doc="ground detection + ground map (ground_detection, ground_mapper; turns the camera on)"/>
   <arg name="camera" default="$(arg ground)" doc="the simulator's depth camera"/>
   <arg name="ground_save_as" default="" doc="ground map basename saved at the end (.png + .yaml; '' = none)"/>
@@ -50,7 +51,8 @@
   </include>
 
   <!-- respawned when it dies: it starts again from the pose it saved (~save_pose_rate, ~initial_pose_*) -->
-  <node if="$(eval localization == 'amcl')" pkg="project4" type="amcl" name="amcl" output="screen" respawn="true">
+  <node if="$(eval localization == 'amcl')" pkg="project4" type="amcl" name="amcl" output="screen" respawn="true"
+        respawn_delay="$(arg amcl_respawn_delay)">
     <rosparam command="load" file="$(find project4)/config/localization.yaml"/>
     <param name="initial_pose_x" value="$(arg x)"/>
     <param name="initial_pose_y" value="$(arg y)"/>
