@@ -55,3 +55,24 @@ def test_parse_target():
     assert parse_target('<= 0.03') == ('<=', 0.03)
     with pytest.raises(ValueError):
         parse_target('=> 3')
+
+
+def test_a_detail_table_reads_back_and_renders_under_its_component(tmp_path):
+    from project4.evaluation.benchmarks_doc import render
+    table = {'title': 'place by place', 'component': 'AMCL', 'columns': ['place', 'd*'],
+             'rows': [[1, '0.15'], ['2', 'never']]}
+    path = write_result('eval_x', [metric('AMCL', 'share', 96.0, '%', target='>= 95')], 'cmd',
+                        tmp_path / 'eval_x.json', tables=[table])
+    result = read_result(path)
+    assert result['tables'][0]['rows'] == [['1', '0.15'], ['2', 'never']]
+    text = render({'eval_x': result})
+    section = text[text.index('## AMCL'):]
+    assert section.index('| share |') < section.index('place by place (eval_x') < section.index('| 2 | never |')
+
+
+@pytest.mark.parametrize('bad, field', [({'rows': [['1']]}, 'cells'), ({'title': ''}, 'title'),
+                                        ({'colour': 'red'}, 'a table is')])
+def test_bad_tables_are_refused(bad, field):
+    table = dict({'title': 't', 'component': 'AMCL', 'columns': ['a', 'b'], 'rows': []}, **bad)
+    with pytest.raises(ValueError, match=field):
+        write_result('x', [metric('C', 'm', 1.0, '')], 'cmd', '/nonexistent/never-written.json', tables=[table])

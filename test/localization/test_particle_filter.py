@@ -6,7 +6,7 @@ import pytest
 
 from project4.geometry import compose, relative, wrap_angle
 from project4.laser_scan import LaserScan
-from project4.localization import AmclConfig, AmclFilter
+from project4.localization import AmclConfig, AmclFilter, Mode
 from project4.localization.recovery import RecoveryAverages
 from project4.maps import OccupancyMap
 from project4.testing import seeded_rng, shifted_seed
@@ -460,7 +460,7 @@ def test_recovery_power_tempers_a_lost_episode_after_a_strong_injection_only(roo
         assert not scan_sim.update(amcl, odom[0], true[0], rng).resampled
         amcl.recovery.log_w_fast, amcl.recovery.log_w_slow = 0.0, -np.log1p(-fraction)
         assert scan_sim.update(amcl, odom[1], true[1], rng).resampled          # the injection
-        assert amcl.mode == ('kidnap_strong' if strong else 'kidnap')
+        assert amcl.mode is (Mode.KIDNAP_STRONG if strong else Mode.KIDNAP)
         assert not scan_sim.update(amcl, odom[2], true[2], rng).resampled      # weighed from equal weights
         with np.errstate(divide='ignore'):                                      # off free space: weight 0
             logs = np.log(amcl.weights)
@@ -492,7 +492,7 @@ def test_a_kidnap_opens_the_recovery_power_gate_and_the_exit_closes_it(room, sca
         strong, lost, peak = [], [], []
         for o, z in zip(odom, scans):
             amcl.update(o, scan_sim.laser_scan(z), scan_sim.laser_pose)
-            strong.append(amcl.mode == 'kidnap_strong')
+            strong.append(amcl.mode is Mode.KIDNAP_STRONG)
             lost.append(amcl.lost)
             peak.append(amcl.recovery.random_fraction)
         strong, lost = np.array(strong), np.array(lost)
@@ -512,7 +512,7 @@ def test_a_kidnap_opens_the_recovery_power_gate_and_the_exit_closes_it(room, sca
         amcl.recovery.log_w_slow, amcl.recovery.log_w_fast = 0.0, np.log(0.5)
         assert amcl.recovery.random_fraction >= 0.5 - 1e-9
         r = amcl.update(o, scan_sim.laser_scan(z), scan_sim.laser_pose)
-        assert r.resampled and amcl.mode == 'global' and amcl.lost_injection
+        assert r.resampled and amcl.mode is Mode.GLOBAL and amcl.lost_injection
 
 
 @pytest.mark.parametrize('floor', [0.0, 0.3])

@@ -98,6 +98,14 @@ def render(results):
                 lines.append('| ' + ' | '.join(_cell(x) for x in (row['metric'], _target(row), _anchor(row), _now(row),
                                                                     measured(source))) + f' | `{source["command"]}` |')
         lines.append('')
+        for name in _order(results):
+            for table in results[name].get('tables', []):
+                if table['component'] == component:
+                    lines += [f'{table["title"]} ({results[name]["name"]}, {results[name]["date"][:10]}):', '',
+                              '| ' + ' | '.join(_cell(c) for c in table['columns']) + ' |',
+                              '|' + '---|' * len(table['columns'])]
+                    lines += ['| ' + ' | '.join(_cell(c) for c in row) + ' |' for row in table['rows']]
+                    lines.append('')
     runs = []
     for entry in ENTRIES:
         if entry.long:

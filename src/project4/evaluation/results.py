@@ -17,7 +17,10 @@ history) and docs/BENCHMARKS.md is rendered from those files (tools/render_bench
                   "unit": "updates/s",
                   "target": ">= 100",               # optional: '<=', '>=', '<', '>' or '==' and a number
                   "anchor": {"name": "ROS amcl (C++)", "value": 1.7},   # optional: the reference system's figure
-                  "note": ""}]}                     # optional, one line
+                  "note": ""}],                     # optional, one line
+     "tables": [{"title": "place by place",        # optional: detail tables rendered under the component's
+                 "component": "AMCL",               # metrics, each cell a string
+                 "columns": ["place", "d*"], "rows": [["1", "0.15 m"]]}]}
 
 Only the standard library and numpy: no ROS.
 """
@@ -100,6 +103,23 @@ def check_metric(row, where='metric'):
     return row
 
 
+def check_table(table, where='table'):
+    """ValueError naming the field when `table` is not a valid detail table; returns it with string cells."""
+    if not isinstance(table, dict) or set(table) != {'title', 'component', 'columns', 'rows'}:
+        raise ValueError(f'{where}: a table is {{"title", "component", "columns", "rows"}}, got {table!r:.80}')
+    for key in ('title', 'component'):
+        if not isinstance(table[key], str) or not table[key]:
+            raise ValueError(f'{where}: field {key!r} must be a non-empty string')
+    columns = table['columns']
+    if not isinstance(columns, list) or not columns:
+        raise ValueError(f'{where} {table["title"]!r}: columns must be a non-empty list')
+    rows = table['rows']
+    if not isinstance(rows, list) or any(not isinstance(r, list) or len(r) != len(columns) for r in rows):
+        raise ValueError(f'{where} {table["title"]!r}: every row must be a list of {len(columns)} cells')
+    return {'title': table['title'], 'component': table['component'], 'columns': [str(c) for c in columns],
+            'rows': [[str(c) for c in r] for r in rows]}
+
+
 def _git(*args):
     return subprocess.run(['git', '-C', ROOT] + list(args), capture_output=True, text=True, timeout=30)
 
@@ -136,10 +156,11 @@ def machine():
             'python': platform.python_version(), 'numpy': numpy.__version__}
 
 
-def write_result(name, metrics, command, path=None):
+def write_result(name, metrics, command, path=None, tables=None):
     """Write the result `name` (rows from `metric`) atomically; returns its path.
 
-    path: default benchmarks/results/<name>.json. command: how to reproduce it (a string or an argv list)."""
+    path: default benchmarks/results/<name>.json. command: how to reproduce it (a string or an argv list).
+    tables: optional detail tables (see the module doc)."""
     if not re.match(r'^[A-Za-z0-9_.-]+$', name or ''):
         raise ValueError(f'result name {name!r}: letters, digits, _ . - only (it names the file)')
     if not isinstance(command, str):
@@ -148,6 +169,8 @@ def write_result(name, metrics, command, path=None):
     if not rows:
         raise ValueError(f'result {name!r}: no metrics')
     result = dict({'format': FORMAT, 'name': name, 'command': command}, **machine(), metrics=rows)
+    if tables:
+        result['tables'] = [check_table(t, f'{name} table {i}') for i, t in enumerate(tables)]
     path = os.fspath(path) if path else os.path.join(RESULTS_DIR, f'{name}.json')
     folder = os.path.dirname(os.path.abspath(path))
     os.makedirs(folder, exist_ok=True)
@@ -190,6 +213,10 @@ def read_result(path):
         raise ValueError(f'{path}: field "metrics" must be a non-empty list')
     for i, row in enumerate(metrics):
         check_metric(row, f'{path} metric {i}')
+    tables = result.get('tables', [])
+    if not isinstance(tables, list):
+        raise ValueError(f'{path}: field "tables" must be a list')
+    result['tables'] = [check_table(t, f'{path} table {i}') for i, t in enumerate(tables)]
     return result
 
 
@@ -226,10 +253,10 @@ def add_result_argument(parser, name):
                              f'benchmarks/results/{name}.json')
 
 
-def write_requested(args, name, metrics, argv=None):
+def write_requested(args, name, metrics, argv=None, tables=None):
     """Write the result when the tool was given --result; returns the path or None."""
     if getattr(args, 'result', None) is None:
         return None
-    path = write_result(name, metrics, command_line(argv), args.result or None)
+    path = write_result(name, metrics, command_line(argv), args.result or None, tables=tables)
     print(f'result {os.path.relpath(path)}')
     return path

@@ -5,12 +5,12 @@ Entry point: `AmclFilter` (particle_filter.py, whose docstring gives the API) wi
 models through the `MotionModel` / `LaserModel` interfaces (models.py).
 """
 from project4.localization.config import AmclConfig
-from project4.localization.particle_filter import (LASER_MODELS, AmclFilter, Estimate, UpdateResult,
+from project4.localization.particle_filter import (LASER_MODELS, AmclFilter, Estimate, Mode, UpdateResult,
                                                    make_laser_model)
 from project4.localization.models import LaserModel, MotionModel
 from project4.localization.motion_models import ODOM_MODELS, make_odometry_model
 from project4.laser_scan import LaserScan
 from project4.localization.beams import Beams, scan_problem, select_beams
 
-__all__ = ['AmclConfig', 'AmclFilter', 'Beams', 'Estimate', 'LASER_MODELS', 'LaserModel', 'LaserScan', 'MotionModel',
-           'ODOM_MODELS', 'UpdateResult', 'make_laser_model', 'make_odometry_model', 'scan_problem', 'select_beams']
+__all__ = ['AmclConfig', 'AmclFilter', 'Beams', 'Estimate', 'LASER_MODELS', 'LaserModel', 'LaserScan', 'Mode',
+           'MotionModel', 'ODOM_MODELS', 'UpdateResult', 'make_laser_model', 'make_odometry_model', 'scan_problem', 'select_beams']

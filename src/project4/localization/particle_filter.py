@@ -53,7 +53,8 @@ Deviations from amcl, each with its reason:
   block sees walls everywhere and scores like the true pose; the likelihood field counts only obstacle
   surfaces (likelihood_field.py, `surface_only`); `bilinear=True` interpolates between cell centres.
 
-Global localization and recovery (ours; every parameter in config.py). The filter is *lost* from
+Global localization and recovery (ours; every parameter in config.py). The filter's regime is one state,
+`Mode`: TRACKING, or lost (GLOBAL, KIDNAP, KIDNAP_STRONG). The filter is *lost* from
 global_localization, or from a resampling that injected with probability >= global_lost_fraction, until a
 resampling that injected less leaves one compact cluster (position std <= global_exit_std_xy, yaw std <=
 global_exit_std_a); amcl's x-y-only `converged` would pass two mirror-image modes crossing in a corridor.
@@ -78,6 +79,7 @@ poses are roughened by N(0, standstill_roughening_xy / _a) against sample impove
 4.3.4). Injected poses are drawn from recovery_candidates free-space poses in proportion to their lost-regime
 weight against the current scan (0: amcl's uniform poses).
 """
+import enum
 from typing import NamedTuple, Optional
 
 import numpy as np
@@ -106,6 +108,16 @@ LOG_W_FLOOR = -700.0      # log w_avg fed to the recovery averages when every pa
 MAX_TEMPERING_FACTOR = 4.0  # after global_localization an update weighs at most this many global_tempering_step's
 #                             of lost-regime power
 CONVERGED_DISTANCE = 0.5  # [m] amcl's pf dist_threshold: converged when every particle is this close to the mean
+
+
+class Mode(enum.Enum):
+    """The filter's regime, its one state (see the module doc): tracking; lost since global_localization;
+    lost since a kidnap-sized injection (1 - w_fast / w_slow >= global_lost_fraction); the same after one
+    that reached recovery_power_fraction, whose tempered power has recovery_likelihood_power as its base."""
+    TRACKING = 'tracking'
+    GLOBAL = 'global'
+    KIDNAP = 'kidnap'
+    KIDNAP_STRONG = 'kidnap_strong'
 
 
 def make_laser_model(occupancy_map, config, **options):
@@ -237,9 +249,8 @@ class AmclFilter:
         """
         n = max(self.config.global_particles, self.config.max_particles)
         self._set_particles(self.free_space.sample(n, self.rng))
-        self.lost = not self.converged
-        self._lost_particles = self.config.global_lost_particles
-        self._global_lost = self.lost
+        if not self.converged:
+            self._enter(Mode.GLOBAL)
 
     def _set_particles(self, particles):
         self.particles = np.ascontiguousarray(particles, dtype=np.float64)
@@ -252,15 +263,15 @@ class AmclFilter:
         self._resample_count = 0
         self.recovery.reset()
         self.converged = self._is_converged()
-        self.lost = False   # the lost regime: after global_localization or a large injection, until one
-        #                     compact cluster is left (update())
-        self._lost_travel = 0.0   # [m] odometry travel since the lost regime began
-        self._lost_particles = self.config.recovery_lost_particles   # particles kept while lost
-        self._global_lost = False   # lost since global_localization (not since an injection)
-        self._strong_loss = False   # lost since an injection, one of which reached recovery_power_fraction
+        self._enter(Mode.TRACKING)
         self._step = 0.0          # [m] odometry travel of the current update
-        self.hypotheses.reset()
         self._estimate = self._compute_estimate()
+
+    def _enter(self, mode):
+        """Switch the regime: the lost-travel count and the hypothesis scores start again."""
+        self._mode = mode
+        self._lost_travel = 0.0   # [m] odometry travel since the lost regime began
+        self.hypotheses.reset()
 
     def request_nomotion_update(self):
         """The next update runs even without motion (amcl's request_nomotion_update)."""
@@ -288,13 +299,20 @@ class AmclFilter:
 
     @property
     def mode(self):
-        """The filter's regime: 'tracking'; lost since global_localization ('global'); lost since a kidnap-sized
-        injection ('kidnap'), one of which reached recovery_power_fraction ('kidnap_strong')."""
-        if not self.lost:
-            return 'tracking'
-        if self._global_lost:
-            return 'global'
-        return 'kidnap_strong' if self._strong_loss else 'kidnap'
+        """The filter's regime (Mode), its one state."""
+        return self._mode
+
+    @property
+    def lost(self):
+        """Whether the filter is in a lost regime (any Mode but TRACKING)."""
+        return self._mode is not Mode.TRACKING
+
+    @property
+    def _lost_particles(self):
+        """Particles kept while lost: global_lost_particles after global_localization, else
+        recovery_lost_particles (at least max_particles either way)."""
+        c = self.config
+        return c.global_lost_particles if self._mode is Mode.GLOBAL else c.recovery_lost_particles
 
     @property
     def lost_injection(self):
@@ -356,7 +374,7 @@ class AmclFilter:
             return UpdateResult(True, False, self._refresh_estimate() if first else None, self.n_particles, 0)
         log_p, fit = self._score(self.particles, beams, laser_pose, self.converged, self.lost)
         self._weigh(log_p, fit)
-        if self.lost and self._global_lost and self.config.global_hypothesis_margin > 0.0:
+        if self._mode is Mode.GLOBAL and self.config.global_hypothesis_margin > 0.0:
             self._prune_hypotheses(fit * n_beams, odom_old, odom)
         resampled = stepped = False
         self._resample_count += 1
@@ -370,11 +388,7 @@ class AmclFilter:
             # one hypothesis left: back to the laser model's weighting. The tempered weighting spreads
             # that mode ~1/sqrt(power) times wider than its posterior, so waiting for `converged`
             # (every particle within 0.5 m) could take for ever (Wean Hall: 99.9 % within 0.9 m, max 1.5 m)
-            self.lost = False
-            self._global_lost = False
-            self._strong_loss = False
-            self._lost_travel = 0.0
-            self.hypotheses.reset()
+            self._enter(Mode.TRACKING)
         return UpdateResult(True, resampled, estimate, self.n_particles, n_beams)
 
     def _prune_hypotheses(self, total_fit, odom_old, odom_new):
@@ -413,7 +427,7 @@ class AmclFilter:
         """
         model = self.laser_model
         c = self.config
-        strong = c.recovery_likelihood_power > 0.0 and self._strong_loss
+        strong = c.recovery_likelihood_power > 0.0 and self._mode is Mode.KIDNAP_STRONG
         power = (c.recovery_likelihood_power if strong else c.global_likelihood_power) * self._anneal_factor()
         if c.global_tempering_step > 0.0:
             # the power is per global_tempering_step of travel: an update that covers more ground (scans
@@ -421,7 +435,7 @@ class AmclFilter:
             # (after global_localization at most MAX_TEMPERING_FACTOR steps: the slow first update over 50000
             # poses leaves a long step, whose full power on one scan would commit early; uncapped after a kidnap)
             factor = max(1.0, self._step / self.config.global_tempering_step)
-            power = power * (min(MAX_TEMPERING_FACTOR, factor) if self._global_lost else factor)
+            power = power * (min(MAX_TEMPERING_FACTOR, factor) if self._mode is Mode.GLOBAL else factor)
         power = min(1.0, power)
         if lost and power > 0.0:
             fit = model.mean_log_likelihood(particles, beams, laser_pose)   # the laser model's p is not used
@@ -507,13 +521,9 @@ class AmclFilter:
                 if w_diff > 0.0 and w_diff >= c.global_lost_fraction:
                     # a real drop of the likelihood (kidnap), not the trickle of w_fast's noise
                     if not self.lost:
-                        self._lost_travel = 0.0
-                        self._lost_particles = c.recovery_lost_particles
-                        self._global_lost = False
-                        self._strong_loss = False
-                    if not self._global_lost and w_diff >= c.recovery_power_fraction:
-                        self._strong_loss = True
-                    self.lost = True
+                        self._enter(Mode.KIDNAP)
+                    if self._mode is Mode.KIDNAP and w_diff >= c.recovery_power_fraction:
+                        self._mode = Mode.KIDNAP_STRONG
                     self._lost_injection = True
             if self.recovery.reset_after_injection and w_diff > 0.0:
                 self.recovery.reset()
@@ -621,7 +631,7 @@ class AmclFilter:
         cl = clusters(self.particles, self.weights)
         best = cl[0]
         self._heaviest_weight = best.weight
-        hyp = self.hypotheses.hypotheses if (self.lost and self._global_lost) else []
+        hyp = self.hypotheses.hypotheses if self._mode is Mode.GLOBAL else []
         if hyp and self.config.global_hypothesis_margin > 0.0:
             # while lost: the cluster of the best-scored hypothesis (hypotheses.py), not the heaviest
             # (hypotheses within HYPOTHESIS_TIE nats of the best are tied: the heaviest of them)

@@ -55,7 +55,7 @@ from std_srvs.srv import Empty, EmptyResponse
 from tf2_msgs.msg import TFMessage
 
 from project4.geometry import compose, relative
-from project4.localization import AmclConfig, AmclFilter, scan_problem
+from project4.localization import AmclConfig, AmclFilter, Mode, scan_problem
 from project4.localization.config import RECONFIGURABLE
 from project4.ros.conversions import covariance_6x6_to_3x3, msg_to_occupancy_map, pose_to_array, scan_from_msg
 from project4.ros.fast_messages import NumpyLaserScan, ParticleCloud, PlanarPoseWithCovariance, PlanarTransforms
@@ -459,7 +459,7 @@ class AmclNode:
         f = self.filter
         est = f.estimate
         row = (time.time(), stamp, rospy.get_time(), update_ms, result.n_particles, int(f.lost),
-               int(f.mode == 'global'), f.recovery.random_fraction, f.lost_travel, int(result.resampled),
+               int(f.mode is Mode.GLOBAL), f.recovery.random_fraction, f.lost_travel, int(result.resampled),
                est.pose[0], est.pose[1], est.pose[2], est.weight, est.n_clusters)
         try:
             self.trace.write(','.join(f'{v:.6f}' if isinstance(v, float) else str(v) for v in row) + '\n')
