@@ -18,7 +18,7 @@ MAX_SPEED ?=
 SEED   ?=
 GROUND ?=
 
-.PHONY: setup demo test unit-test rostest e2e bench eval evaluate soak clean
+.PHONY: setup demo test unit-test rostest e2e bench eval eval-amcl evaluate soak clean
 .DEFAULT_GOAL := demo
 
 setup: $(STAMP)/apt $(STAMP)/venv $(STAMP)/catkin
@@ -101,6 +101,16 @@ eval: setup
 	  $(RUN) python tools/fault_drill --report $(EVAL_DIR)/fault_drill.json --result; r4=$$?; \
 	  $(RUN) python tools/render_benchmarks; \
 	  echo "eval: reports in $(EVAL_DIR)"; [ $$r1 -eq 0 ] && [ $$r2 -eq 0 ] && [ $$r3 -eq 0 ] && [ $$r4 -eq 0 ]
+
+# Global localization place by place (58 places x 3 seeds offline, about 2 hours of CPU) and the ablation of
+# AMCL's own mechanisms (about 15 min of CPU per variant): results in benchmarks/results/, then docs/BENCHMARKS.md.
+eval-amcl: setup
+	@mkdir -p $(EVAL_DIR)
+	@$(RUN) python tools/eval_global_localization --run --places 58 --seeds 3 --out $(EVAL_DIR) --result; r1=$$?; \
+	  $(RUN) python tools/alias_evidence --no-all-beams --nats 5 --travel 10 --json $(EVAL_DIR)/alias_real.json \
+	    > /dev/null && $(RUN) python tools/amcl_ablation --alias $(EVAL_DIR)/alias_real.json \
+	    --json $(EVAL_DIR)/amcl_ablation.json --result; r2=$$?; \
+	  $(RUN) python tools/render_benchmarks; [ $$r1 -eq 0 ] && [ $$r2 -eq 0 ]
 
 evaluate: setup
 	@$(RUN) python tools/evaluate --map "$(MAP)" --laps "$(LAPS)" --report "$(REPORT)" \

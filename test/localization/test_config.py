@@ -40,3 +40,12 @@ def test_impossible_values_name_the_parameter(change, name):
 def test_unknown_model_message_lists_the_choices():
     with pytest.raises(ValueError, match='diff-corrected'):
         AmclConfig(odom_model_type='Diff').validate()
+
+
+def test_own_fields_name_real_parameters_that_ros_amcl_lacks():
+    from dataclasses import fields
+    from project4.localization.config import OWN_FIELDS
+    names = {f.name for f in fields(AmclConfig)}
+    assert set(OWN_FIELDS) <= names and len(set(OWN_FIELDS)) == len(OWN_FIELDS)
+    # a few of ROS amcl's own names must not be counted as ours
+    assert not {'laser_z_hit', 'recovery_alpha_slow', 'kld_err', 'odom_model_type'} & set(OWN_FIELDS)

@@ -32,6 +32,9 @@ ENTRIES = (
     Entry('eval_localization_kidnap', 'AMCL',
           RUN + 'python tools/eval_localization --scenario kidnap --seeds 10 --speed 2.0 --spread-starts --laps 0.5 '
           '--kidnap-after 6 --result', long=True),
+    Entry('eval_global_localization', 'AMCL',
+          RUN + 'python tools/eval_global_localization --run --places 58 --seeds 3 --result', long=True),
+    Entry('amcl_ablation', 'AMCL', 'make eval-amcl', long=True),
     Entry('eval_amcl_recovery', 'AMCL', RUN + 'python tools/eval_amcl_recovery --seeds 10 --result', long=True),
     Entry('bench_replay', 'AMCL on real logs', RUN + 'python benchmarks/bench_replay.py'),
     Entry('bench_planning', 'Planning', RUN + 'python benchmarks/bench_planning.py'),

@@ -25,6 +25,14 @@ RECONFIGURABLE = {
     'odom_alpha5': (0.0, 10.0),
 }
 LASER_MODEL_TYPES = ('likelihood_field', 'beam', 'likelihood_field_prob')
+# The parameters that are the project's own, not ROS amcl's (random_seed aside): the lost regime, sensor
+# resetting, the likelihood field's cells and the standstill roughening (particle_filter.py).
+OWN_FIELDS = ('global_particles', 'global_lost_particles', 'recovery_lost_particles', 'global_hypothesis_margin',
+              'global_likelihood_power', 'recovery_likelihood_power', 'recovery_power_fraction',
+              'lost_injection_floor', 'global_anneal_distance', 'global_tempering_step', 'global_hill_climb',
+              'global_roughening_xy', 'global_roughening_a', 'global_exit_std_xy', 'global_exit_std_a',
+              'global_lost_fraction', 'recovery_candidates', 'laser_field_subdivide', 'standstill_roughening_xy',
+              'standstill_roughening_a')
 
 
 @dataclass(frozen=True)

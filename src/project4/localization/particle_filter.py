@@ -88,7 +88,7 @@ from project4.geometry import compose, inverse, wrap_angle
 from project4.localization.beam_model import BeamModel
 from project4.laser_scan import LaserScan
 from project4.localization.beams import Beams, select_beams
-from project4.localization.clustering import cluster_stats, clusters
+from project4.localization.clustering import cluster_labels, cluster_stats, clusters
 from project4.localization.config import AmclConfig
 from project4.localization.hypotheses import HYPOTHESIS_STEP, HYPOTHESIS_TIE, HypothesisTracker
 from project4.localization.kld import adaptive_count
@@ -265,6 +265,8 @@ class AmclFilter:
         self.converged = self._is_converged()
         self._enter(Mode.TRACKING)
         self._step = 0.0          # [m] odometry travel of the current update
+        self._power = 1.0         # the power of the likelihood that weighed the last update (< 1: tempered)
+        self._beams = self._laser_pose = None   # the scan of the update in progress
         self._estimate = self._compute_estimate()
 
     def _enter(self, mode):
@@ -372,6 +374,7 @@ class AmclFilter:
         n_beams = beams.n_valid
         if n_beams == 0:
             return UpdateResult(True, False, self._refresh_estimate() if first else None, self.n_particles, 0)
+        self._beams, self._laser_pose = beams, laser_pose
         log_p, fit = self._score(self.particles, beams, laser_pose, self.converged, self.lost)
         self._weigh(log_p, fit)
         if self._mode is Mode.GLOBAL and self.config.global_hypothesis_margin > 0.0:
@@ -384,6 +387,7 @@ class AmclFilter:
             resampled = self._resample(beams, laser_pose, fit)
             stepped = True
         estimate = self._refresh_estimate() if (stepped or first) else None
+        self._beams = None
         if resampled and self.lost and not self._lost_injection and self._one_compact_hypothesis(estimate):
             # one hypothesis left: back to the laser model's weighting. The tempered weighting spreads
             # that mode ~1/sqrt(power) times wider than its posterior, so waiting for `converged`
@@ -437,6 +441,7 @@ class AmclFilter:
             factor = max(1.0, self._step / self.config.global_tempering_step)
             power = power * (min(MAX_TEMPERING_FACTOR, factor) if self._mode is Mode.GLOBAL else factor)
         power = min(1.0, power)
+        self._power = power if lost and power > 0.0 else 1.0
         if lost and power > 0.0:
             fit = model.mean_log_likelihood(particles, beams, laser_pose)   # the laser model's p is not used
             log_p = power * beams.n_valid * fit
@@ -628,9 +633,12 @@ class AmclFilter:
         return True
 
     def _compute_estimate(self):
-        cl = clusters(self.particles, self.weights)
-        best = cl[0]
-        self._heaviest_weight = best.weight
+        labels, n = cluster_labels(self.particles)
+        stats = cluster_stats(self.particles, self.weights, labels, n)
+        order = sorted(range(n), key=lambda k: -stats[k].weight)
+        cl = [stats[k] for k in order]
+        pick = 0    # index into cl of the estimate's cluster
+        self._heaviest_weight = cl[0].weight
         hyp = self.hypotheses.hypotheses if self._mode is Mode.GLOBAL else []
         if hyp and self.config.global_hypothesis_margin > 0.0:
             # while lost: the cluster of the best-scored hypothesis (hypotheses.py), not the heaviest
@@ -640,9 +648,27 @@ class AmclFilter:
             near = [k for k, c in enumerate(cl) if np.hypot(c.mean[0] - q[0], c.mean[1] - q[1]) <= h.match_xy
                     and abs(wrap_angle(c.mean[2] - q[2])) <= h.match_a]
             if near:
-                best = cl[min(near, key=lambda k: np.hypot(cl[k].mean[0] - q[0], cl[k].mean[1] - q[1]))]
+                pick = min(near, key=lambda k: np.hypot(cl[k].mean[0] - q[0], cl[k].mean[1] - q[1]))
         self._clusters = cl
-        return Estimate(best.mean, self._hypotheses_cov(cl), best.weight, len(cl), best.cov)
+        best = cl[pick]
+        mean = best.mean
+        if self._power < 1.0 and self._beams is not None:
+            mean = self._untempered_mean(labels == order[pick])
+        return Estimate(mean, self._hypotheses_cov(cl), best.weight, len(cl), best.cov)
+
+    def _untempered_mean(self, members):
+        """(3,) mean pose of the particles `members` (N,) bool under the untempered likelihood of this scan: while
+        lost the cloud samples the tempered product (prod_k pz_k)^power, so the importance weights
+        (prod_k pz_k)^(1 - power) turn it into an estimate of the posterior the scan itself gives (annealed
+        importance sampling, Neal 2001) without changing how the particles move."""
+        p = self.particles[members]
+        log_w = np.log(self.weights[members]) + (1.0 - self._power) * self._beams.n_valid * \
+            self.laser_model.mean_log_likelihood(p, self._beams, self._laser_pose)
+        log_w = np.where(np.isfinite(log_w), log_w, -np.inf)
+        if not np.isfinite(log_w.max()):
+            return cluster_stats(p, self.weights[members], np.zeros(len(p), dtype=np.int64), 1)[0].mean
+        w = np.exp(log_w - log_w.max())
+        return cluster_stats(p, w, np.zeros(len(p), dtype=np.int64), 1)[0].mean
 
     def _hypotheses_cov(self, cl=None):
         """(3, 3) covariance of the weighted set (while tracking without the poses the last resampling drew at

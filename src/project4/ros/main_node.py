@@ -32,6 +32,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from project4.control.mission import RECONFIGURABLE, LapMission, MainConfig, PoseExtrapolator, State
 from project4.control.obstacle_stop import scan_points
+from project4.geometry import transform_points
 from project4.control.pose_trust import pose_std, pose_trusted
 from project4.laser_scan import LaserScan, scan_problem
 from project4.maps import MapError, load_map
@@ -149,7 +150,7 @@ class MainNode:
         self.path_pub = rospy.Publisher('planned_path', Path, queue_size=1, latch=True)
         self.tree_pub = rospy.Publisher('rrt_tree', MarkerArray, queue_size=1, latch=True)
         self.amcl_sub = rospy.Subscriber('amcl_pose', PoseWithCovarianceStamped, self.on_amcl, queue_size=5)
-        self.last_scan = None       # (arrival [s], LaserScan (upright), laser mount (3,), stamp)
+        self.last_scan = None       # (arrival [s], valid readings (N, 2) [m] in base_link, stamp)
         self.laser_mounts = {}      # scan frame -> (pose (3,) in base_frame, upside down)
         if config.obstacle_stop:
             self.scan_sub = rospy.Subscriber('scan', NumpyLaserScan, self.on_scan, queue_size=1, buff_size=2 ** 22)
@@ -220,7 +221,8 @@ class MainNode:
                 return
             mount = self.laser_mounts[frame] = (pose, flipped)
         scan = LaserScan(ranges, msg.angle_min, msg.angle_increment, msg.range_min, msg.range_max, stamp.to_sec())
-        scan = (now, scan.upright() if mount[1] else scan, mount[0], stamp)
+        # the readings in base_link once per scan: each control tick only moves them to the pose
+        scan = (now, scan_points(scan.upright() if mount[1] else scan, mount[0], (0.0, 0.0, 0.0)), stamp)
         with self.lock:
             self.last_scan = scan
 
@@ -233,14 +235,14 @@ class MainNode:
             scan = self.last_scan
         if scan is None or t - scan[0] > self.config.scan_timeout or t < scan[0] - self.config.scan_timeout:
             return None, True
-        odom = self.odom_pose(scan[3])    # the odometry at the scan's stamp (else the latest)
+        odom = self.odom_pose(scan[2])    # the odometry at the scan's stamp (else the latest)
         if odom is None:
             odom = self.odom_pose(rospy.Time(0))
         with self.lock:
             pose = self.extrapolator.current(odom)
         if pose is None:
             return None, False
-        return scan_points(scan[1], scan[2], pose), False
+        return transform_points(pose, scan[1]), False
 
     def trusted_pose(self, t):
         """The pose now, or None (with a throttled warning while running) when amcl_pose is stale or its
