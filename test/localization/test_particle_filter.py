@@ -634,3 +634,34 @@ def test_set_config_keeps_the_cloud_and_the_next_resampling_takes_the_new_limits
     with pytest.raises(ValueError, match='max_particles'):
         amcl.set_config(dataclasses.replace(smaller, max_particles=100))
     assert amcl.config == smaller                              # a bad config changes nothing
+
+
+class _Peak:
+    """A laser model whose fit peaks at PEAK: log pz per beam = -|xy - PEAK|^2 / 2 [m^2] (yaw ignored)."""
+    PEAK = np.array([-0.6, 0.5])   # 0.3 m from the room's left wall
+
+    def mean_log_likelihood(self, particles, beams, laser_pose):
+        return -0.5 * ((particles[:, :2] - self.PEAK) ** 2).sum(axis=1)
+
+    def log_likelihood_and_fit(self, particles, beams, laser_pose, converged=False, fit=True):
+        f = self.mean_log_likelihood(particles, beams, laser_pose)
+        return beams.n_valid * f, (f if fit else None)
+
+    def log_likelihood(self, particles, beams, laser_pose, converged=False):
+        return self.log_likelihood_and_fit(particles, beams, laser_pose, converged)[0]
+
+
+@pytest.mark.parametrize('seed', [0, 1, 2])
+def test_lost_estimate_is_the_untempered_mean_of_its_cluster(room, seed):
+    # With global_likelihood_power 0.02 and 60 beams the tempered cloud has a std of 1 / sqrt(1.2) = 0.9 m,
+    # cut by the wall 0.3 m from the peak, so its mean lies well off the peak; the untempered weights of the
+    # scan (std 1 / sqrt(60) = 0.13 m) put the estimate back on it.
+    cfg = _config(global_particles=20000, global_likelihood_power=0.02, global_roughening_xy=0.0,
+                  global_roughening_a=0.0)
+    amcl = AmclFilter(room, cfg, rng=seeded_rng(seed), laser_model=_Peak())
+    amcl.global_localization()
+    r = amcl.update(np.zeros(3), LaserScan(np.full(60, 2.0), -np.pi / 2, np.pi / 60, 0.05, 10.0))
+    assert r.estimate is not None and r.n_beams == 60
+    tempered = np.hypot(*(amcl.clusters[0].mean[:2] - _Peak.PEAK))
+    untempered = np.hypot(*(r.estimate.pose[:2] - _Peak.PEAK))
+    assert tempered > 0.2 and untempered < 0.08, (tempered, untempered)
