@@ -375,6 +375,8 @@ class AmclFilter:
         if n_beams == 0:
             return UpdateResult(True, False, self._refresh_estimate() if first else None, self.n_particles, 0)
         self._beams, self._laser_pose = beams, laser_pose
+        power = self._lost_power() if self.lost else 0.0
+        self._power = power if power > 0.0 else 1.0
         log_p, fit = self._score(self.particles, beams, laser_pose, self.converged, self.lost)
         self._weigh(log_p, fit)
         if self._mode is Mode.GLOBAL and self.config.global_hypothesis_margin > 0.0:
@@ -430,18 +432,7 @@ class AmclFilter:
         Particles off free space (free_space_only) get -inf in both.
         """
         model = self.laser_model
-        c = self.config
-        strong = c.recovery_likelihood_power > 0.0 and self._mode is Mode.KIDNAP_STRONG
-        power = (c.recovery_likelihood_power if strong else c.global_likelihood_power) * self._anneal_factor()
-        if c.global_tempering_step > 0.0:
-            # the power is per global_tempering_step of travel: an update that covers more ground (scans
-            # skipped by a busy node, a slow scan rate) carries proportionally more evidence
-            # (after global_localization at most MAX_TEMPERING_FACTOR steps: the slow first update over 50000
-            # poses leaves a long step, whose full power on one scan would commit early; uncapped after a kidnap)
-            factor = max(1.0, self._step / self.config.global_tempering_step)
-            power = power * (min(MAX_TEMPERING_FACTOR, factor) if self._mode is Mode.GLOBAL else factor)
-        power = min(1.0, power)
-        self._power = power if lost and power > 0.0 else 1.0
+        power = self._lost_power()
         if lost and power > 0.0:
             fit = model.mean_log_likelihood(particles, beams, laser_pose)   # the laser model's p is not used
             log_p = power * beams.n_valid * fit
@@ -452,6 +443,20 @@ class AmclFilter:
             log_p = np.where(free, log_p, -np.inf)
             fit = np.where(free, fit, -np.inf)
         return log_p, fit
+
+    def _lost_power(self):
+        """The power of the tempered likelihood in the lost regime for the current update (0: not tempered)."""
+        c = self.config
+        strong = c.recovery_likelihood_power > 0.0 and self._mode is Mode.KIDNAP_STRONG
+        power = (c.recovery_likelihood_power if strong else c.global_likelihood_power) * self._anneal_factor()
+        if c.global_tempering_step > 0.0:
+            # the power is per global_tempering_step of travel: an update that covers more ground (scans
+            # skipped by a busy node, a slow scan rate) carries proportionally more evidence
+            # (after global_localization at most MAX_TEMPERING_FACTOR steps: the slow first update over 50000
+            # poses leaves a long step, whose full power on one scan would commit early; uncapped after a kidnap)
+            factor = max(1.0, self._step / self.config.global_tempering_step)
+            power = power * (min(MAX_TEMPERING_FACTOR, factor) if self._mode is Mode.GLOBAL else factor)
+        return min(1.0, power)
 
     def _anneal_factor(self):
         """Growth of the lost-regime power with the travel since the filter got lost (1 without anneal)."""
