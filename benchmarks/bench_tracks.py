@@ -28,11 +28,11 @@ import numpy as np
 from project4.evaluation.results import command_line, metric, write_result
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-CAR_LIMITS = dict(v_max=5.0, a_lat_max=0.9 * 9.81, a_accel=4.0, a_decel=6.0)  # tools/min_lap_time's defaults
 
 
-def track_set(n_tracks):
-    """(name, OccupancyMap, start (3,)) of every track of the set."""
+def track_set(seeds):
+    """(name, OccupancyMap, start (3,)) of every track of the set: the course, the two random tracks and the
+    hard tracks of `seeds`."""
     from project4.maps import load_map
     from project4.maps.track_generator import HARD_TRACK, generate_track
     from project4.maps.track_io import read_start_pose
@@ -40,7 +40,7 @@ def track_set(n_tracks):
     for name in ('random_track_3', 'random_track_6_narrow'):
         path = os.path.join(ROOT, 'maps', name + '.yaml')
         yield name, load_map(path), read_start_pose(path)
-    for seed in range(1, n_tracks + 1):
+    for seed in seeds:
         track = generate_track(np.random.default_rng(seed), HARD_TRACK)
         yield f'hard {seed}', track.occupancy_map, np.asarray(track.start_pose, float)
 
@@ -68,7 +68,7 @@ def body_clearance(grid, poses, sim_cfg):
 
 def run_one(name, grid, start, args):
     from project4.control.mission import LapMission, MainConfig, State
-    from project4.control.speed_profile import SpeedProfileConfig, lap_time
+    from project4.control.speed_profile import CAR_LIMITS, lap_time
     from project4.planning.map_rotation import RotatedMap
     from project4.planning.waypoints import WaypointError, centre_line
     from project4.sim.config import SimulatorConfig
@@ -77,7 +77,7 @@ def run_one(name, grid, start, args):
     rot = RotatedMap.from_occupancy(grid)
     row = {'track': name, 'start': [round(float(v), 3) for v in start]}
     try:
-        ref, ref_len = lap_time(centre_line(rot, start), SpeedProfileConfig(**CAR_LIMITS))
+        ref, ref_len = lap_time(centre_line(rot, start), CAR_LIMITS)
         row.update(min_lap_time_s=round(ref, 3), centre_line_m=round(ref_len, 3))
     except WaypointError as e:
         row.update(min_lap_time_s=None, centre_line_m=None, reference_error=str(e))
@@ -91,7 +91,9 @@ def run_one(name, grid, start, args):
                    cpu_s=row['planning_cpu_s'])
         return row
     c = mission.circuit
+    line_ref, _ = lap_time(c.path, CAR_LIMITS)
     row.update(fallback=c.fallback, line=c.line, path_max_kappa=round(float(np.abs(c.kappa).max()), 3),
+               line_min_lap_time_s=round(line_ref, 3),
                kappa_limit=round(c.kappa_limit, 3), path_min_clearance_m=round(float(c.clearance.min()), 3))
     sim_cfg = dataclasses.replace(SimulatorConfig(), initial_pose_x=config.start_x, initial_pose_y=config.start_y,
                                   initial_pose_a=config.start_yaw, num_beams=9)
@@ -99,9 +101,10 @@ def run_one(name, grid, start, args):
     poses = []
     max_time = 30.0 + 3.0 * args.laps * mission.pursuit.length / 1.0   # a lap at >= 0.33 m/s mean
     for k in range(int(max_time * config.rate)):
-        cmd = mission.tick(k / config.rate, sim.pose)
+        # the mission's clock is the simulator's: ticks at `rate` on average, on whole physics steps
+        cmd = mission.tick(sim.time, sim.pose)
         sim.command(cmd.speed, cmd.steering, cmd.acceleration)
-        sim.advance(1.0 / config.rate)
+        sim.advance((k + 1) / config.rate - sim.time)
         poses.append(sim.pose)
         if mission.state == State.FINISH:
             break
@@ -113,6 +116,7 @@ def run_one(name, grid, start, args):
                min_body_clearance_m=round(body_clearance(grid, np.array(poses), sim_cfg), 3),
                lap_over_reference=(round(min(laps) / row['min_lap_time_s'], 3)
                                    if laps and row.get('min_lap_time_s') else None),
+               lap_over_line_reference=round(max(laps) / line_ref, 3) if laps else None,
                error=res['error'] or ('' if done else 'did not finish in time'), cpu_s=round(time.process_time() - cpu0, 2))
     return row
 
@@ -138,6 +142,7 @@ def machine():
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     ap.add_argument('--tracks', type=int, default=40, help='generated hard tracks, seeds 1..N')
+    ap.add_argument('--seeds', default=None, help='the hard tracks of these seeds instead, e.g. 3,7,12')
     ap.add_argument('--laps', type=int, default=1)
     ap.add_argument('--seed', type=int, default=0, help='seed of the RRT and the simulator')
     ap.add_argument('--racing-line', action='store_true', help='MainConfig.racing_line on')
@@ -147,8 +152,9 @@ def main(argv=None):
     info = {'command': ' '.join([os.path.relpath(sys.argv[0], ROOT)] + sys.argv[1:]), **machine()}
     rows = []
     print(f"{'track':22s} {'result':10s} {'laps':>4s} {'coll':>4s} {'lap s':>7s} {'ref s':>7s} {'ratio':>6s} "
-          f"{'clear m':>7s} {'line':18s} {'cpu s':>6s}  error", flush=True)
-    for name, grid, start in track_set(args.tracks):
+          f"{'line s':>7s} {'x line':>6s} {'clear m':>7s} {'line':18s} {'cpu s':>6s}  error", flush=True)
+    seeds = ([int(v) for v in args.seeds.split(',')] if args.seeds else range(1, args.tracks + 1))
+    for name, grid, start in track_set(seeds):
         row = run_one(name, grid, start, args)
         rows.append(row)
         lap = row['lap_times_s'][0] if row['lap_times_s'] else None
@@ -156,7 +162,8 @@ def main(argv=None):
         fmt = (lambda v, f: format(v, f) if v is not None else '-')
         print(f"{name:22s} {'clean' if row['completed'] else 'FAILED':10s} {row['laps_completed']:4d} "
               f"{fmt(row['collisions'], 'd'):>4s} {fmt(lap, '.2f'):>7s} {fmt(row.get('min_lap_time_s'), '.2f'):>7s} "
-              f"{fmt(row.get('lap_over_reference'), '.3f'):>6s} {fmt(row.get('min_body_clearance_m'), '.3f'):>7s} "
+              f"{fmt(row.get('lap_over_reference'), '.3f'):>6s} {fmt(row.get('line_min_lap_time_s'), '.2f'):>7s} "
+              f"{fmt(row.get('lap_over_line_reference'), '.3f'):>6s} {fmt(row.get('min_body_clearance_m'), '.3f'):>7s} "
               f"{line:18s} {row['cpu_s']:6.1f}  {row.get('error', '')[:160]}", flush=True)
     summary = {'tracks': len(rows), 'clean': sum(r['completed'] for r in rows),
                'not_planned': sum(r.get('line') is None for r in rows),

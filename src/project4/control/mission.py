@@ -18,7 +18,8 @@ import numpy as np
 
 from project4.control.obstacle_stop import corridor_samples, obstacle_ahead, stopping_distance
 from project4.control.pure_pursuit import PurePursuit, PurePursuitConfig
-from project4.control.speed_profile import SpeedProfileConfig
+from project4.control.speed_profile import (CAR_ACCEL, CAR_DECEL, CAR_GRIP, CAR_V_MAX, PROFILE_MARGIN,
+                                            SpeedProfileConfig)
 from project4.geometry import compose, inverse
 from project4.planning.circuit import plan_circuit
 from project4.planning.rrt import PlanningError, RRTConfig, RRTTree, densify
@@ -60,12 +61,14 @@ class MainConfig:
     start_yaw: float = 0.0          # [rad] start pose yaw
     laps: int = 1                       # laps to drive before FINISH
     rate: float = 60.0              # [Hz] control loop
-    v_max: float = 4.5              # [m/s] speed limit of the speed profile
+    v_max: float = CAR_V_MAX        # [m/s] speed limit of the speed profile (the car's top speed)
     v_min: float = 0.5                  # [m/s] lowest planned speed
-    a_lat_max: float = 4.0          # [m/s^2] lateral acceleration limit of the speed profile
-    a_accel: float = 3.0                # [m/s^2] speeding-up limit of the speed profile
-    a_decel: float = 4.0                # [m/s^2] braking limit of the speed profile
-    cmd_accel: float = 3.0          # [m/s^2] AckermannDrive.acceleration sent while not braking (then a_decel)
+    a_lat_max: float = PROFILE_MARGIN * CAR_GRIP  # [m/s^2] lateral acceleration limit of the speed profile, the
+    #                                 radius of its friction circle (0.8 of the car's 0.9 g grip: speed_profile)
+    a_accel: float = CAR_ACCEL          # [m/s^2] speeding-up limit of the speed profile (the car's motor)
+    a_decel: float = PROFILE_MARGIN * CAR_DECEL  # [m/s^2] braking limit of the speed profile (0.8 of the car's
+    #                                 6 m/s^2: it can brake harder when behind the profile)
+    cmd_accel: float = CAR_ACCEL    # [m/s^2] AckermannDrive.acceleration sent while not braking (then a_decel)
     lookahead_min: float = 0.6      # [m] pure pursuit
     lookahead_gain: float = 0.35    # [s] pure pursuit: look-ahead grows by speed times this
     lookahead_max: float = 2.5      # [m] pure pursuit: longest look-ahead distance

@@ -4,8 +4,10 @@ The car is the rear axle pose (x, y, theta) [m, m, rad] of a bicycle of wheelbas
 path point nearest the car (searched in a window around the last one, so a loop that passes close to itself
 is not confused), picks the target at lookahead Ld = clip(ld_min + ld_gain * v, ld_min, ld_max) further along
 the path, and steers delta = atan(2 L sin(eta) / Ld) with eta the target's bearing in the car frame,
-clamped to max_steering. The speed is the profile's minimum over the next `preview` metres (the car's
-response lags), reduced by the lateral error and by the steering needed, and limited by
+clamped to max_steering. The lateral error is the distance to the path (its polyline), the look-ahead counted
+from the foot of that distance. The speed is the profile's minimum over the next `preview` metres (the car's
+response lags), reduced by the lateral error beyond `error_tolerance` (the error the path's clearance is planned
+for) and by the bearing of the target (a car pointing away from it turns first), and limited by
 sqrt(2 a_decel * remaining) (but at least creep_speed until stop_distance) so the car stops at the end
 (of an open path, or after `remaining` metres given by the caller). `progress` is the distance driven along the path,
 unwrapped over laps [m].
@@ -29,11 +31,18 @@ class PurePursuitConfig:
     ld_max: float = 2.5
     max_steering: float = 0.34
     preview: float = 0.8          # [m] the speed is the profile's minimum this far ahead
-    error_slowdown: float = 0.6   # [m] lateral error at which the speed halves
+    error_tolerance: float = 0.1  # [m] lateral error that costs no speed: the path's clearance beyond the car's
+    #                               half width is planned for this much tracking and localization error
+    error_slowdown: float = 0.6   # [m] lateral error beyond error_tolerance at which the speed halves
     search_back: float = 1.0      # [m] nearest-point search window behind the last point
     search_ahead: float = 4.0     # [m] ... and ahead of it
     relocate_distance: float = 2.0  # [m] no path point that near within the window: search the whole path
     #                                 (the pose jumped, e.g. localization recovered; the progress does not)
+    feedforward: bool = True      # steer the path's curvature at the car plus pure pursuit's answer to the
+    #                               car's offset and heading error (False: plain pure pursuit, which cuts the
+    #                               path where its curvature changes within the look-ahead)
+    feedforward_lead: float = 0.05  # [s] the feedforward curvature is the path's this far ahead at the speed
+    #                                 (the servo's and the control loop's lag)
     creep_speed: float = 0.3      # [m/s] least speed while approaching a stop
     stop_distance: float = 0.15   # [m] closer than this to the stop: speed 0
 
@@ -43,6 +52,10 @@ class PurePursuitConfig:
             value = getattr(self, name)
             if not (np.isfinite(value) and value > 0):
                 raise ValueError(f'{name} must be a positive number, got {value!r}')
+        if not (np.isfinite(self.feedforward_lead) and self.feedforward_lead >= 0):
+            raise ValueError(f'feedforward_lead must be >= 0, got {self.feedforward_lead!r}')
+        if not (np.isfinite(self.error_tolerance) and self.error_tolerance >= 0):
+            raise ValueError(f'error_tolerance must be >= 0, got {self.error_tolerance!r}')
         if self.ld_gain < 0 or self.preview < 0 or self.ld_min > self.ld_max:
             raise ValueError(f'need ld_gain >= 0, preview >= 0, ld_min <= ld_max; got {self.ld_gain!r}, '
                              f'{self.preview!r}, {self.ld_min!r}, {self.ld_max!r}')
@@ -75,6 +88,10 @@ class PurePursuit:
         self.seg = np.hypot(*(nxt - path).T)
         self.s = np.concatenate([[0.0], np.cumsum(self.seg)])[:len(path)]
         self.length = float(self.seg.sum()) if closed else float(self.s[-1])
+        self.kappa, self.heading = closed_curvature(path)
+        if not closed:
+            self.kappa[[0, -1]] = self.kappa[[1, -2]]
+            self.heading[[0, -1]] = np.arctan2(*(path[1] - path[0])[::-1]), np.arctan2(*(path[-1] - path[-2])[::-1])
         self._profiled = speeds is None     # the speeds come from the path's curvature and speed_config
         self.speed_config = speed_config
         self.speeds = self._profile() if speeds is None else np.asarray(speeds, dtype=float)
@@ -85,10 +102,7 @@ class PurePursuit:
 
     def _profile(self):
         """(M,) speeds [m/s]: the speed profile of the path's curvature under speed_config."""
-        kappa, _ = closed_curvature(self.path)
-        if not self.closed:
-            kappa[[0, -1]] = kappa[[1, -2]]
-        return speed_profile(kappa, self.seg, self.speed_config, closed=self.closed)
+        return speed_profile(self.kappa, self.seg, self.speed_config, closed=self.closed)
 
     def set_limits(self, config, speed_config):
         """New controller parameters and speed limits from the next command on (the place on the path kept);
@@ -116,6 +130,36 @@ class PurePursuit:
             d = np.hypot(*(self.path - xy).T)
         best = int(window[np.argmin(d)])
         return best, float(d.min()), relocated
+
+    def _foot(self, xy, best):
+        """(s [m], distance [m], point (2,), heading [rad]) of the point of the path nearest xy (2,) on the two
+        segments at vertex `best` (the heading interpolated between the vertices'): the lateral error is the
+        distance to the polyline, not to its nearest vertex (which, with points ds apart, reads up to ds / 2 for
+        a car on the path)."""
+        n = len(self.path)
+        if self.closed:
+            starts = np.array([(best - 1) % n, best])
+        else:
+            starts = np.array([i for i in (best - 1, best) if 0 <= i < n - 1] or [best])
+        a = self.path[starts]
+        b = self.path[(starts + 1) % n]
+        ab = b - a
+        den = np.maximum(np.einsum('ij,ij->i', ab, ab), 1e-12)
+        u = np.clip(np.einsum('ij,ij->i', xy - a, ab) / den, 0.0, 1.0)
+        foot = a + u[:, None] * ab
+        d = np.hypot(*(foot - xy).T)
+        k = int(np.argmin(d))
+        i = starts[k]
+        heading = self.heading[i] + u[k] * wrap_angle(self.heading[(i + 1) % n] - self.heading[i])
+        return float(self.s[i] + u[k] * self.seg[i]), float(d[k]), foot[k], float(heading)
+
+    def curvature_at(self, s):
+        """Signed curvature [1/m] of the path at arc length s [m] (interpolated; wrapped on a closed path,
+        clamped on an open one)."""
+        if self.closed:
+            return float(np.interp(s % self.length, np.append(self.s, self.length), np.append(self.kappa,
+                                                                                             self.kappa[0])))
+        return float(np.interp(s, self.s, self.kappa))
 
     def point_at(self, s):
         """Point (2,) at arc length s (wrapped on a closed path, clamped on an open one)."""
@@ -157,23 +201,27 @@ class PurePursuit:
         self._initialised = True
         s_near = self.s[best]
         progress = (self.laps * self.length if self.closed else 0.0) + s_near + self.offset
+        s_foot, err, foot, foot_heading = self._foot(pose[:2], best)
         v_ref = max(float(speed_now), 0.0)
         ld = float(np.clip(cfg.ld_min + cfg.ld_gain * v_ref, cfg.ld_min, cfg.ld_max))
-        target = self.point_at(s_near + max(ld, 0.1))
-        dx, dy = target - pose[:2]
-        c, s_ = np.cos(pose[2]), np.sin(pose[2])
-        tx, ty = c * dx + s_ * dy, -s_ * dx + c * dy
-        dist = max(np.hypot(tx, ty), 1e-6)
-        eta = np.arctan2(ty, tx)
-        steering = float(np.arctan2(2.0 * cfg.wheelbase * np.sin(eta), dist))
-        steering = float(np.clip(steering, -cfg.max_steering, cfg.max_steering))
+        target = self.point_at(s_foot + max(ld, 0.1))
+        kappa, eta = _arc_to(pose[:2], pose[2], target)
+        if cfg.feedforward:
+            # pure pursuit's arc from the foot of the path, heading along it, answers the path's own shape:
+            # the path's curvature there replaces it, the rest answers the car's offset and heading error
+            kappa_path, eta_path = _arc_to(foot, foot_heading, target)
+            s_ff = s_foot + cfg.feedforward_lead * v_ref
+            kappa += self.curvature_at(s_ff) - kappa_path
+            eta -= eta_path
+        steering = float(np.clip(np.arctan(cfg.wheelbase * kappa), -cfg.max_steering, cfg.max_steering))
         # speed: profile minimum over the preview window
         ds = max(float(np.median(self.seg)), 1e-6)
         k = best + np.arange(0, int(cfg.preview / ds) + 1)
         k = k % len(self.path) if self.closed else np.clip(k, 0, len(self.path) - 1)
         v = float(self.speeds[k].min())
-        v /= 1.0 + err / cfg.error_slowdown
-        # a car pointing away from the target slows down to turn
+        v /= 1.0 + max(err - cfg.error_tolerance, 0.0) / cfg.error_slowdown
+        # a car pointing away from the target slows down to turn (with the feedforward: the bearing beyond
+        # what the path's own bend puts the target at)
         v *= max(0.3, np.cos(min(abs(wrap_angle(eta)), np.pi / 2)))
         if remaining is None and not self.closed:
             remaining = self.length - s_near
@@ -181,3 +229,13 @@ class PurePursuit:
             stop = np.sqrt(2.0 * self.speed_config.a_decel * max(remaining, 0.0))
             v = min(v, max(stop, cfg.creep_speed) if remaining > cfg.stop_distance else 0.0)
         return Command(v, steering, err, progress, target)
+
+
+def _arc_to(xy, heading, target):
+    """(curvature [1/m], bearing [rad]) of the arc from position xy (2,) with `heading` [rad] through target
+    (2,): kappa = 2 sin(eta) / d, eta the target's bearing and d its distance (pure pursuit's law)."""
+    dx, dy = target[0] - xy[0], target[1] - xy[1]
+    c, s = np.cos(heading), np.sin(heading)
+    tx, ty = c * dx + s * dy, -s * dx + c * dy
+    eta = float(np.arctan2(ty, tx))
+    return 2.0 * np.sin(eta) / max(float(np.hypot(tx, ty)), 1e-6), eta
