@@ -4,13 +4,13 @@
 The set: the course track (maps/mymap.yaml), the two maps/random_track_*.yaml, and --tracks generated tracks
 (seeds 1..N, track_generator.HARD_TRACK: 1.2-2.0 m corridors, a hairpin, a chicane, bumps leaving 0.85 m).
 Each is planned by LapMission (slam_main's logic, MainConfig defaults) and driven --laps laps on the Box2D
-Simulator at 60 Hz as test/control/test_mission.py's drive() does. Per track: completion, collisions
-(sim.collisions), lap times, the minimum-time reference of the centre line (tools/min_lap_time: centre_line +
-lap_time at the simulated car's limits), the least clearance of the car body's outline, whether the plan
-needed the car's own steering limit, and the CPU time. Writes JSON (default out/bench/bench_tracks.json) and
+Simulator at 60 Hz of its clock as test/control/test_mission.py's drive() does. Per track: completion,
+collisions (sim.collisions), lap times, the minimum-time references of the centre line and of the planned line
+(tools/min_lap_time: lap_time at the simulated car's limits, speed_profile.CAR_LIMITS), the least clearance
+of the car body's outline, whether the plan needed the car's own steering limit, and the CPU time. Writes JSON (default out/bench/bench_tracks.json) and
 prints a table.
 
-    tools/in_workspace python benchmarks/bench_tracks.py [--tracks 40] [--laps 1] [--racing-line]
+    tools/in_workspace python benchmarks/bench_tracks.py [--tracks 40] [--seeds 3,7] [--laps 1] [--band]
 """
 import argparse
 import dataclasses
@@ -82,7 +82,7 @@ def run_one(name, grid, start, args):
     except WaypointError as e:
         row.update(min_lap_time_s=None, centre_line_m=None, reference_error=str(e))
     config = MainConfig(start_x=float(start[0]), start_y=float(start[1]), start_yaw=float(start[2]), laps=args.laps,
-                        racing_line=args.racing_line)
+                        racing_line=not args.band)
     mission = LapMission(config, np.random.default_rng(args.seed))
     planned = mission.plan(rot)
     row['planning_cpu_s'] = round(time.process_time() - cpu0, 2)
@@ -145,7 +145,7 @@ def main(argv=None):
     ap.add_argument('--seeds', default=None, help='the hard tracks of these seeds instead, e.g. 3,7,12')
     ap.add_argument('--laps', type=int, default=1)
     ap.add_argument('--seed', type=int, default=0, help='seed of the RRT and the simulator')
-    ap.add_argument('--racing-line', action='store_true', help='MainConfig.racing_line on')
+    ap.add_argument('--band', action='store_true', help="MainConfig.racing_line off: the elastic band's line")
     ap.add_argument('--json', default=os.path.join(ROOT, 'out', 'bench', 'bench_tracks.json'))
     ap.add_argument('--result', default=None, help='result JSON (default benchmarks/results/bench_tracks.json)')
     args = ap.parse_args(argv)
@@ -171,7 +171,7 @@ def main(argv=None):
                'not_finished': sum(r.get('line') is not None and r['laps_completed'] < args.laps for r in rows),
                'car_limit_plans': sum(bool(r.get('fallback')) for r in rows),
                'cpu_s': round(sum(r['cpu_s'] for r in rows), 1)}
-    report = {**info, 'laps': args.laps, 'racing_line': args.racing_line, 'summary': summary, 'tracks': rows}
+    report = {**info, 'laps': args.laps, 'racing_line': not args.band, 'summary': summary, 'tracks': rows}
     os.makedirs(os.path.dirname(os.path.abspath(args.json)), exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=os.path.dirname(os.path.abspath(args.json)), suffix='.tmp')
     with os.fdopen(fd, 'w') as f:
@@ -186,12 +186,20 @@ def main(argv=None):
 def result_rows(summary, rows):
     """Metric rows (project4.evaluation.results) of one benchmark run."""
     ratios = [r['lap_over_reference'] for r in rows if r.get('lap_over_reference') is not None]
+    line = [r['lap_over_line_reference'] for r in rows if r.get('lap_over_line_reference') is not None]
+    course = next((r for r in rows if r['track'] == 'course'), {})
     clear = [r['min_body_clearance_m'] for r in rows if r.get('min_body_clearance_m') is not None]
     return [metric('Planning', 'tracks lapped clean (hard tracks, the course, the two random tracks)',
                    summary['clean'], 'tracks', target=f"== {summary['tracks']}",
                    note=f"{summary['car_limit_plans']} planned at the car's steering limit; offline, true pose"),
             metric('Planning', 'lap time over the centre line\'s minimum time (worst)', max(ratios) if ratios else None,
                    'x'),
+            metric('Planning', "slowest lap over the planned line's minimum time (worst track)",
+                   max(line) if line else None, 'x', note='the first lap starts from rest'),
+            metric('Planning', "course: slowest lap over the planned line's minimum time",
+                   course.get('lap_over_line_reference'), 'x', target='<= 1.10',
+                   note=f"line {course.get('line_min_lap_time_s')} s, centre line {course.get('min_lap_time_s')} s "
+                        f"at the car's limits; laps {course.get('lap_times_s')} s"),
             metric('Planning', 'least body clearance over the tracks', min(clear) if clear else None, 'm')]
 
 

@@ -15,7 +15,8 @@ from data_paths import COURSE_MAP, ROOM_MAP, needs
 
 
 def drive(yaml_path, config, max_time=60.0, seed=0):
-    """Run the mission on the Box2D simulator with its true pose at 60 Hz; returns (mission, sim, poses)."""
+    """Run the mission on the Box2D simulator with its true pose at 60 Hz of the simulator's clock (as ROS time
+    in the node); returns (mission, sim, poses)."""
     from project4.sim.config import SimulatorConfig
     from project4.sim.simulator import Simulator
     grid = load_map(yaml_path)
@@ -26,9 +27,9 @@ def drive(yaml_path, config, max_time=60.0, seed=0):
     sim = Simulator(sim_cfg, grid, seeded_rng(seed))
     poses = []
     for k in range(int(max_time * config.rate)):
-        cmd = mission.tick(k / config.rate, sim.pose)
+        cmd = mission.tick(sim.time, sim.pose)
         sim.command(cmd.speed, cmd.steering, cmd.acceleration)
-        sim.advance(1.0 / config.rate)
+        sim.advance((k + 1) / config.rate - sim.time)     # whole physics steps, 60 Hz on average
         poses.append(sim.pose)
         if mission.state == State.FINISH:
             break
@@ -129,8 +130,8 @@ def test_replans_after_being_pushed_off_the_path():
 
 def test_braking_gets_the_profiles_deceleration():
     """The car ramps its speed at most at the acceleration sent: while the commanded speed falls the mission
-    sends a_decel, so the car brakes as hard as the speed profile planned (sending cmd_accel, 3 m/s^2, braked
-    25 % more weakly than the profile's 4 m/s^2)."""
+    sends a_decel, so the car brakes as hard as the speed profile planned (sending cmd_accel, 4 m/s^2, would
+    brake more weakly than the profile's 4.8 m/s^2)."""
     from project4.sim.config import SimulatorConfig
     from project4.sim.simulator import Simulator
     config = MainConfig(laps=1)

@@ -6,7 +6,8 @@ turns the current pose into a drive command (RUNNING): pure pursuit on the close
 the distance driven along it (a lap = one path length of progress past the start), a stop planned at
 the start after the last lap, then FINISH (speed 0, for good). When the car is farther than
 `replan_distance` from the path it plans an RRT detour from its pose back to the path `rejoin_distance`
-ahead (2x, 3x if that fails; at most once per replan_period, lost_speed meanwhile) and follows that
+ahead (2x, 3x if that fails; along the path's heading there, else any; at most once per replan_period,
+lost_speed meanwhile) and follows that
 until it is back. It brakes to a stop while the lidar shows an obstacle on the path ahead within the stopping
 distance (control.obstacle_stop; counted in obstacle_stops) and drives on once the corridor stays clear for
 obstacle_clear_time. `PoseExtrapolator` composes AMCL's last pose with odometry.
@@ -78,7 +79,7 @@ class MainConfig:
     #                                 arcs up to max_steering - steering_margin (planning.circuit)
     path_clearance: float = PATH_CLEARANCE  # [m] clearance of the smoothed path (at most what the track allows)
     kappa_max: float = KAPPA_MAX    # [1/m] curvature target of the smoothed path (capped at kappa_limit)
-    racing_line: bool = False       # follow the corridor's minimum-curvature line (planning.racing_line), not
+    racing_line: bool = True        # follow the corridor's minimum-curvature line (planning.racing_line), not
     #                                 the elastic band's taut line (the speed profile follows its curvature)
     replan_distance: float = 0.8    # [m] farther from the path than this: plan a detour
     rejoin_distance: float = 3.0    # [m] the detour rejoins the path this far ahead (or 2x, 3x)
@@ -290,16 +291,20 @@ class LapMission:
 
     def _plan_detour(self, pose):
         """An RRT from the pose back onto the path, rejoining 1x, 2x or 3x rejoin_distance ahead (guided by
-        the path, any heading at the goal); None when every attempt fails."""
+        the path), heading along the path there (RRTConfig.goal_heading_tolerance), else with any heading; None
+        when every attempt fails."""
         cfg = self.config
         p = self.pursuit
         rrt = replace(cfg.rrt_config(), retries=0, max_alpha=self.circuit.max_alpha)
         tree = RRTTree(self._collision, self.rot.res, self.rot.map_origin_x, self.rot.map_origin_y, rrt)
         if tree.blocked(np.asarray(pose)[None])[0]:
             return None
-        for factor in (1.0, 2.0, 3.0):
+        for tangent, factor in ((True, 1.0), (True, 2.0), (True, 3.0), (False, 1.0), (False, 2.0), (False, 3.0)):
             s_goal = p.s[p.index] + factor * cfg.rejoin_distance
             goal = p.point_at(s_goal)
+            if tangent:     # the path's heading at the goal: the car rejoins along the path, not across it
+                ahead = p.point_at(s_goal + 0.1) - p.point_at(s_goal - 0.1)
+                goal = np.array([goal[0], goal[1], np.arctan2(ahead[1], ahead[0])])
             guide = np.array([p.point_at(s) for s in np.linspace(p.s[p.index], s_goal, 30)])
             bounds = (min(pose[0], guide[:, 0].min()) - 2.0, max(pose[0], guide[:, 0].max()) + 2.0,
                       min(pose[1], guide[:, 1].min()) - 2.0, max(pose[1], guide[:, 1].max()) + 2.0)

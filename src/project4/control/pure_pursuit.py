@@ -41,8 +41,8 @@ class PurePursuitConfig:
     feedforward: bool = True      # steer the path's curvature at the car plus pure pursuit's answer to the
     #                               car's offset and heading error (False: plain pure pursuit, which cuts the
     #                               path where its curvature changes within the look-ahead)
-    feedforward_lead: float = 0.05  # [s] the feedforward curvature is the path's this far ahead at the speed
-    #                                 (the servo's and the control loop's lag)
+    feedforward_lead: float = 0.0   # [s] the feedforward curvature is the path's this far ahead at the speed (a
+    #                                 car whose steering lags; the simulated servo follows within a tick)
     creep_speed: float = 0.3      # [m/s] least speed while approaching a stop
     stop_distance: float = 0.15   # [m] closer than this to the stop: speed 0
 
