@@ -1,4 +1,5 @@
 """Scoring helpers of tools/evaluate, and the tools' argument errors."""
+import json
 import os
 import subprocess
 import sys
@@ -107,3 +108,16 @@ def test_count_laps_without_a_planned_loop_counts_none():
     xy = np.zeros((101, 2))
     assert count_laps(t, xy, np.zeros((0, 2))) == ([], [])
     assert count_laps(t, xy, np.zeros((2, 2))) == ([], [])          # start and end only: no loop
+
+
+def test_min_lap_time_of_the_racing_line_beats_the_centre_line():
+    """tools/min_lap_time at the car's limits: the minimum-curvature line slam_main drives is faster than the
+    centre line (course: about 11.9 s against 14.7 s), and no lap beats length / v_max."""
+    out = {}
+    for line in ('centre', 'racing'):
+        run = subprocess.run([sys.executable, os.path.join(ROOT, 'tools', 'min_lap_time'), '--map', COURSE_MAP,
+                              '--line', line, '--json'], capture_output=True, text=True, timeout=120)
+        assert run.returncode == 0, run.stderr
+        out[line] = json.loads(run.stdout)
+        assert out[line]['min_lap_time_s'] >= out[line]['line_m'] / 5.0 - 1e-6
+    assert out['racing']['min_lap_time_s'] < 0.9 * out['centre']['min_lap_time_s']
