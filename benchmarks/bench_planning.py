@@ -11,7 +11,7 @@ import time
 import numpy as np
 
 from project4.control.mission import MainConfig
-from project4.control.speed_profile import SpeedProfileConfig, lap_time
+from project4.control.speed_profile import CAR_LIMITS, lap_time
 from project4.evaluation.results import command_line, metric, write_result
 from project4.maps import load_map
 from project4.planning.circuit import plan_circuit
@@ -40,8 +40,8 @@ def main(argv=None):
     p.add_argument('--result', default=None, help='result JSON (default benchmarks/results/bench_planning.json)')
     args, _ = p.parse_known_args(argv)
     rows, tracks = [], []
-    car = SpeedProfileConfig(v_max=5.0, a_lat_max=0.9 * 9.81, a_accel=4.0, a_decel=6.0)
-    drive = SpeedProfileConfig()  # slam_main's limits
+    car = CAR_LIMITS                       # the simulated car's limits (tools/min_lap_time)
+    drive = MainConfig().speed_config()    # slam_main's speed profile
     limit = MainConfig().kappa_limit
     for name, path, start in maps():
         if not os.path.exists(path):

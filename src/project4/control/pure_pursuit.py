@@ -3,14 +3,20 @@
 The car is the rear axle pose (x, y, theta) [m, m, rad] of a bicycle of wheelbase L. Each call finds the
 path point nearest the car (searched in a window around the last one, so a loop that passes close to itself
 is not confused), picks the target at lookahead Ld = clip(ld_min + ld_gain * v, ld_min, ld_max) further along
-the path, and steers delta = atan(2 L sin(eta) / Ld) with eta the target's bearing in the car frame,
-clamped to max_steering. The lateral error is the distance to the path (its polyline), the look-ahead counted
-from the foot of that distance. The speed is the profile's minimum over the next `preview` metres (the car's
-response lags), reduced by the lateral error beyond `error_tolerance` (the error the path's clearance is planned
-for) and by the bearing of the target (a car pointing away from it turns first), and limited by
-sqrt(2 a_decel * remaining) (but at least creep_speed until stop_distance) so the car stops at the end
-(of an open path, or after `remaining` metres given by the caller). `progress` is the distance driven along the path,
-unwrapped over laps [m].
+the path (counted from the foot of the car's distance to the path's polyline, the lateral error), and steers
+delta = atan(L kappa), clamped to max_steering. Plain pure pursuit (Coulter, "Implementation of the Pure Pursuit
+Path Tracking Algorithm", CMU-RI-TR-92-01, 1992) drives the arc through the target, kappa = 2 sin(eta) / d
+(eta the target's bearing in the car frame, d its distance); that arc averages the path's curvature over the
+look-ahead, so where the curvature changes the car cuts in or runs wide, the more the faster it goes (Snider,
+"Automatic Steering Methods for Autonomous Automobile Path Tracking", CMU-RI-TR-09-08, 2009). With
+`feedforward` the share of the arc that answers the path's own shape (the arc from the foot point, heading along
+the path) is replaced by the path's curvature at the foot: kappa = kappa_path + kappa_arc(car) - kappa_arc(foot),
+which is plain pure pursuit on a circle and exact on the path. The speed is the profile's minimum over the next
+`preview` metres (the car's response lags), reduced by the lateral error beyond `error_tolerance` (the error the
+path's clearance is planned for) and by the bearing of the target beyond the path's own (a car pointing away
+from it turns first), and limited by sqrt(2 a_decel * remaining) (but at least creep_speed until
+stop_distance) so the car stops at the end (of an open path, or after `remaining` metres given by the caller).
+`progress` is the distance driven along the path, unwrapped over laps [m].
 """
 from dataclasses import dataclass
 
