@@ -310,10 +310,8 @@ class LapMission:
                       min(pose[1], guide[:, 1].min()) - 2.0, max(pose[1], guide[:, 1].max()) + 2.0)
             if tree.generate(pose, goal, self.rng, K=2 * rrt.K, bounds=bounds, guide=guide):
                 pts = densify(tree.trajectory(), cfg.wheelbase, 0.1)[:, :2]
-                if len(pts) >= 4:       # it hands over to the path at the path's planned speed there
-                    join = int(np.argmin(np.abs(p.s - s_goal % p.length)))
-                    return PurePursuit(pts, cfg.pursuit_config(), cfg.speed_config(), closed=False,
-                                       end_speed=max(float(p.speeds[join]), cfg.v_min))
+                if len(pts) >= 4:
+                    return PurePursuit(pts, cfg.pursuit_config(), cfg.speed_config(), closed=False)
         return None
 
     def tick(self, t, pose, obstacles=None, blind=False):

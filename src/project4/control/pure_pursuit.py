@@ -82,13 +82,8 @@ class PurePursuit:
     """Follows a path (M, 2) [m]; closed loops by default (point M-1 joins point 0)."""
 
     def __init__(self, path, config=PurePursuitConfig(), speed_config=SpeedProfileConfig(), closed=True,
-                 speeds=None, end_speed=0.0):
-        """end_speed [m/s]: an open path's speed at its end; 0: the car stops there, > 0: the profile ends at
-        this speed and the car drives on (a detour handing over to the path it rejoins)."""
+                 speeds=None):
         config.validate()
-        if not (np.isfinite(end_speed) and end_speed >= 0):
-            raise ValueError(f'end_speed must be >= 0, got {end_speed!r}')
-        self.end_speed = float(end_speed)
         path = np.asarray(path, dtype=float)[:, :2]
         if path.ndim != 2 or len(path) < 4 or not np.isfinite(path).all():
             raise ValueError(f'path must be (M >= 4, 2) finite points, got shape {path.shape}')
@@ -113,8 +108,7 @@ class PurePursuit:
 
     def _profile(self):
         """(M,) speeds [m/s]: the speed profile of the path's curvature under speed_config."""
-        v_end = self.end_speed if not self.closed and self.end_speed > 0 else None
-        return speed_profile(self.kappa, self.seg, self.speed_config, closed=self.closed, v_end=v_end)
+        return speed_profile(self.kappa, self.seg, self.speed_config, closed=self.closed)
 
     def set_limits(self, config, speed_config):
         """New controller parameters and speed limits from the next command on (the place on the path kept);
@@ -235,7 +229,7 @@ class PurePursuit:
         # a car pointing away from the target slows down to turn (with the feedforward: the bearing beyond
         # what the path's own bend puts the target at)
         v *= max(0.3, np.cos(min(abs(wrap_angle(eta)), np.pi / 2)))
-        if remaining is None and not self.closed and self.end_speed == 0:
+        if remaining is None and not self.closed:
             remaining = self.length - s_near
         if remaining is not None:
             stop = np.sqrt(2.0 * self.speed_config.a_decel * max(remaining, 0.0))
