@@ -62,7 +62,8 @@ class Reference(NamedTuple):
     For the projection search (scans with evenly spaced beams): by_beam (2, B + 2 * pad) x, y of the point of
     each beam (FAR where the beam has none), beam_to_point (B + 2 * pad,) its row in `points` (-1: none),
     angle0 [rad] the angle of table row `pad`, increment [rad] (None: not evenly spaced), pad rows;
-    windows (2, B, 2 * pad + 1): a sliding-window view of by_beam, row b = columns b .. b + 2 pad.
+    windows (2 K, B) float32, K = 2 pad + 1: column b holds the x (rows 0 .. K-1) and then the y (rows K ..
+    2K-1) of by_beam's columns b .. b + 2 pad, the search window of a point projected to beam b.
     """
     points: np.ndarray
     normals: np.ndarray
@@ -183,8 +184,14 @@ def build_reference(points, beams, angles, fit_length=0.4, max_gap=0.25, sigma=0
         # a full circle: the search window wraps across the seam
         table[:, :pad], table[:, n + pad:] = table[:, n:n + pad], table[:, pad:2 * pad]
         row[:pad], row[n + pad:] = row[n:n + pad], row[pad:2 * pad]
-    windows = sliding_window_view(table, 2 * pad + 1, axis=1)
-    return Reference(projected, normals, weights, tree, table, row, float(angles[0]), inc, pad, windows)
+    return Reference(projected, normals, weights, tree, table, row, float(angles[0]), inc, pad, window_table(table, pad))
+
+
+def window_table(by_beam, pad):
+    """(2 K, B) float32 search windows (Reference.windows) of a beam table by_beam (2, B + 2 pad), K = 2 pad + 1."""
+    k = 2 * pad + 1
+    view = sliding_window_view(by_beam.astype(np.float32), k, axis=1)        # (2, B, K)
+    return np.ascontiguousarray(view.transpose(0, 2, 1)).reshape(2 * k, -1)
 
 
 def find_correspondences(reference, points, max_dist, projection=True):
@@ -211,26 +218,35 @@ def find_correspondences(reference, points, max_dist, projection=True):
         along[along >= cut] -= 2.0 * np.pi
         np.divide(along, abs(inc), out=along)
         np.rint(along, out=along)
-        centre = along.astype(np.intp)
-        centre += pad
-        np.maximum(centre, pad, out=centre)
-        np.minimum(centre, reference.by_beam.shape[1] - pad - 1, out=centre)
-        # each point's window of table columns centre - pad .. centre + pad, gathered as rows of a sliding
-        # window view (a row copy per point, cheaper than an element-wise gather); squared distances in place
+        # the beam b the point projects to (clipped to the scan); its window, table columns b .. b + 2 pad
+        # (beams b - pad .. b + pad), is column b of the window table: one gather for every candidate's x and y,
+        # squared distances in float32 (K, N)
+        start = along.astype(np.intp)
+        np.clip(start, 0, n - 1, out=start)
         windows = reference.windows
         if windows is None:
-            windows = sliding_window_view(reference.by_beam, 2 * pad + 1, axis=1)
-        start = centre - pad
-        d2 = windows[0][start]                                           # (N, 2 pad + 1)
-        d2 -= points[:, 0:1]
+            windows = window_table(reference.by_beam, pad)
+        k = 2 * pad + 1
+        cand = windows.take(start, axis=1)
+        p = points.T.astype(np.float32)
+        d2, dy = cand[:k], cand[k:]
+        d2 -= p[0]
         d2 *= d2
-        dy = windows[1][start]
-        dy -= points[:, 1:2]
+        dy -= p[1]
         dy *= dy
         d2 += dy
-        best = np.argmin(d2, axis=1)
-        found = np.flatnonzero(d2[np.arange(len(points)), best] <= max_dist * max_dist)
-        return found, reference.beam_to_point[start[found] + best[found]]
+        # the nearest candidate and its offset in one integer minimum: non-negative floats order as their
+        # bit patterns, and the low mantissa bits (a relative 2^-19 of d2 for pad 6) carry the offset
+        bits = max(int(2 * pad).bit_length(), 1)
+        low = np.int32((1 << bits) - 1)
+        key = d2.view(np.int32)
+        key &= ~low
+        key |= np.arange(k, dtype=np.int32)[:, None]
+        best = key.min(axis=0)
+        offset = best & low
+        best &= ~low
+        found = np.flatnonzero(best.view(np.float32) <= np.float32(max_dist * max_dist))
+        return found, reference.beam_to_point[start[found] + offset[found]]
     dist, j = reference.tree.query(points, k=1, distance_upper_bound=max_dist, workers=1)
     found = np.flatnonzero(np.isfinite(dist))
     return found, j[found]

@@ -91,51 +91,72 @@ def match(reference, points, guess, config, guess_std=None):
     converged = False
     stats = None
     it = 0
-    if point_to_line:   # one gather per iteration: (point x, y, normal x, y, line quality) of the reference
-        packed = np.column_stack([reference.points, reference.normals, reference.weights])
+    if point_to_line:   # one gather per iteration: rows point x, y, normal x, y, line quality of the reference
+        packed = np.ascontiguousarray(np.column_stack([reference.points, reference.normals, reference.weights]).T)
+    points_t = np.ascontiguousarray(points.T)              # (2, N)
     min_eig = max(config.degeneracy_min_eigenvalue, 1e-9)
     for it in range(1, config.max_iterations + 1):
         c, s = math.cos(x[2]), math.sin(x[2])
-        rotated = points @ np.array([[c, s], [-s, c]])      # R(theta) p
-        moved = rotated + x[:2]
-        qi, rj = find_correspondences(reference, moved, config.max_correspondence_dist, bool(config.use_corr_tricks))
+        moved = np.array([[c, -s], [s, c]]) @ points_t      # R(theta) p + t, (2, N)
+        moved[0] += x[0]
+        moved[1] += x[1]
+        qi, rj = find_correspondences(reference, moved.T, config.max_correspondence_dist, bool(config.use_corr_tricks))
         if len(qi) < config.min_correspondences:
             return _failed(x, f'too few correspondences ({len(qi)})', it, len(qi))
-        rp = rotated[qi]
+        mp = moved.take(qi, axis=1)                         # (2, K) the paired readings, moved
         if point_to_line:
-            ref = packed[rj]
-            nx, ny, quality = ref[:, 2], ref[:, 3], ref[:, 4]
-            # n . (p - q) with p = R p_i + t
-            r = nx * (rp[:, 0] + (x[0] - ref[:, 0])) + ny * (rp[:, 1] + (x[1] - ref[:, 1]))
+            ref = packed.take(rj, axis=1)                   # (5, K)
+            normal, quality = ref[2:4], ref[4]
+            # r = n . (p - q) with p = R p_i + t; jac rows d r / d (tx, ty, theta) = (nx, ny, n . perp(R p_i))
+            # (perp(v) = (-vy, vx)); the residual is the jac's fourth row, so one product gives J^T W J, J^T W r
+            jr = np.empty((4, len(qi)))
+            jr[:2] = normal
+            np.subtract(mp, ref[:2], out=ref[:2])
+            np.einsum('ij,ij->j', normal, ref[:2], out=jr[3])
+            mp[0] -= x[0]
+            mp[1] -= x[1]
+            np.subtract(normal[1] * mp[0], normal[0] * mp[1], out=jr[2])
         else:  # point-to-point: the two axis residuals of each pair
-            p, q = moved[qi], reference.points[rj]
+            q = reference.points[rj].T
             k = len(qi)
-            n = np.tile(np.eye(2), (k, 1))
-            p, rp, q = np.repeat(p, 2, axis=0), np.repeat(rp, 2, axis=0), np.repeat(q, 2, axis=0)
             quality = np.repeat(reference.weights[rj], 2)
-            nx, ny = n[:, 0], n[:, 1]
-            r = np.einsum('ij,ij->i', n, p - q)
+            jr = np.zeros((4, 2 * k))
+            jr[0, 0::2] = 1.0
+            jr[1, 1::2] = 1.0
+            jr[3, 0::2], jr[3, 1::2] = mp[0] - q[0], mp[1] - q[1]
+            mp[0] -= x[0]
+            mp[1] -= x[1]
+            jr[2, 0::2], jr[2, 1::2] = -mp[1], mp[0]
+        jr[2] *= d[2]
+        r = jr[3]
         a = np.abs(r)
         kth = min(int(config.outliers_adaptive_order * len(a)), len(a) - 1)
         scale = max(np.partition(a, kth)[kth] / z_order, 0.5 * config.sigma)
-        w = quality / (1.0 + (r / (config.outliers_adaptive_mult * scale)) ** 2)
-        # d r / d (tx, ty, theta): (nx, ny, n . perp(R p)), perp(v) = (-vy, vx)
-        jac = np.column_stack([nx, ny, (ny * rp[:, 0] - nx * rp[:, 1]) * d[2]])
-        hess = (jac.T * w) @ jac
-        grad = (jac.T * w) @ r
+        np.multiply(a, 1.0 / (config.outliers_adaptive_mult * scale), out=a)
+        a *= a
+        a += 1.0
+        w = np.divide(quality, a, out=a)
+        # [J^T W J, J^T W r] and the geometric J^T Q J in one product
+        moments = np.stack([jr * w, jr * quality]) @ jr[:3].T          # (2, 4, 3)
+        hess, grad = moments[0, :3], moments[0, 3]
         # degeneracy from the geometry alone (line quality, not residual weights: a wrong guess must not
         # hide the few correspondences that can correct it)
-        eigval, eigvec = np.linalg.eigh((jac.T * quality) @ jac)
+        eigval, eigvec = np.linalg.eigh(moments[1, :3])
         good = eigval >= min_eig
-        basis = eigvec[:, good]                              # the step lives in the constrained subspace
-        if basis.shape[1] == 0:
-            return _failed(guess, 'no constrained direction', it, len(qi))
-        reduced = basis.T @ hess @ basis
+        if good.all():           # the step in the whole space: the reduced problem is J^T W J itself
+            basis = None
+            reduced = hess
+        else:
+            basis = eigvec[:, good]                          # the step lives in the constrained subspace
+            if basis.shape[1] == 0:
+                return _failed(guess, 'no constrained direction', it, len(qi))
+            reduced = basis.T @ hess @ basis
         # reduced is symmetric positive semi-definite: its 2-norm condition number is the eigenvalue ratio
         red_val, red_vec = np.linalg.eigh(reduced)
         if not red_val[0] > red_val[-1] * 1e-12:
             return _failed(guess, 'no constrained direction', it, len(qi))
-        step = -(basis @ (red_vec @ ((red_vec.T @ (basis.T @ grad)) / red_val))) * d
+        step = red_vec @ ((red_vec.T @ (grad if basis is None else basis.T @ grad)) / red_val)
+        step = -(step if basis is None else basis @ step) * d
         stats = (w, r, eigval, eigvec, good, basis, red_val, red_vec)
         if not np.all(np.isfinite(step)):
             return _failed(guess, 'diverged', it, len(qi))
@@ -151,7 +172,7 @@ def match(reference, points, guess, config, guess_std=None):
     residual = math.sqrt(wrr / max(wsum, 1e-12))
     ncorr = int(np.count_nonzero(w > 0.5))
     inv_reduced = (red_vec / red_val) @ red_vec.T
-    cov = res_var * (basis @ inv_reduced @ basis.T)
+    cov = res_var * (inv_reduced if basis is None else basis @ inv_reduced @ basis.T)
     loose = eigvec[:, ~good]
     loose_std = config.max_linear_correction if guess_std is None else float(guess_std)
     cov = cov + loose_std ** 2 * (loose @ loose.T)
