@@ -163,16 +163,15 @@ def build_reference(points, beams, angles, fit_length=0.4, max_gap=0.25, sigma=0
     fit_length, max_gap, sigma: see fit_lines.
     """
     angles = np.asarray(angles, dtype=float)
-    increment = float(np.mean(np.diff(angles))) if len(angles) > 1 else 0.0
-    projected, normals, weights = fit_lines(points, increment, fit_length, max_gap, sigma)
+    steps = np.diff(angles)
+    inc = float(steps.mean()) if len(angles) > 1 else 0.0
+    projected, normals, weights = fit_lines(points, inc, fit_length, max_gap, sigma)
     keep = weights > 0.05
     projected, normals, weights = projected[keep], normals[keep], weights[keep]
     tree = LazyTree(projected) if len(projected) else None
     if len(angles) < 2 or window < 1:
         return Reference(projected, normals, weights, tree)
-    steps = np.diff(angles)
-    inc = float(steps.mean())
-    if not (abs(inc) > 1e-9 and np.allclose(steps, inc, rtol=0.0, atol=1e-6 + 1e-3 * abs(inc))):
+    if not (abs(inc) > 1e-9 and np.abs(steps - inc).max() <= 1e-6 + 1e-3 * abs(inc)):
         return Reference(projected, normals, weights, tree)
     n, pad = len(angles), int(window)
     table = np.full((2, n + 2 * pad), FAR)
