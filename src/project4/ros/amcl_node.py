@@ -63,6 +63,7 @@ from project4.ros.interface import NodeInterface, Param, Topic, Transform
 from project4.ros.params import load_config_or_exit
 from project4.ros.reconfigure import LiveConfig
 from project4.ros.scan_stamps import scan_stamp_problem
+from project4.ros.sim_clock import use_lean_clock
 from project4.ros.tf_lookup import TfListener, lookup_mount, lookup_pose
 
 WARN_PERIOD = 5.0       # [s] between repeats of one warning
@@ -521,6 +522,7 @@ class AmclNode:
 
 
 def main():
+    use_lean_clock()
     rospy.init_node('amcl')
     config = load_config_or_exit(AmclConfig, known=INTERFACE.extra_parameter_names())
     AmclNode(config)

@@ -35,6 +35,7 @@ from project4.ros.fast_messages import NumpyLaserScan, PlanarOdometry, PlanarTra
 from project4.ros.interface import NodeInterface, Topic, Transform
 from project4.ros.params import load_config_or_exit
 from project4.ros.scan_stamps import scan_stamp_problem
+from project4.ros.sim_clock import use_lean_clock
 from project4.ros.tf_lookup import TfListener, lookup_mount
 from project4.scan_matching.config import ACCEPTED_WITHOUT_EFFECT, LaserScanMatcherConfig
 from project4.scan_matching.keyframe_odometry import FALLBACK, REINITIALISED, RESET, SKIPPED, KeyframeOdometry
@@ -262,6 +263,7 @@ class ScanMatcherNode:
 
 
 def main():
+    use_lean_clock()
     rospy.init_node('laser_scan_matcher')
     config = load_config_or_exit(LaserScanMatcherConfig)
     unused = [name for name in ACCEPTED_WITHOUT_EFFECT if rospy.has_param('~' + name)]
