@@ -64,12 +64,13 @@ from project4.ros.params import load_config_or_exit
 from project4.ros.reconfigure import LiveConfig
 from project4.ros.scan_stamps import scan_stamp_problem
 from project4.ros.sim_clock import use_lean_clock
-from project4.ros.tf_lookup import TfListener, lookup_mount, lookup_pose
+from project4.ros.tf_lookup import TfListener, lookup_mount
 
 WARN_PERIOD = 5.0       # [s] between repeats of one warning
 TF_TIMEOUT = 0.3        # [s] (ROS time) wait for the odom tf at a scan's stamp: the scan matcher's tf for
 #                         a scan comes after its match, 0.1 s and more behind on a loaded machine (amcl's
 #                         tf MessageFilter waits too); waiting less dropped ~5 % of the scans
+TF_CACHE = 30.0         # [s] of tf kept
 BACKWARDS_SLACK = 0.5   # [s] a scan this much older than the previous one means time went backwards
 SCAN_CHECK_PERIOD = 15.0  # [s] of ROS time without a scan before the warning (as ROS amcl)
 HOUSEKEEPING_WAKE = 1.0   # [s wall] between the housekeeping thread's checks
@@ -155,8 +156,10 @@ class AmclNode:
             except OSError as e:
                 rospy.logwarn(f'amcl: cannot write P4_AMCL_TRACE {trace!r}: {e}')
                 self.trace = None
-        self.tf_buffer = tf2_ros.Buffer(cache_time=rospy.Duration(30.0))
-        self.tf_listener = TfListener(self.tf_buffer)
+        self.tf_buffer = tf2_ros.Buffer(cache_time=rospy.Duration(TF_CACHE))
+        # the odometry (odom -> base_link) as a history of planar poses, read without a Python object per field
+        self.tf_listener = TfListener(self.tf_buffer, track=(config.odom_frame_id, config.base_frame_id),
+                                      cache_time=TF_CACHE)
         # synchronous publishing (queue_size None): publish() writes to each subscriber's socket itself, where
         # a queued publisher hands the bytes to a writer thread per connection (a thread wake-up per message
         # and subscriber); a subscriber that stops reading would then delay the scans, not lose poses
@@ -339,12 +342,12 @@ class AmclNode:
         if stamp.is_zero():
             return pose
         c = self.config
-        now, error = lookup_pose(self.tf_buffer, c.odom_frame_id, c.base_frame_id, rospy.Time(0), 0.0)
+        now, error = self.tf_listener.pose(c.odom_frame_id, c.base_frame_id, rospy.Time(0))
         if now is not None:
-            latest = self.tf_buffer.get_latest_common_time(c.odom_frame_id, c.base_frame_id)
-            if stamp >= latest:
+            latest = self.tf_listener.latest_stamp(c.odom_frame_id, c.base_frame_id)
+            if latest is None or stamp >= latest:
                 return pose          # no odometry after the stamp yet
-            then, error = lookup_pose(self.tf_buffer, c.odom_frame_id, c.base_frame_id, stamp, 0.0)
+            then, error = self.tf_listener.pose(c.odom_frame_id, c.base_frame_id, stamp)
             if then is not None:
                 return compose(pose, relative(then, now))
         rospy.logwarn(f'amcl: initial pose taken as it is: no odometry since its stamp ({error})')
@@ -393,7 +396,7 @@ class AmclNode:
         if self.last_stamp is not None and t < self.last_stamp - BACKWARDS_SLACK:
             rospy.logwarn(f'amcl: time went backwards ({self.last_stamp:.3f} -> {t:.3f} s); '
                           'clearing the tf buffer and the odometry reference')
-            self.tf_buffer.clear()
+            self.tf_listener.clear()
             self.filter.reset_odometry()
             self.latest_map_to_odom = None
             self.last_cloud_time = None

@@ -19,7 +19,8 @@
 - `PlanarPath`: a nav_msgs/Path of planar poses (K, 3) and their stamps (K,) [s], serialized as Path.serialize
   writes the PoseStamped list built with rospy.Time.from_sec and conversions.array_to_pose.
 - `LazyTFMessage`: a tf2_msgs/TFMessage whose deserialization waits until `transforms` is read, so that a
-  listener can drop the messages it does not want (its own broadcasts) unread.
+  listener can drop the messages it does not want (its own broadcasts) unread; `read_tf_message` reads its
+  bytes into plain tuples, without a Python object per field.
 """
 import io
 import struct
@@ -160,6 +161,37 @@ class LazyTFMessage(TFMessage):
         if raw is not None:
             TFMessage.deserialize(self, raw)
         return self
+
+    def raw_transforms(self):
+        """read_tf_message of the bytes not yet unpacked (None once unpacked or when built in Python)."""
+        return None if self._raw is None else read_tf_message(self._raw)
+
+
+_STAMPED = struct.Struct('<4I')     # header seq, stamp secs, nsecs, frame_id length
+
+
+def read_tf_message(raw):
+    """The transforms of a serialized tf2_msgs/TFMessage, each a tuple (frame_id, child_frame_id, secs, nsecs, x, y,
+    z, qx, qy, qz, qw): the values TFMessage.deserialize gives (header.seq left out). Raises
+    genpy.DeserializationError for broken bytes."""
+    try:
+        (n,) = _UINT32.unpack_from(raw, 0)
+        pos = 4
+        out = []
+        for _ in range(n):
+            _, secs, nsecs, length = _STAMPED.unpack_from(raw, pos)
+            pos += 16
+            parent = bytes(raw[pos:pos + length]).decode('utf-8', 'rosmsg')
+            pos += length
+            (length,) = _UINT32.unpack_from(raw, pos)
+            pos += 4
+            child = bytes(raw[pos:pos + length]).decode('utf-8', 'rosmsg')
+            pos += length
+            out.append((parent, child, secs, nsecs) + _POSE7.unpack_from(raw, pos))
+            pos += 56
+        return out
+    except (struct.error, UnicodeDecodeError) as e:
+        raise genpy.DeserializationError(e) from e
 
 
 class GridMessage(OccupancyGrid):
