@@ -157,9 +157,10 @@ class AmclNode:
                 rospy.logwarn(f'amcl: cannot write P4_AMCL_TRACE {trace!r}: {e}')
                 self.trace = None
         self.tf_buffer = tf2_ros.Buffer(cache_time=rospy.Duration(TF_CACHE))
-        # the odometry (odom -> base_link) as a history of planar poses, read without a Python object per field
-        self.tf_listener = TfListener(self.tf_buffer, track=(config.odom_frame_id, config.base_frame_id),
-                                      cache_time=TF_CACHE)
+        # the odometry (odom -> base_link) as a history of planar poses, read without a Python object per field;
+        # its own map -> odom broadcasts dropped unread (never looked up)
+        self.tf_listener = TfListener(self.tf_buffer, ignore_own=True,
+                                      track=(config.odom_frame_id, config.base_frame_id), cache_time=TF_CACHE)
         # synchronous publishing (queue_size None): publish() writes to each subscriber's socket itself, where
         # a queued publisher hands the bytes to a writer thread per connection (a thread wake-up per message
         # and subscriber); a subscriber that stops reading would then delay the scans, not lose poses

@@ -64,6 +64,7 @@ class Reference(NamedTuple):
     angle0 [rad] the angle of table row `pad`, increment [rad] (None: not evenly spaced), pad rows;
     windows (2 K, B) float32, K = 2 pad + 1: column b holds the x (rows 0 .. K-1) and then the y (rows K ..
     2K-1) of by_beam's columns b .. b + 2 pad, the search window of a point projected to beam b.
+    packed (5, M): rows x, y, normal x, normal y, weight (what a point-to-line iteration gathers per pair).
     """
     points: np.ndarray
     normals: np.ndarray
@@ -75,6 +76,7 @@ class Reference(NamedTuple):
     increment: Optional[float] = None
     pad: int = 0
     windows: Optional[np.ndarray] = None
+    packed: Optional[np.ndarray] = None
 
 
 def _window_stats(prefix, lo, hi):
@@ -169,10 +171,11 @@ def build_reference(points, beams, angles, fit_length=0.4, max_gap=0.25, sigma=0
     keep = weights > 0.05
     projected, normals, weights = projected[keep], normals[keep], weights[keep]
     tree = LazyTree(projected) if len(projected) else None
+    packed = np.concatenate([projected.T, normals.T, weights[None]])
     if len(angles) < 2 or window < 1:
-        return Reference(projected, normals, weights, tree)
+        return Reference(projected, normals, weights, tree, packed=packed)
     if not (abs(inc) > 1e-9 and np.abs(steps - inc).max() <= 1e-6 + 1e-3 * abs(inc)):
-        return Reference(projected, normals, weights, tree)
+        return Reference(projected, normals, weights, tree, packed=packed)
     n, pad = len(angles), int(window)
     table = np.full((2, n + 2 * pad), FAR)
     row = np.full(n + 2 * pad, -1, dtype=np.intp)
@@ -183,7 +186,8 @@ def build_reference(points, beams, angles, fit_length=0.4, max_gap=0.25, sigma=0
         # a full circle: the search window wraps across the seam
         table[:, :pad], table[:, n + pad:] = table[:, n:n + pad], table[:, pad:2 * pad]
         row[:pad], row[n + pad:] = row[n:n + pad], row[pad:2 * pad]
-    return Reference(projected, normals, weights, tree, table, row, float(angles[0]), inc, pad, window_table(table, pad))
+    return Reference(projected, normals, weights, tree, table, row, float(angles[0]), inc, pad, window_table(table, pad),
+                     packed)
 
 
 def window_table(by_beam, pad):

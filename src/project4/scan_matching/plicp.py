@@ -92,7 +92,9 @@ def match(reference, points, guess, config, guess_std=None):
     stats = None
     it = 0
     if point_to_line:   # one gather per iteration: rows point x, y, normal x, y, line quality of the reference
-        packed = np.ascontiguousarray(np.column_stack([reference.points, reference.normals, reference.weights]).T)
+        packed = reference.packed
+        if packed is None:
+            packed = np.concatenate([reference.points.T, reference.normals.T, reference.weights[None]])
     points_t = np.ascontiguousarray(points.T)              # (2, N)
     min_eig = max(config.degeneracy_min_eigenvalue, 1e-9)
     for it in range(1, config.max_iterations + 1):
