@@ -184,3 +184,21 @@ def test_planar_odometry_bytes_equal_rospys_odometry():
     slow.twist.covariance = twist_cov
     fast = PlanarOdometry('odom', 'base_link', stamp, pose, pose_cov, twist, twist_cov)
     assert _wire(fast, 2) == _wire(slow, 2)
+
+
+def test_numpy_laser_scan_reads_what_numpy_msg_reads_and_refuses_short_bytes():
+    from rospy.numpy_msg import numpy_msg
+    rng = seeded_rng(120)
+    msg = _scan(rng.uniform(0.0, 30.0, 1081).astype(np.float32).tolist(), [1.0, 2.0])
+    msg.header.seq, msg.header.frame_id = 99, 'car1/läser'
+    data = _wire(msg)[4:]
+    theirs, ours = numpy_msg(LaserScan)().deserialize(data), NumpyLaserScan().deserialize(data)
+    assert (ours.header.seq, ours.header.stamp, ours.header.frame_id) == (
+        theirs.header.seq, theirs.header.stamp, theirs.header.frame_id)
+    assert type(ours.header.stamp) is type(theirs.header.stamp)
+    np.testing.assert_array_equal(ours.ranges, theirs.ranges)
+    np.testing.assert_array_equal(ours.intensities, theirs.intensities)
+    assert ours.ranges.dtype == theirs.ranges.dtype
+    for cut in (10, 60, len(data) - 1):
+        with pytest.raises(genpy.DeserializationError):
+            NumpyLaserScan().deserialize(data[:cut])

@@ -5,8 +5,9 @@
   before every array and string) straight from the array, byte for byte what PoseArray.serialize writes for
   the same poses built with conversions.array_to_pose (z = 0, orientation (0, 0, sin(theta/2),
   cos(theta/2))). rospy publishes it like any PoseArray (same type, md5sum and connection header).
-- `NumpyLaserScan`: sensor_msgs/LaserScan deserialized by rospy.numpy_msg: ranges and intensities are
-  float32 arrays read with np.frombuffer instead of tuples of Python floats.
+- `NumpyLaserScan`: sensor_msgs/LaserScan whose ranges and intensities are float32 arrays over the message's
+  bytes (np.frombuffer) instead of tuples of Python floats: the values rospy.numpy_msg(LaserScan) reads, without
+  genpy's default construction of the message and its header before reading.
 - `PlanarPoseWithCovariance`: a geometry_msgs/PoseWithCovarianceStamped from a planar pose (3,) and its
   (x, y, yaw) covariance (3, 3), serialized as PoseWithCovarianceStamped.serialize writes the message that
   conversions.array_to_pose and covariance_3x3_to_6x6 build.
@@ -29,12 +30,10 @@ import genpy
 import numpy as np
 from geometry_msgs.msg import PoseArray, PoseWithCovarianceStamped
 from nav_msgs.msg import OccupancyGrid, Odometry, Path
-from rospy.numpy_msg import numpy_msg
 from sensor_msgs.msg import LaserScan
 from std_msgs.msg import Header
 from tf2_msgs.msg import TFMessage
 
-NumpyLaserScan = numpy_msg(LaserScan)
 
 _HEADER = struct.Struct('<3I')
 _UINT32 = struct.Struct('<I')
@@ -74,6 +73,40 @@ class ParticleCloud(PoseArray):
         buff.write(frame)
         buff.write(_UINT32.pack(len(self.particles)))
         buff.write(poses_wire_bytes(self.particles))
+
+
+_SCAN_HEAD = struct.Struct('<4I')     # header seq, stamp secs, nsecs, frame_id length
+_SCAN_FIELDS = struct.Struct('<7f')   # angle_min, angle_max, angle_increment, time_increment, scan_time,
+#                                       range_min, range_max
+
+
+class NumpyLaserScan(LaserScan):
+    """sensor_msgs/LaserScan (same type and md5sum) with float32 arrays `ranges` and `intensities` (read-only views
+    of the received bytes), for subscribing."""
+    __slots__ = ()
+
+    def __init__(self):   # (no genpy default construction: deserialize sets every field)
+        pass
+
+    def deserialize(self, str):   # noqa: A002 (genpy's argument name)
+        try:
+            seq, secs, nsecs, length = _SCAN_HEAD.unpack_from(str, 0)
+            pos = 16
+            stamp = genpy.Time()
+            stamp.secs, stamp.nsecs = secs, nsecs
+            self.header = Header(seq, stamp, bytes(str[pos:pos + length]).decode('utf-8', 'rosmsg'))
+            pos += length
+            (self.angle_min, self.angle_max, self.angle_increment, self.time_increment, self.scan_time,
+             self.range_min, self.range_max) = _SCAN_FIELDS.unpack_from(str, pos)
+            pos += 28
+            (n,) = _UINT32.unpack_from(str, pos)
+            self.ranges = np.frombuffer(str, dtype='<f4', count=n, offset=pos + 4)
+            pos += 4 + 4 * n
+            (n,) = _UINT32.unpack_from(str, pos)
+            self.intensities = np.frombuffer(str, dtype='<f4', count=n, offset=pos + 4)
+            return self
+        except (struct.error, ValueError, UnicodeDecodeError) as e:   # short bytes (frombuffer: ValueError)
+            raise genpy.DeserializationError(e) from e
 
 
 def _header(frame_id, stamp):

@@ -23,6 +23,7 @@ Singh, ICRA 2016). The step is the Gauss-Newton step of J^T W J restricted to th
 Covariance: s_r^2 (J^T W J)^-1 on the constrained directions, s_r^2 the weighted residual variance; the
 degenerate directions get the guess's variance (scaled units): the match says nothing there.
 """
+import functools
 import math
 from typing import NamedTuple
 
@@ -64,6 +65,7 @@ def _failed(guess, reason, iterations=0, correspondences=0, residual=np.inf):
                        correspondences, residual, iterations, False, False, reason)
 
 
+@functools.lru_cache(maxsize=16)
 def gaussian_abs_quantile(order):
     """q such that P(|z| <= q) = order for a unit Gaussian z."""
     return float(np.sqrt(2.0) * erfinv(order))
