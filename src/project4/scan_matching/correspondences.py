@@ -11,6 +11,7 @@ residual of a reading p paired with reference point q of normal n is n . (p - q)
 with the line from a local fit instead of the two nearest points, which at 1 cm range noise and 4 mm
 beam spacing would be mostly noise).
 """
+import functools
 from typing import NamedTuple, Optional
 
 import numpy as np
@@ -27,12 +28,26 @@ def scan_points(scan: LaserScan):
     Returns (points (M, 2), beam indices (M,) int).
     """
     ranges = scan.ranges
+    if scan.evenly_spaced:     # the bearings' unit vectors are the same for every scan of the sensor
+        with np.errstate(invalid='ignore'):
+            valid = np.isfinite(ranges) & (ranges >= scan.range_min) & (ranges < scan.range_max)
+        idx = np.flatnonzero(valid)
+        return _directions(float(scan.angle_min), float(scan.angle_increment), ranges.size)[idx] * ranges[idx, None], idx
     angles = scan.angles
     with np.errstate(invalid='ignore'):
         valid = np.isfinite(ranges) & np.isfinite(angles) & (ranges >= scan.range_min) & (ranges < scan.range_max)
     idx = np.flatnonzero(valid)
     r, a = ranges[idx], angles[idx]
     return np.column_stack([r * np.cos(a), r * np.sin(a)]), idx
+
+
+@functools.lru_cache(maxsize=8)
+def _directions(angle_min, angle_increment, n):
+    """(n, 2) read-only unit vectors (cos, sin) of the bearings angle_min + i angle_increment [rad]."""
+    a = angle_min + angle_increment * np.arange(n)
+    out = np.column_stack([np.cos(a), np.sin(a)])
+    out.flags.writeable = False
+    return out
 
 
 class LazyTree:
