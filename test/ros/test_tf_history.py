@@ -11,7 +11,7 @@ from tf2_msgs.msg import TFMessage
 
 from project4.ros.conversions import array_to_transform, transform_to_array
 from project4.ros.fast_messages import LazyTFMessage, read_tf_message
-from project4.ros.tf_lookup import NS, PoseHistory
+from project4.ros.tf_lookup import NS, PoseHistory, TfListener
 from project4.testing import seeded_rng
 
 
@@ -105,3 +105,56 @@ def test_history_drops_samples_older_than_its_cache_and_repeated_stamps():
     assert h.latest_stamp() == int(11.5 * NS) and len(h) == 2
     h.clear()
     assert len(h) == 0 and h.latest_stamp() is None
+
+
+@pytest.fixture
+def ros_time():
+    """ROS time initialized (at 200 s) for the test, put back afterwards."""
+    was_initialized = rospy.rostime.is_rostime_initialized()
+    before = rospy.rostime._rostime_current
+    rospy.rostime.set_rostime_initialized(True)
+    rospy.rostime._set_rostime(rospy.Time(200))
+    yield
+    rospy.rostime._rostime_current = before
+    rospy.rostime.set_rostime_initialized(was_initialized)
+
+
+def _listener():
+    """A TfListener tracking odom -> base_link, over a tf2 BufferCore, not subscribed (its callback fed by hand)."""
+    import threading
+    listener = TfListener.__new__(TfListener)
+    listener.buffer = tf2_py.BufferCore(rospy.Duration(30.0))
+    listener.changed = threading.Condition()
+    listener.last_update = rospy.Time(0)
+    listener.reset_lock = threading.Lock()
+    listener.own_id = None
+    listener.track = ('odom', 'base_link')
+    listener.history = PoseHistory(30.0)
+    return listener
+
+
+def _lazy(transforms, who='/scan_matcher'):
+    msg = LazyTFMessage().deserialize(_bytes(TFMessage(transforms)))
+    msg._connection_header = {'callerid': who}
+    return msg
+
+
+def test_listener_keeps_the_tracked_pair_in_its_history_and_the_others_in_tf2(ros_time):
+    listener = _listener()
+    ts = _transforms(seeded_rng(5), 4)
+    other = array_to_transform([1.0, 2.0, 0.5], 'map', 'odom', ts[0].header.stamp)
+    listener._on_tf(_lazy(ts[:2]), False)
+    listener._on_tf(_lazy([other, ts[2]]), False)            # a message of both kinds
+    listener._on_tf(_lazy([ts[3]]), False)
+    for t in ts:
+        pose, error = listener.pose('odom', 'base_link', t.header.stamp)
+        assert error is None and _same(pose, transform_to_array(t))
+    pose, error = listener.wait_pose('/odom', 'base_link', ts[1].header.stamp, 0.0)
+    assert error is None and _same(pose, transform_to_array(ts[1]))
+    assert listener.latest_stamp('odom', 'base_link') == ts[3].header.stamp
+    assert _same(transform_to_array(listener.buffer.lookup_transform_core('map', 'odom', rospy.Time(0))),
+                 np.array([1.0, 2.0, 0.5]))
+    with pytest.raises(tf2_py.TransformException):          # the tracked pair is not in tf2
+        listener.buffer.lookup_transform_core('odom', 'base_link', rospy.Time(0))
+    listener.clear()
+    assert len(listener.history) == 0

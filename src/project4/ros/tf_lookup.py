@@ -160,9 +160,11 @@ class TfListener:
                               'Clearing TF buffer.')
                 self.clear()
             self.last_update = now
-        for t in mine:   # (frame_id, child, secs, nsecs, x, y, z, qx, qy, qz, qw): yaw as quaternion_to_yaw
-            self.history.add(t[2] * NS + t[3], t[4], t[5], math.atan2(2.0 * (t[10] * t[9] + t[7] * t[8]),
-                                                                       1.0 - 2.0 * (t[8] * t[8] + t[9] * t[9])))
+        if mine:
+            with self.changed:   # (the history is read under this lock)
+                for t in mine:   # (frame_id, child, secs, nsecs, x, y, z, qx, qy, qz, qw): yaw as quaternion_to_yaw
+                    self.history.add(t[2] * NS + t[3], t[4], t[5], math.atan2(2.0 * (t[10] * t[9] + t[7] * t[8]),
+                                                                               1.0 - 2.0 * (t[8] * t[8] + t[9] * t[9])))
         if others:
             store = self.buffer.set_transform_static if static else self.buffer.set_transform
             for t in msg.transforms:
@@ -172,139 +174,27 @@ class TfListener:
             self.changed.notify_all()
 
     def clear(self):
-        self.stamps, self.poses = [], []
-
-    def add(self, stamp_ns, x, y, yaw):
-        """Store the pose at stamp_ns; False (nothing stored) for a sample too old or at a stored stamp."""
-        stamps = self.stamps
-        if stamps and stamp_ns < stamps[-1] - self.cache_ns:
-            return False
-        k = bisect.bisect_left(stamps, stamp_ns)
-        if k < len(stamps) and stamps[k] == stamp_ns:
-            return False
-        stamps.insert(k, stamp_ns)
-        self.poses.insert(k, (x, y, yaw))
-        old = bisect.bisect_left(stamps, stamps[-1] - self.cache_ns)
-        if old > 0:
-            del stamps[:old]
-            del self.poses[:old]
-        return True
-
-    def latest_stamp(self):
-        """[ns] of the newest sample (None when empty)."""
-        return self.stamps[-1] if self.stamps else None
-
-    def pose_at(self, stamp_ns):
-        """((3,) pose at stamp_ns (0: the latest), None) or (None, reason)."""
-        stamps = self.stamps
-        if not stamps:
-            return None, 'no transform received'
-        if stamp_ns == 0:
-            return np.array(self.poses[-1]), None
-        if stamp_ns > stamps[-1] or stamp_ns < stamps[0]:
-            side = 'future' if stamp_ns > stamps[-1] else 'past'
-            return None, (f'Lookup would require extrapolation into the {side}. Requested time {stamp_ns / NS:.9f} '
-                          f'but the data spans {stamps[0] / NS:.9f} .. {stamps[-1] / NS:.9f}')
-        k = bisect.bisect_left(stamps, stamp_ns)
-        if stamps[k] == stamp_ns:
-            return np.array(self.poses[k]), None
-        t0, t1 = stamps[k - 1], stamps[k]
-        (x0, y0, a0), (x1, y1, a1) = self.poses[k - 1], self.poses[k]
-        ratio = (stamp_ns - t0) / (t1 - t0)
-        keep = 1.0 - ratio                                  # tf2's translation interpolation
-        turn = (a1 - a0 + math.pi) % (2.0 * math.pi) - math.pi
-        yaw = (a0 + ratio * turn + math.pi) % (2.0 * math.pi) - math.pi
-        return np.array([keep * x0 + ratio * x1, keep * y0 + ratio * y1, yaw]), None
-
-
-class TfListener:
-    """tf2_ros.TransformListener's work (/tf and /tf_static into `buffer`, the buffer cleared when ROS time
-    jumps back), and `wait_pose`, a lookup that waits for its transform on a condition notified by every
-    arriving /tf message, where tf2_ros.Buffer.lookup_transform polls with rospy.sleep (a wake-up per /clock
-    message under simulated time).
-
-    ignore_own: drop, unparsed, the /tf messages this node publishes itself (a node that broadcasts map ->
-    odom and never looks it up would otherwise parse and store every one of its own broadcasts).
-    track: (parent, child) frames whose /tf transforms go to `history`, a PoseHistory of planar poses (read
-    with fast_messages.read_tf_message), instead of the tf2 buffer: wait_pose, pose and latest_stamp of that pair
-    read it. Other transforms go to the buffer; a pair tf reaches through other frames is looked up there.
-    cache_time [s]: the history's (as the buffer's)."""
-
-    def __init__(self, buffer, ignore_own=False, track=None, cache_time=10.0):
-        self.buffer = buffer
-        self.changed = threading.Condition()
-        self.last_update = rospy.Time.now()
-        self.reset_lock = threading.Lock()
-        self.own_id = rospy.get_caller_id() if ignore_own else None
-        self.track = None if track is None else tuple(f.strip('/') for f in track)
-        self.history = None if track is None else PoseHistory(cache_time)
-        self.subs = [rospy.Subscriber('/tf', LazyTFMessage, self._on_tf, callback_args=False),
-                     rospy.Subscriber('/tf_static', LazyTFMessage, self._on_tf, callback_args=True)]
-
-    def unregister(self):
-        """Stop listening (the buffer keeps what it has)."""
-        for sub in self.subs:
-            sub.unregister()
-        self.subs = []
-
-    def _on_tf(self, msg, static):
-        who = msg._connection_header.get('callerid', 'default_authority')
-        if who == self.own_id:
-            return
-        try:
-            tracked = self._track(msg) if self.history is not None and not static else None
-            if tracked is None or tracked:
-                msg.unpack()
-        except genpy.DeserializationError as e:
-            rospy.logwarn_throttle(5.0, f'tf: dropping a broken TFMessage from {who}: {e}')
-            return
-        with self.reset_lock:      # as tf2_ros.TransformListener.check_for_reset
-            now = rospy.Time.now()
-            if now < self.last_update:
-                rospy.logwarn(f'Detected jump back in time of {(self.last_update - now).to_sec():f}s. '
-                              'Clearing TF buffer.')
-                self.clear()
-            self.last_update = now
-        if tracked is not None:
-            for t in tracked:
-                self.history.add(t[2] * NS + t[3], t[4], t[5], math.atan2(2.0 * (t[10] * t[9] + t[7] * t[8]),
-                                                                           1.0 - 2.0 * (t[8] * t[8] + t[9] * t[9])))
-        if tracked is None or msg.transforms:
-            store = self.buffer.set_transform_static if static else self.buffer.set_transform
-            for t in msg.transforms:
-                if tracked is None or (t.header.frame_id.strip('/'), t.child_frame_id.strip('/')) != self.track:
-                    store(t, who)
-        with self.changed:
-            self.changed.notify_all()
-
-    def _track(self, msg):
-        """The tracked pair's transforms of a /tf message (read_tf_message tuples, in order), or None when the
-        message holds others too (then every transform is unpacked as well)."""
-        rows = msg.raw_transforms()
-        if rows is None:
-            return None
-        mine = [t for t in rows if (t[0].strip('/'), t[1].strip('/')) == self.track]
-        return mine if len(mine) == len(rows) else None
-
-    def clear(self):
         """Forget every transform (the buffer's and the history's)."""
         self.buffer.clear()
         if self.history is not None:
-            self.history.clear()
+            with self.changed:
+                self.history.clear()
 
     def _tracks(self, target, source):
         return self.history is not None and (target.strip('/'), source.strip('/')) == self.track and len(self.history)
 
     def pose(self, target, source, stamp):
         """lookup_pose of the pair at `stamp` (rospy.Time; zero: the latest) without waiting."""
-        if self._tracks(target, source):
-            return self.history.pose_at(stamp.secs * NS + stamp.nsecs)
+        with self.changed:
+            if self._tracks(target, source):
+                return self.history.pose_at(stamp.secs * NS + stamp.nsecs)
         return lookup_pose(self.buffer, target, source, stamp, 0.0)
 
     def latest_stamp(self, target, source):
         """rospy.Time of the latest transform target -> source (tf2's latest common time), or None."""
-        if self._tracks(target, source):
-            ns = self.history.latest_stamp()
+        with self.changed:
+            ns = self.history.latest_stamp() if self._tracks(target, source) else None
+        if ns is not None:
             return rospy.Time(ns // NS, ns % NS)
         try:
             return self.buffer.get_latest_common_time(target, source)

@@ -32,7 +32,8 @@ def scan_points(scan: LaserScan):
         with np.errstate(invalid='ignore'):
             valid = np.isfinite(ranges) & (ranges >= scan.range_min) & (ranges < scan.range_max)
         idx = np.flatnonzero(valid)
-        return _directions(float(scan.angle_min), float(scan.angle_increment), ranges.size)[idx] * ranges[idx, None], idx
+        unit = _directions(float(scan.angle_min), float(scan.angle_increment), ranges.size)
+        return unit[idx] * ranges[idx, None], idx
     angles = scan.angles
     with np.errstate(invalid='ignore'):
         valid = np.isfinite(ranges) & np.isfinite(angles) & (ranges >= scan.range_min) & (ranges < scan.range_max)
@@ -201,8 +202,8 @@ def build_reference(points, beams, angles, fit_length=0.4, max_gap=0.25, sigma=0
         # a full circle: the search window wraps across the seam
         table[:, :pad], table[:, n + pad:] = table[:, n:n + pad], table[:, pad:2 * pad]
         row[:pad], row[n + pad:] = row[n:n + pad], row[pad:2 * pad]
-    return Reference(projected, normals, weights, tree, table, row, float(angles[0]), inc, pad, window_table(table, pad),
-                     packed)
+    return Reference(projected, normals, weights, tree, table, row, float(angles[0]), inc, pad,
+                     window_table(table, pad), packed)
 
 
 def window_table(by_beam, pad):
@@ -216,8 +217,10 @@ def find_correspondences(reference, points, max_dist, projection=True):
     """Nearest reference point of each query point (N, 2) [m, reference frame] within max_dist [m].
 
     projection (and a reference with a beam table): search only the `pad` beams on each side of the
-    beam whose bearing the point projects to (the keyframe is ordered by angle; Censi's trick), else an
-    exact k-d tree query. Returns (query indices (K,), reference indices (K,)) of the pairs found.
+    beam whose bearing the point projects to (the keyframe is ordered by angle; Censi's trick; distances in
+    float32, candidates within a relative 2^-19 (pad 6) of the nearest squared distance taken as tied, the
+    first in beam order kept), else an exact k-d tree query. Returns (query indices (K,), reference indices
+    (K,)) of the pairs found.
     """
     if reference.tree is None or len(points) == 0:
         empty = np.zeros(0, dtype=np.intp)
