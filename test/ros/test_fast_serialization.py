@@ -202,3 +202,11 @@ def test_numpy_laser_scan_reads_what_numpy_msg_reads_and_refuses_short_bytes():
     for cut in (10, 60, len(data) - 1):
         with pytest.raises(genpy.DeserializationError):
             NumpyLaserScan().deserialize(data[:cut])
+
+
+@pytest.mark.parametrize('n', [0, 1, 5, 300])
+def test_weight_array_bytes_equal_rospys_float32_multi_array(n):
+    from std_msgs.msg import Float32MultiArray
+    from project4.ros.fast_messages import WeightArray
+    values = seeded_rng(130 + n).dirichlet(np.ones(max(n, 1)))[:n]
+    assert _wire(WeightArray(values)) == _wire(Float32MultiArray(data=[float(v) for v in values]))

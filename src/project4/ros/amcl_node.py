@@ -58,7 +58,8 @@ from project4.geometry import compose, relative
 from project4.localization import AmclConfig, AmclFilter, scan_problem
 from project4.localization.config import RECONFIGURABLE
 from project4.ros.conversions import covariance_6x6_to_3x3, msg_to_occupancy_map, pose_to_array, scan_from_msg
-from project4.ros.fast_messages import NumpyLaserScan, ParticleCloud, PlanarPoseWithCovariance, PlanarTransforms
+from project4.ros.fast_messages import (NumpyLaserScan, ParticleCloud, PlanarPoseWithCovariance, PlanarTransforms,
+                                        WeightArray)
 from project4.ros.interface import NodeInterface, Param, Topic, Transform
 from project4.ros.params import load_config_or_exit
 from project4.ros.reconfigure import LiveConfig
@@ -477,7 +478,7 @@ class AmclNode:
         self.pose_pub.publish(PlanarPoseWithCovariance(estimate.pose, estimate.cov, frame, stamp))
         clusters = self.filter.clusters
         self.hypotheses_pub.publish(ParticleCloud([c.mean for c in clusters], frame, stamp))
-        self.hypothesis_weights_pub.publish(Float32MultiArray(data=[float(c.weight) for c in clusters]))
+        self.hypothesis_weights_pub.publish(WeightArray([c.weight for c in clusters]))
 
     def publish_cloud(self, stamp):
         rate = self.config.gui_publish_rate

@@ -19,6 +19,8 @@
   genpy's struct.pack of a list (a 1000 x 1000 map is a million Python ints).
 - `PlanarPath`: a nav_msgs/Path of planar poses (K, 3) and their stamps (K,) [s], serialized as Path.serialize
   writes the PoseStamped list built with rospy.Time.from_sec and conversions.array_to_pose.
+- `WeightArray`: a std_msgs/Float32MultiArray of values (N,) with an empty layout, serialized as
+  Float32MultiArray.serialize writes Float32MultiArray(data=values).
 - `LazyTFMessage`: a tf2_msgs/TFMessage whose deserialization waits until `transforms` is read, so that a
   listener can drop the messages it does not want (its own broadcasts) unread; `read_tf_message` reads its
   bytes into plain tuples, without a Python object per field.
@@ -31,7 +33,7 @@ import numpy as np
 from geometry_msgs.msg import PoseArray, PoseWithCovarianceStamped
 from nav_msgs.msg import OccupancyGrid, Odometry, Path
 from sensor_msgs.msg import LaserScan
-from std_msgs.msg import Header
+from std_msgs.msg import Float32MultiArray, Header
 from tf2_msgs.msg import TFMessage
 
 
@@ -173,6 +175,25 @@ class PlanarTransforms(TFMessage):
             buff.write(_UINT32.pack(len(name)))
             buff.write(name)
             buff.write(_POSE7.pack(*_planar_pose_values(xyt)))
+
+
+class WeightArray(Float32MultiArray):
+    """std_msgs/Float32MultiArray of `values` (N,) (float32 on the wire) with an empty layout; for publishing (`data`
+    stays empty)."""
+    __slots__ = ('values',)
+
+    def __init__(self, values=()):
+        self.layout = None
+        self.data = []
+        self.values = np.asarray(values, dtype='<f4').ravel()
+
+    def serialize(self, buff):
+        buff.write(_EMPTY_LAYOUT)
+        buff.write(_UINT32.pack(self.values.size))
+        buff.write(self.values.tobytes())
+
+
+_EMPTY_LAYOUT = struct.pack('<2I', 0, 0)    # MultiArrayLayout: no dimensions, data_offset 0
 
 
 class LazyTFMessage(TFMessage):
