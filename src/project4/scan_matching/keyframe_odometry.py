@@ -27,6 +27,8 @@ kept; a blind one, with fewer than min_correspondences valid readings, is a fall
 keyframe); a time stamp earlier than the previous scan's (a bag loop) resets the odometry to the initial
 pose; a stamp equal to the previous one is skipped.
 """
+import math
+import statistics
 from collections import deque
 from dataclasses import dataclass, field
 from typing import NamedTuple, Optional
@@ -168,7 +170,7 @@ class KeyframeOdometry:
             return self._update(stamp, INITIALISED, '', True, 0, None)
 
         dt = stamp - self._last_stamp
-        gap = dt / float(np.median(self._intervals)) if self._intervals else 1.0   # scan periods spanned
+        gap = dt / float(statistics.median(self._intervals)) if self._intervals else 1.0   # scan periods spanned
         self._intervals.append(dt)
         inc = self.predict_increment(dt, imu_yaw_delta, odom_delta)
         predicted_base = compose(self.pose, inc)
@@ -188,10 +190,10 @@ class KeyframeOdometry:
         predicted_laser = compose(predicted_base, self.base_to_laser)
         guess = relative(kf.laser_pose, predicted_laser)
         # the prediction's own uncertainty (for directions the scan cannot fix): 10 % of the step + 5 mm
-        guess_std = 0.1 * np.hypot(inc[0], inc[1]) + 0.005
+        guess_std = 0.1 * math.hypot(inc[0], inc[1]) + 0.005
         result = match(kf.reference, points, guess, cfg, guess_std)
         reason = self._refusal(result, guess, gap)
-        if gap >= GAP_SEARCH_PERIODS and np.hypot(inc[0], inc[1]) > 0.0:
+        if gap >= GAP_SEARCH_PERIODS and math.hypot(inc[0], inc[1]) > 0.0:
             # over a gap the speed is unknown between standing and the last one (the car may have braked):
             # match again from guesses along the predicted translation, keep the best accepted match
             for fraction in GAP_FRACTIONS:
@@ -210,9 +212,9 @@ class KeyframeOdometry:
             self.stats.degenerate += 1
         laser = compose(kf.laser_pose, result.pose)
         base = compose(laser, self._laser_to_base)
-        self._accept(base, dt, matched=True, match_cov=self._base_covariance(kf.laser_pose, result))
+        self._accept(base, dt, matched=True, match_cov=self._base_covariance(kf.laser_pose, result, laser))
         moved = relative(compose(kf.laser_pose, self._laser_to_base), base)   # the base's, as laser_scan_matcher
-        new_kf = np.hypot(moved[0], moved[1]) > cfg.kf_dist_linear or abs(moved[2]) > cfg.kf_dist_angular
+        new_kf = math.hypot(moved[0], moved[1]) > cfg.kf_dist_linear or abs(moved[2]) > cfg.kf_dist_angular
         if new_kf:
             self._start_keyframe(scan, stamp, points, beams_idx)
         else:
@@ -229,10 +231,10 @@ class KeyframeOdometry:
         correction = relative(guess, result.pose)
         scale = max(gap, 1.0)
         span = f' over {gap:.1f} scan periods' if scale > 1.0 else ''
-        if np.hypot(correction[0], correction[1]) > scale * cfg.max_linear_correction:
+        if math.hypot(correction[0], correction[1]) > scale * cfg.max_linear_correction:
             return (f'correction {np.hypot(correction[0], correction[1]):.3f} m from the prediction '
                     f'exceeds max_linear_correction {cfg.max_linear_correction} m{span}')
-        if abs(correction[2]) > scale * np.radians(cfg.max_angular_correction_deg):
+        if abs(correction[2]) > scale * math.radians(cfg.max_angular_correction_deg):
             return (f'correction {np.degrees(abs(correction[2])):.1f} deg from the prediction '
                     f'exceeds max_angular_correction_deg {cfg.max_angular_correction_deg} deg{span}')
         return ''
@@ -249,19 +251,20 @@ class KeyframeOdometry:
             self._last_stamp = stamp
         return self._update(stamp, FALLBACK, reason, new_kf, 0, result)
 
-    def _base_covariance(self, kf_laser_pose, result):
-        """Covariance (3, 3) in the fixed frame of the base pose from the match (laser pose in keyframe).
+    def _base_covariance(self, kf_laser_pose, result, laser=None):
+        """Covariance (3, 3) in the fixed frame of the base pose from the match (laser pose in keyframe; laser: its
+        pose in the fixed frame, kf_laser_pose (+) result.pose, when known).
 
         base = kf (+) q (+) laser_to_base: the match covariance rotated by the keyframe yaw, plus the
         lever arm of the laser mount turning with the yaw uncertainty.
         """
-        c, s = np.cos(kf_laser_pose[2]), np.sin(kf_laser_pose[2])
-        rot = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-        laser = compose(kf_laser_pose, result.pose)
-        cl, sl = np.cos(laser[2]), np.sin(laser[2])
+        c, s = math.cos(kf_laser_pose[2]), math.sin(kf_laser_pose[2])
+        if laser is None:
+            laser = compose(kf_laser_pose, result.pose)
+        cl, sl = math.cos(laser[2]), math.sin(laser[2])
         lx, ly = self._laser_to_base[0], self._laser_to_base[1]
-        lever = np.array([[1.0, 0.0, -sl * lx - cl * ly], [0.0, 1.0, cl * lx - sl * ly], [0.0, 0.0, 1.0]])
-        jac = lever @ rot
+        # lever [[1, 0, -sl lx - cl ly], [0, 1, cl lx - sl ly], [0, 0, 1]] times the rotation by the keyframe yaw
+        jac = np.array([[c, -s, -sl * lx - cl * ly], [s, c, cl * lx - sl * ly], [0.0, 0.0, 1.0]])
         return jac @ result.covariance @ jac.T
 
     def _accept(self, base, dt, matched, match_cov=None):
