@@ -63,12 +63,15 @@ def covariance_3x3_to_6x6(cov, unobserved=0.0):
     Also packs a planar twist covariance (vx, vy, wz). unobserved: the z, roll, pitch variances
     (e.g. 1e6 for "not estimated"); their other entries stay 0.
     """
-    cov = np.asarray(cov, dtype=float)
-    out = np.zeros((6, 6))
-    out[2, 2] = out[3, 3] = out[4, 4] = unobserved
-    idx = np.array([0, 1, 5])
-    out[np.ix_(idx, idx)] = cov
-    return out.ravel().tolist()
+    out = np.zeros(36)
+    out[_UNOBSERVED_FLAT] = unobserved
+    out[_PLANAR_FLAT] = np.asarray(cov, dtype=float).reshape(9)
+    return out.tolist()
+
+
+# the (x, y, yaw) rows and columns (0, 1, 5) of a row-major 6x6 covariance; the diagonal of z, roll, pitch
+_PLANAR_FLAT = np.array([6 * i + j for i in (0, 1, 5) for j in (0, 1, 5)])
+_UNOBSERVED_FLAT = np.array([14, 21, 28])
 
 
 def covariance_6x6_to_3x3(cov36):
