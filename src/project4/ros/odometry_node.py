@@ -17,6 +17,7 @@ from project4.mapping.dead_reckoning import DeadReckoner, GyroIntegrator, Odomet
 from project4.ros.conversions import array_to_pose, array_to_transform, covariance_3x3_to_6x6
 from project4.ros.interface import NodeInterface, Topic, Transform
 from project4.ros.params import load_config_or_exit
+from project4.ros.sim_clock import use_lean_clock
 
 _WARNINGS = {
     'nan': 'non-finite wheel angle or stamp: message dropped',
@@ -111,6 +112,7 @@ class OdometryNode:
 
 
 def main():
+    use_lean_clock()
     rospy.init_node('odometry')
     config = load_config_or_exit(OdometryConfig)
     OdometryNode(config)

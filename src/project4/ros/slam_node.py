@@ -35,6 +35,7 @@ from project4.ros.conversions import array_to_transform, map_metadata, occupancy
 from project4.ros.fast_messages import GridMessage, NumpyLaserScan, PlanarPath
 from project4.ros.interface import NodeInterface, Topic, Transform
 from project4.ros.params import load_config_or_exit
+from project4.ros.sim_clock import use_lean_clock
 from project4.ros.tf_lookup import TfListener, lookup_mount
 
 WARN_PERIOD = 5.0   # [s] between repeats of one warning
@@ -210,6 +211,7 @@ class SlamNode:
 
 
 def main():
+    use_lean_clock()
     rospy.init_node('slam')
     config = load_config_or_exit(SlamConfig, aliases=SLAM_PARAM_ALIASES)
     node = SlamNode(config)
