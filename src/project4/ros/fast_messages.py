@@ -5,8 +5,9 @@
   before every array and string) straight from the array, byte for byte what PoseArray.serialize writes for
   the same poses built with conversions.array_to_pose (z = 0, orientation (0, 0, sin(theta/2),
   cos(theta/2))). rospy publishes it like any PoseArray (same type, md5sum and connection header).
-- `NumpyLaserScan`: sensor_msgs/LaserScan deserialized by rospy.numpy_msg: ranges and intensities are
-  float32 arrays read with np.frombuffer instead of tuples of Python floats.
+- `NumpyLaserScan`: sensor_msgs/LaserScan whose ranges and intensities are float32 arrays over the message's
+  bytes (np.frombuffer) instead of tuples of Python floats: the values rospy.numpy_msg(LaserScan) reads, without
+  genpy's default construction of the message and its header before reading.
 - `PlanarPoseWithCovariance`: a geometry_msgs/PoseWithCovarianceStamped from a planar pose (3,) and its
   (x, y, yaw) covariance (3, 3), serialized as PoseWithCovarianceStamped.serialize writes the message that
   conversions.array_to_pose and covariance_3x3_to_6x6 build.
@@ -18,8 +19,11 @@
   genpy's struct.pack of a list (a 1000 x 1000 map is a million Python ints).
 - `PlanarPath`: a nav_msgs/Path of planar poses (K, 3) and their stamps (K,) [s], serialized as Path.serialize
   writes the PoseStamped list built with rospy.Time.from_sec and conversions.array_to_pose.
+- `WeightArray`: a std_msgs/Float32MultiArray of values (N,) with an empty layout, serialized as
+  Float32MultiArray.serialize writes Float32MultiArray(data=values).
 - `LazyTFMessage`: a tf2_msgs/TFMessage whose deserialization waits until `transforms` is read, so that a
-  listener can drop the messages it does not want (its own broadcasts) unread.
+  listener can drop the messages it does not want (its own broadcasts) unread; `read_tf_message` reads its
+  bytes into plain tuples, without a Python object per field.
 """
 import io
 import struct
@@ -28,12 +32,10 @@ import genpy
 import numpy as np
 from geometry_msgs.msg import PoseArray, PoseWithCovarianceStamped
 from nav_msgs.msg import OccupancyGrid, Odometry, Path
-from rospy.numpy_msg import numpy_msg
 from sensor_msgs.msg import LaserScan
-from std_msgs.msg import Header
+from std_msgs.msg import Float32MultiArray, Header
 from tf2_msgs.msg import TFMessage
 
-NumpyLaserScan = numpy_msg(LaserScan)
 
 _HEADER = struct.Struct('<3I')
 _UINT32 = struct.Struct('<I')
@@ -73,6 +75,40 @@ class ParticleCloud(PoseArray):
         buff.write(frame)
         buff.write(_UINT32.pack(len(self.particles)))
         buff.write(poses_wire_bytes(self.particles))
+
+
+_SCAN_HEAD = struct.Struct('<4I')     # header seq, stamp secs, nsecs, frame_id length
+_SCAN_FIELDS = struct.Struct('<7f')   # angle_min, angle_max, angle_increment, time_increment, scan_time,
+#                                       range_min, range_max
+
+
+class NumpyLaserScan(LaserScan):
+    """sensor_msgs/LaserScan (same type and md5sum) with float32 arrays `ranges` and `intensities` (read-only views
+    of the received bytes), for subscribing."""
+    __slots__ = ()
+
+    def __init__(self):   # (no genpy default construction: deserialize sets every field)
+        pass
+
+    def deserialize(self, str):   # noqa: A002 (genpy's argument name)
+        try:
+            seq, secs, nsecs, length = _SCAN_HEAD.unpack_from(str, 0)
+            pos = 16
+            stamp = genpy.Time()
+            stamp.secs, stamp.nsecs = secs, nsecs
+            self.header = Header(seq, stamp, bytes(str[pos:pos + length]).decode('utf-8', 'rosmsg'))
+            pos += length
+            (self.angle_min, self.angle_max, self.angle_increment, self.time_increment, self.scan_time,
+             self.range_min, self.range_max) = _SCAN_FIELDS.unpack_from(str, pos)
+            pos += 28
+            (n,) = _UINT32.unpack_from(str, pos)
+            self.ranges = np.frombuffer(str, dtype='<f4', count=n, offset=pos + 4)
+            pos += 4 + 4 * n
+            (n,) = _UINT32.unpack_from(str, pos)
+            self.intensities = np.frombuffer(str, dtype='<f4', count=n, offset=pos + 4)
+            return self
+        except (struct.error, ValueError, UnicodeDecodeError) as e:   # short bytes (frombuffer: ValueError)
+            raise genpy.DeserializationError(e) from e
 
 
 def _header(frame_id, stamp):
@@ -141,6 +177,25 @@ class PlanarTransforms(TFMessage):
             buff.write(_POSE7.pack(*_planar_pose_values(xyt)))
 
 
+class WeightArray(Float32MultiArray):
+    """std_msgs/Float32MultiArray of `values` (N,) (float32 on the wire) with an empty layout; for publishing (`data`
+    stays empty)."""
+    __slots__ = ('values',)
+
+    def __init__(self, values=()):
+        self.layout = None
+        self.data = []
+        self.values = np.asarray(values, dtype='<f4').ravel()
+
+    def serialize(self, buff):
+        buff.write(_EMPTY_LAYOUT)
+        buff.write(_UINT32.pack(self.values.size))
+        buff.write(self.values.tobytes())
+
+
+_EMPTY_LAYOUT = struct.pack('<2I', 0, 0)    # MultiArrayLayout: no dimensions, data_offset 0
+
+
 class LazyTFMessage(TFMessage):
     """tf2_msgs/TFMessage (same type and md5sum) whose bytes are parsed only by unpack(): subscribe with it to
     drop unwanted messages (a node's own broadcasts) unread. `transforms` is empty until unpack()."""
@@ -160,6 +215,37 @@ class LazyTFMessage(TFMessage):
         if raw is not None:
             TFMessage.deserialize(self, raw)
         return self
+
+    def raw_transforms(self):
+        """read_tf_message of the bytes not yet unpacked (None once unpacked or when built in Python)."""
+        return None if self._raw is None else read_tf_message(self._raw)
+
+
+_STAMPED = struct.Struct('<4I')     # header seq, stamp secs, nsecs, frame_id length
+
+
+def read_tf_message(raw):
+    """The transforms of a serialized tf2_msgs/TFMessage, each a tuple (frame_id, child_frame_id, secs, nsecs, x, y,
+    z, qx, qy, qz, qw): the values TFMessage.deserialize gives (header.seq left out). Raises
+    genpy.DeserializationError for broken bytes."""
+    try:
+        (n,) = _UINT32.unpack_from(raw, 0)
+        pos = 4
+        out = []
+        for _ in range(n):
+            _, secs, nsecs, length = _STAMPED.unpack_from(raw, pos)
+            pos += 16
+            parent = bytes(raw[pos:pos + length]).decode('utf-8', 'rosmsg')
+            pos += length
+            (length,) = _UINT32.unpack_from(raw, pos)
+            pos += 4
+            child = bytes(raw[pos:pos + length]).decode('utf-8', 'rosmsg')
+            pos += length
+            out.append((parent, child, secs, nsecs) + _POSE7.unpack_from(raw, pos))
+            pos += 56
+        return out
+    except (struct.error, UnicodeDecodeError) as e:
+        raise genpy.DeserializationError(e) from e
 
 
 class GridMessage(OccupancyGrid):
