@@ -20,7 +20,7 @@ def test_document_is_rendered_from_the_results():
     if text != render(load_results(RESULTS_DIR)):
         pytest.fail('docs/BENCHMARKS.md differs from what tools/render_benchmarks writes from benchmarks/results/: '
                     'run tools/in_workspace tools/render_benchmarks')
-    assert text.count('\n') < 250
+    assert text.count("\n") < 300   # one screenful per component, the place tables included
 
 
 def test_every_benchmark_is_registered():
