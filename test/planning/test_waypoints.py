@@ -73,3 +73,12 @@ def test_open_area_without_obstacle_is_an_error():
     rot, grid = ring_track(outer=(6.0, 4.0), inner=(0.0, 0.0))
     with pytest.raises(WaypointError, match='no loop'):
         set_waypoints(rot, (grid.origin[0] + 3.5, grid.origin[1] + 2.5, 0.0))
+
+
+def test_blocked_track_is_an_error_not_an_out_and_back_loop():
+    # a wall closes the right corridor, joining the island to the outside; the only "island" left is a box in the
+    # left corridor, and the only loop around it goes out along the bottom corridor and back the same way
+    rot, grid = ring_track(box=(1.0, 3.5, 1.6, 4.5), inner_wall=(9.5, 3.5, 12.0, 4.0))
+    start = (grid.origin[0] + 0.5 + 4.0, grid.origin[1] + 0.5 + 1.25, 0.0)
+    with pytest.raises(WaypointError, match='out and back'):
+        set_waypoints(rot, start)

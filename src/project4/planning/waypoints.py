@@ -29,6 +29,7 @@ import numpy as np
 from scipy import ndimage
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
+from scipy.spatial import cKDTree
 
 from project4.planning.map_rotation import RotatedMap
 from project4.planning.polyline import closed_curvature, resample_closed
@@ -221,12 +222,32 @@ def find_loop(rot: RotatedMap, start, config=WaypointConfig(), saturation=None):
     chain %= ncell
     pi, pj = ci[chain], cj[chain]
     px, py = rot.index_to_world(pi, pj)
+    back = _retrace(np.column_stack([px, py]), r)
+    if back is not None:
+        raise WaypointError(f'no circuit: the only loop around the islands goes out and back along the same way '
+                            f'near ({back[0]:.2f}, {back[1]:.2f}), not around the track (is the track blocked '
+                            f'or broken somewhere?)')
     loop = np.vstack([[x0, y0], np.column_stack([px, py])])
     loop = _smooth_closed(loop, max(1, int(round(config.smooth_window / rot.res))))
     loop = resample_closed(loop, rot.res * 2)
     loop = np.vstack([[x0, y0], loop[1:]])
     u, v = loop[:, 0] / rot.res + rot.map_origin_x, loop[:, 1] / rot.res + rot.map_origin_y
     return loop, bilinear(dist, u, v)
+
+
+def _retrace(path, r):
+    """Where a closed path (M, 2) [m] that keeps clearance r [m] comes back within r of itself more than 4 r
+    along it ((x, y) [m]), else None. Such a path turns with a radius of at least r, so only its neighbours
+    along it lie that close: a path that does is an out-and-back spur (a way in and back out), not a circuit."""
+    seg = np.hypot(*np.diff(np.vstack([path, path[:1]]), axis=0).T)
+    s = np.concatenate([[0.0], np.cumsum(seg)[:-1]])
+    pairs = cKDTree(path).query_pairs(r, output_type='ndarray')
+    if not len(pairs):
+        return None
+    apart = np.abs(s[pairs[:, 0]] - s[pairs[:, 1]])
+    apart = np.minimum(apart, seg.sum() - apart)
+    far = pairs[apart > 4 * r]
+    return tuple(path[far[0, 0]]) if len(far) else None
 
 
 def _narrowest_gap(rot, start, config):
@@ -277,7 +298,7 @@ def set_waypoints(rot: RotatedMap, start, config=WaypointConfig()):
     length = float(s[-1])
     density = 1.0 / config.spacing + np.abs(kappa) / config.turn_step
     count = np.concatenate([[0.0], np.cumsum(density * seg)])
-    n_between = max(int(np.floor(count[-1])), 3)
+    n_between = min(max(int(np.floor(count[-1])), 3), int(length / config.min_spacing) + 1)  # none closer anyway
     # spread the integer crossings evenly in "count", leaving half a step free at both ends
     targets = (np.arange(n_between) + 0.5) * count[-1] / n_between
     idx = np.clip(np.searchsorted(count, targets), 0, len(loop) - 1)

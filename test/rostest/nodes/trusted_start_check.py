@@ -25,6 +25,7 @@ DRIVE_TOPIC = '/vesc/high_level/ackermann_cmd_mux/input/nav_0'
 PUSH_SPEED = 1.0        # [m/s] the car carried along the centre line ...
 PUSH_RATE = 40.0        # [Hz] ... in teleports this often
 PUSH_MAX = 16.0         # [m] the scans tell this place from its mirror after 6-7 m
+PUSH_LEAD = 0.1         # [m] the car is carried at most this far beyond where amcl's newest update saw it
 POS_TOL, YAW_TOL = 0.25, 0.1       # [m], [rad]: a right pose
 SURE_STD, WRONG = 0.5, 1.0         # [m]: a confident (std below) and wrong (error above) pose
 HANG_GUARD = 480.0      # [s wall] for the whole scenario (about 90 s idle)
@@ -68,16 +69,24 @@ class TrustedStart(unittest.TestCase):
         heading = np.arctan2(*(line[(k + 1) % len(line)] - line[k])[::-1])
         step = 1 if abs(wrap_angle(heading - start[2])) < np.pi / 2 else -1
         pushed, moving = 0.0, False
+        carried = [(rospy.get_time(), 0.0)]   # (time [s], distance pushed [m]) of each teleport
         rate = rospy.Rate(PUSH_RATE)
         while pushed < PUSH_MAX and time.monotonic() < end and not rospy.is_shutdown():
             with lock:
                 moving = any(t > t_global and s > 0.0 for t, s in commands)
+                seen = poses[-1][0] if poses and poses[-1][0] > t_global else -np.inf
             if moving:
                 break
+            # amcl's evidence per metre, not per second: on a slower CPU it updates less often, so wait for it
+            at_update = max((d for t, d in carried if t <= seen), default=0.0)
+            if pushed >= at_update + PUSH_LEAD:
+                rate.sleep()
+                continue
             k = (k + step) % len(line)
             a, b = line[k], line[(k + step) % len(line)]
             teleport.publish(Pose2D(float(a[0]), float(a[1]), float(np.arctan2(b[1] - a[1], b[0] - a[0]))))
             pushed += 0.025
+            carried.append((rospy.get_time(), pushed))
             rate.sleep()
         self.assertTrue(moving, f'slam_main never drove: amcl not trusted after {pushed:.1f} m')
         while got['result'] is None and time.monotonic() < end and not rospy.is_shutdown():
