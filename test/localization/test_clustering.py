@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from project4.geometry import wrap_angle
-from project4.localization.clustering import cluster_labels, clusters
+from project4.localization.clustering import cluster_labels, clusters, labelled_clusters
 from project4.testing import seeded_rng
 
 
@@ -34,6 +34,10 @@ def test_two_clusters_weighted_heaviest_first():
     assert cl[0].mean[:2] == pytest.approx([5, 5], abs=0.02) and cl[0].count == 300
     assert cl[0].weight == pytest.approx(300 / 350)
     assert cl[1].weight == pytest.approx(50 / 350)
+    # each pose's label indexes the heaviest-first list: b's poses (the heavier) are cluster 0
+    cl2, lab = labelled_clusters(p, w)
+    assert [c.weight for c in cl2] == [c.weight for c in cl]
+    assert (lab[500:] == 0).all() and (lab[:500] == 1).all()
     # weighted mean inside a cluster
     q = np.array([[0.1, 0.1, 0.0], [0.2, 0.1, 0.0]])
     c = clusters(q, np.array([3.0, 1.0]))[0]

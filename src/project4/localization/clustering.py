@@ -150,7 +150,16 @@ def cluster_stats(poses, weights, labels, n_clusters):
 
 def clusters(poses, weights, bin_size=BIN_SIZE):
     """Clusters of poses (N, 3) with weights (N,), heaviest first."""
+    return labelled_clusters(poses, weights, bin_size)[0]
+
+
+def labelled_clusters(poses, weights, bin_size=BIN_SIZE):
+    """(clusters heaviest first, labels (N,)): each pose's index into that list."""
     labels, n = cluster_labels(poses, bin_size)
     if n == 0:
-        return []
-    return sorted(cluster_stats(poses, weights, labels, n), key=lambda c: -c.weight)
+        return [], labels
+    stats = cluster_stats(poses, weights, labels, n)
+    order = sorted(range(n), key=lambda k: -stats[k].weight)
+    rank = np.empty(n, dtype=np.int64)
+    rank[order] = np.arange(n)
+    return [stats[k] for k in order], rank[labels]

@@ -88,7 +88,7 @@ from project4.geometry import compose, inverse, wrap_angle
 from project4.localization.beam_model import BeamModel
 from project4.laser_scan import LaserScan
 from project4.localization.beams import Beams, select_beams
-from project4.localization.clustering import cluster_labels, cluster_stats, clusters
+from project4.localization.clustering import cluster_stats, clusters, labelled_clusters
 from project4.localization.config import AmclConfig
 from project4.localization.hypotheses import HYPOTHESIS_STEP, HYPOTHESIS_TIE, HypothesisTracker
 from project4.localization.kld import adaptive_count
@@ -638,10 +638,7 @@ class AmclFilter:
         return True
 
     def _compute_estimate(self):
-        labels, n = cluster_labels(self.particles)
-        stats = cluster_stats(self.particles, self.weights, labels, n)
-        order = sorted(range(n), key=lambda k: -stats[k].weight)
-        cl = [stats[k] for k in order]
+        cl, labels = labelled_clusters(self.particles, self.weights)
         pick = 0    # index into cl of the estimate's cluster
         self._heaviest_weight = cl[0].weight
         hyp = self.hypotheses.hypotheses if self._mode is Mode.GLOBAL else []
@@ -658,7 +655,7 @@ class AmclFilter:
         best = cl[pick]
         mean = best.mean
         if self._power < 1.0 and self._beams is not None:
-            mean = self._untempered_mean(labels == order[pick])
+            mean = self._untempered_mean(labels == pick)
         return Estimate(mean, self._hypotheses_cov(cl), best.weight, len(cl), best.cov)
 
     def _untempered_mean(self, members):
