@@ -16,7 +16,9 @@ Method (all on the course's rotated matrix, `RotatedMap`, i along x, j along y):
    the largest island. The cost per metre is (c_sat / min(D, c_sat))^2 with c_sat = waypoint_margin * res: a
    ridge-following of the clearance up to c_sat (the course's waypoint_margin, 24 px = 1.2 m), plain
    shortest path where the space is wider.
-   No path: `WaypointError` (the room map ends here).
+   No path: `WaypointError` (the room map ends here). Nor is a path that comes back within r of itself far along
+   it (`_retrace`): that is a way out and back around a small island, left when a blocked or broken corridor joins
+   the track's inside to the outside.
 5. The loop is smoothed (smoothing.smooth_closed_path: an elastic band keeping `path_clearance` and
    `kappa_max`, so that a car-like planner can follow it), and waypoints are placed where the integral of
    1 / spacing + |kappa| / turn_step crosses an integer: every `spacing` metres on straights, every
