@@ -148,6 +148,11 @@ def cluster_stats(poses, weights, labels, n_clusters):
     return out
 
 
+def set_stats(poses, weights):
+    """The Cluster of poses (N, 3) with weights (N,) taken as one set: its weight, mean and covariance."""
+    return cluster_stats(poses, weights, np.zeros(len(poses), dtype=np.int64), 1)[0]
+
+
 def clusters(poses, weights, bin_size=BIN_SIZE):
     """Clusters of poses (N, 3) with weights (N,), heaviest first."""
     return labelled_clusters(poses, weights, bin_size)[0]

@@ -88,7 +88,7 @@ from project4.geometry import compose, inverse, wrap_angle
 from project4.localization.beam_model import BeamModel
 from project4.laser_scan import LaserScan
 from project4.localization.beams import Beams, select_beams
-from project4.localization.clustering import cluster_stats, clusters, labelled_clusters
+from project4.localization.clustering import clusters, labelled_clusters, set_stats
 from project4.localization.config import AmclConfig
 from project4.localization.hypotheses import HYPOTHESIS_STEP, HYPOTHESIS_TIE, HypothesisTracker
 from project4.localization.kld import adaptive_count
@@ -667,10 +667,8 @@ class AmclFilter:
         log_w = np.log(self.weights[members]) + (1.0 - self._power) * self._beams.n_valid * \
             self.laser_model.mean_log_likelihood(p, self._beams, self._laser_pose)
         log_w = np.where(np.isfinite(log_w), log_w, -np.inf)
-        if not np.isfinite(log_w.max()):
-            return cluster_stats(p, self.weights[members], np.zeros(len(p), dtype=np.int64), 1)[0].mean
-        w = np.exp(log_w - log_w.max())
-        return cluster_stats(p, w, np.zeros(len(p), dtype=np.int64), 1)[0].mean
+        top = log_w.max()
+        return set_stats(p, np.exp(log_w - top) if np.isfinite(top) else self.weights[members]).mean
 
     def _hypotheses_cov(self, cl=None):
         """(3, 3) covariance of the weighted set (while tracking without the poses the last resampling drew at
@@ -683,8 +681,7 @@ class AmclFilter:
         keep = np.ones(self.n_particles, dtype=bool) if every else ~self._injected
         if not keep.any() or not self.weights[keep].sum() > 0.0:
             keep = np.ones(self.n_particles, dtype=bool)
-        return cluster_stats(self.particles[keep], self.weights[keep], np.zeros(int(keep.sum()), dtype=np.int64),
-                             1)[0].cov
+        return set_stats(self.particles[keep], self.weights[keep]).cov
 
     def _refresh_estimate(self):
         self._estimate = self._compute_estimate()
